@@ -1,0 +1,46 @@
+//! Numerical parameters of a planar chain, in SI units, as data (from a population
+//! table, a regression, or a user's file) to fill a generated model's parameter struct.
+
+use serde::{Deserialize, Serialize};
+
+/// One segment's parameters, SI.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SegmentParameters {
+    /// Segment name, e.g. `"thigh"`.
+    pub name: String,
+    /// Length L from the proximal to the distal joint (m).
+    pub length: f64,
+    /// Mass m (kg).
+    pub mass: f64,
+    /// Distance C of the centre of mass from the proximal joint (m).
+    pub com: f64,
+    /// Moment of inertia about the proximal joint axis (kg m^2), in whatever inertia
+    /// convention produced it (see [`crate::population::InertiaConvention`]).
+    pub inertia: f64,
+}
+
+/// A chain: gravity and the segments from the pivot outwards.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainParameters {
+    /// Gravitational acceleration g (m/s^2).
+    pub gravity: f64,
+    /// Segments, proximal first.
+    pub segments: Vec<SegmentParameters>,
+}
+
+/// Standard gravity (m/s^2), the CGPM value. The paper uses 9.8 m/s^2 (Section 3).
+pub const STANDARD_GRAVITY: f64 = 9.806_65;
+
+/// Why a chain's numbers could not fill a model's parameters.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParameterError {
+    /// The model has a different number of segments than the data.
+    #[error("the model has {expected} segments but the data has {found}")]
+    SegmentCount { expected: usize, found: usize },
+    /// One symbol is used for two quantities whose values differ.
+    #[error("parameter `{symbol}` is used for several quantities with different values ({first} and {second})")]
+    Conflict { symbol: &'static str, first: f64, second: f64 },
+    /// A value outside its physical range.
+    #[error("{field} = {value} is out of range: {allowed}")]
+    OutOfRange { field: String, value: f64, allowed: &'static str },
+}
