@@ -12,3 +12,8 @@ pub use chain::{ChainParameters, ParameterError, SegmentParameters};
 pub use dynamics::{Dynamics, FirstOrder, Linearisation, OdeSystem};
 pub use equations::{Equation, EquationSet};
 pub use model_macros::limb_model;
+pub mod asymmetry;
+pub mod gait;
+pub mod integrate;
+pub mod modes;
+pub mod population;
