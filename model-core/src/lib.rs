@@ -17,3 +17,4 @@ pub mod gait;
 pub mod integrate;
 pub mod modes;
 pub mod population;
+pub mod units;

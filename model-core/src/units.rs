@@ -1,0 +1,385 @@
+//! Units: conversion factors to SI, and a parser for quantities written with a unit.
+//!
+//! limb computes in SI (m, kg, kg m^2, s, rad). Table 1 of the paper is in cm, kg,
+//! % and kg cm^2, and people type angles in degrees and cadences in steps per minute;
+//! this module is the one place where such numbers become SI.
+//!
+//! The parser ([`parse_quantity`] and the `parse_*` shorthands) insists on a unit:
+//! a bare `9` is rejected, because it could equally be 9 rad or 9 degrees, and the
+//! error lists the units that are accepted for the quantity.
+//!
+//! ```
+//! use model_core::units::{parse_angle, parse_cadence};
+//! let theta = parse_angle("9deg").unwrap();
+//! assert!((theta - 9f64.to_radians()).abs() < 1e-15);
+//! let cadence = parse_cadence("84/min").unwrap(); // steps per second
+//! assert!((cadence - 1.4).abs() < 1e-12);
+//! assert!(parse_angle("9").is_err());
+//! ```
+
+use std::fmt;
+
+/// Metres per centimetre.
+pub const M_PER_CM: f64 = 0.01;
+/// Metres per millimetre.
+pub const M_PER_MM: f64 = 0.001;
+/// kg m^2 per kg cm^2 (1 cm^2 = 1e-4 m^2).
+pub const KG_M2_PER_KG_CM2: f64 = 1e-4;
+/// Seconds per minute.
+pub const S_PER_MIN: f64 = 60.0;
+/// Seconds per hour.
+pub const S_PER_H: f64 = 3600.0;
+/// m/s per km/h.
+pub const M_PER_S_PER_KM_PER_H: f64 = 1000.0 / 3600.0;
+
+/// Length: cm to m.
+pub fn cm_to_m(cm: f64) -> f64 {
+    cm * M_PER_CM
+}
+
+/// Length: m to cm.
+pub fn m_to_cm(m: f64) -> f64 {
+    m / M_PER_CM
+}
+
+/// Moment of inertia: kg cm^2 to kg m^2.
+pub fn kg_cm2_to_kg_m2(kg_cm2: f64) -> f64 {
+    kg_cm2 * KG_M2_PER_KG_CM2
+}
+
+/// Moment of inertia: kg m^2 to kg cm^2.
+pub fn kg_m2_to_kg_cm2(kg_m2: f64) -> f64 {
+    kg_m2 / KG_M2_PER_KG_CM2
+}
+
+/// Percent to fraction (41.4 % -> 0.414).
+pub fn percent_to_fraction(percent: f64) -> f64 {
+    percent / 100.0
+}
+
+/// Fraction to percent (0.414 -> 41.4 %).
+pub fn fraction_to_percent(fraction: f64) -> f64 {
+    fraction * 100.0
+}
+
+/// Angle: degrees to radians.
+pub fn deg_to_rad(deg: f64) -> f64 {
+    deg.to_radians()
+}
+
+/// Angle: radians to degrees.
+pub fn rad_to_deg(rad: f64) -> f64 {
+    rad.to_degrees()
+}
+
+/// Speed: km/h to m/s.
+pub fn km_per_h_to_m_per_s(km_per_h: f64) -> f64 {
+    km_per_h * M_PER_S_PER_KM_PER_H
+}
+
+/// Speed: m/s to km/h.
+pub fn m_per_s_to_km_per_h(m_per_s: f64) -> f64 {
+    m_per_s / M_PER_S_PER_KM_PER_H
+}
+
+/// The kind of a quantity, which fixes its SI unit and the units accepted for it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum QuantityKind {
+    /// Angle; SI rad.
+    Angle,
+    /// Angular velocity; SI rad/s.
+    AngularVelocity,
+    /// Time or duration; SI s.
+    Time,
+    /// Length; SI m.
+    Length,
+    /// Mass; SI kg.
+    Mass,
+    /// Cadence, steps per unit time; SI 1/s (steps per second).
+    Cadence,
+    /// Speed; SI m/s.
+    Speed,
+    /// Acceleration (gravity); SI m/s^2.
+    Acceleration,
+    /// Moment of inertia; SI kg m^2.
+    MomentOfInertia,
+    /// Mass density; SI kg/m^3.
+    Density,
+}
+
+impl QuantityKind {
+    /// Human name of the kind, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            QuantityKind::Angle => "angle",
+            QuantityKind::AngularVelocity => "angular velocity",
+            QuantityKind::Time => "time",
+            QuantityKind::Length => "length",
+            QuantityKind::Mass => "mass",
+            QuantityKind::Cadence => "cadence",
+            QuantityKind::Speed => "speed",
+            QuantityKind::Acceleration => "acceleration",
+            QuantityKind::MomentOfInertia => "moment of inertia",
+            QuantityKind::Density => "density",
+        }
+    }
+
+    /// The SI unit values of this kind are returned in.
+    pub fn si_unit(self) -> &'static str {
+        match self {
+            QuantityKind::Angle => "rad",
+            QuantityKind::AngularVelocity => "rad/s",
+            QuantityKind::Time => "s",
+            QuantityKind::Length => "m",
+            QuantityKind::Mass => "kg",
+            QuantityKind::Cadence => "1/s",
+            QuantityKind::Speed => "m/s",
+            QuantityKind::Acceleration => "m/s^2",
+            QuantityKind::MomentOfInertia => "kg m^2",
+            QuantityKind::Density => "kg/m^3",
+        }
+    }
+
+    /// Accepted units and their factor to SI (value_SI = value * factor).
+    fn table(self) -> &'static [(&'static str, f64)] {
+        use std::f64::consts::PI;
+        const DEG: f64 = PI / 180.0;
+        match self {
+            QuantityKind::Angle => &[("rad", 1.0), ("deg", DEG), ("°", DEG)],
+            QuantityKind::AngularVelocity => &[("rad/s", 1.0), ("deg/s", DEG), ("°/s", DEG)],
+            QuantityKind::Time => &[("s", 1.0), ("ms", 1e-3), ("min", S_PER_MIN), ("h", S_PER_H)],
+            QuantityKind::Length => &[("m", 1.0), ("cm", M_PER_CM), ("mm", M_PER_MM)],
+            QuantityKind::Mass => &[("kg", 1.0), ("g", 1e-3)],
+            QuantityKind::Cadence => &[
+                ("/s", 1.0),
+                ("/min", 1.0 / S_PER_MIN),
+                ("/h", 1.0 / S_PER_H),
+                ("1/s", 1.0),
+                ("1/min", 1.0 / S_PER_MIN),
+                ("1/h", 1.0 / S_PER_H),
+                ("steps/s", 1.0),
+                ("steps/min", 1.0 / S_PER_MIN),
+                ("steps/h", 1.0 / S_PER_H),
+            ],
+            QuantityKind::Speed => &[("m/s", 1.0), ("km/h", M_PER_S_PER_KM_PER_H)],
+            QuantityKind::Acceleration => &[("m/s^2", 1.0), ("cm/s^2", M_PER_CM)],
+            QuantityKind::MomentOfInertia => &[
+                ("kg m^2", 1.0),
+                ("kg cm^2", KG_M2_PER_KG_CM2),
+                ("kg mm^2", 1e-6),
+            ],
+            QuantityKind::Density => &[("kg/m^3", 1.0), ("g/cm^3", 1000.0)],
+        }
+    }
+
+    /// The units accepted for this kind, in the order they are documented.
+    pub fn accepted_units(self) -> Vec<&'static str> {
+        self.table().iter().map(|(unit, _)| *unit).collect()
+    }
+
+    /// Whether a negative value is meaningful (angles and angular velocities can
+    /// point backwards; durations, lengths, masses, cadences, speeds cannot).
+    pub fn allows_negative(self) -> bool {
+        matches!(self, QuantityKind::Angle | QuantityKind::AngularVelocity)
+    }
+
+    /// Factor from `unit` to SI, so that value_SI = value * factor. Spaces around the
+    /// unit are ignored; the match is exact otherwise (units are case-sensitive:
+    /// `ms` is not `Ms`).
+    pub fn factor(self, unit: &str) -> Result<f64, UnitError> {
+        let unit = unit.trim();
+        self.table()
+            .iter()
+            .find(|(name, _)| *name == unit)
+            .map(|(_, factor)| *factor)
+            .ok_or_else(|| UnitError::UnknownUnit {
+                input: unit.to_string(),
+                unit: unit.to_string(),
+                kind: self,
+            })
+    }
+
+    /// Converts `value` given in `unit` to SI.
+    pub fn to_si(self, value: f64, unit: &str) -> Result<f64, UnitError> {
+        Ok(value * self.factor(unit)?)
+    }
+}
+
+impl fmt::Display for QuantityKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Lists accepted units for messages: "`rad`, `deg`, `°`".
+fn accepted_list(kind: QuantityKind) -> String {
+    kind.accepted_units()
+        .iter()
+        .map(|u| format!("`{u}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Why a quantity could not be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum UnitError {
+    /// Nothing to parse.
+    #[error("empty {kind}: expected a number with a unit ({})", accepted_list(*kind))]
+    Empty { kind: QuantityKind },
+    /// The text does not start with a number.
+    #[error("`{input}` is not a {kind}: expected a number followed by a unit ({})", accepted_list(*kind))]
+    InvalidNumber { input: String, kind: QuantityKind },
+    /// A number without a unit.
+    #[error("`{input}` has no unit; a {kind} needs one of {}, e.g. `{input}{}`", accepted_list(*kind), kind.accepted_units()[0])]
+    MissingUnit { input: String, kind: QuantityKind },
+    /// A unit that is not accepted for this kind.
+    #[error("`{input}`: unknown {kind} unit `{unit}`; accepted: {}", accepted_list(*kind))]
+    UnknownUnit {
+        input: String,
+        unit: String,
+        kind: QuantityKind,
+    },
+    /// The number overflowed or is not finite.
+    #[error("`{input}`: the {kind} is not a finite number")]
+    NotFinite { input: String, kind: QuantityKind },
+    /// A negative value where only non-negative ones make sense.
+    #[error("`{input}`: a {kind} cannot be negative")]
+    Negative { input: String, kind: QuantityKind },
+}
+
+/// Splits `s` into its leading decimal number (sign, digits, point, exponent) and
+/// the rest. Returns `None` if there is no number at the start.
+fn split_number(s: &str) -> Option<(&str, &str)> {
+    let bytes = s.as_bytes();
+    let mut i = 0;
+    if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
+        i += 1;
+    }
+    let digits_start = i;
+    while i < bytes.len() && bytes[i].is_ascii_digit() {
+        i += 1;
+    }
+    let mut mantissa_digits = i - digits_start;
+    if i < bytes.len() && bytes[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            i += 1;
+        }
+        mantissa_digits += i - frac_start;
+    }
+    if mantissa_digits == 0 {
+        return None;
+    }
+    // An exponent only if digits follow: `1e-3rad`, but the `e` of a unit is not
+    // swallowed (no unit here starts with `e`, but stay safe).
+    if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+        let mut j = i + 1;
+        if j < bytes.len() && (bytes[j] == b'+' || bytes[j] == b'-') {
+            j += 1;
+        }
+        let exp_start = j;
+        while j < bytes.len() && bytes[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j > exp_start {
+            i = j;
+        }
+    }
+    Some(s.split_at(i))
+}
+
+/// Parses a quantity such as `9deg`, `0.1 rad/s`, `500ms` or `84/min` and returns
+/// its value in the SI unit of `kind` ([`QuantityKind::si_unit`]). Whitespace
+/// between number and unit is allowed. A bare number is an error
+/// ([`UnitError::MissingUnit`]) naming the accepted units.
+pub fn parse_quantity(input: &str, kind: QuantityKind) -> Result<f64, UnitError> {
+    let text = input.trim();
+    if text.is_empty() {
+        return Err(UnitError::Empty { kind });
+    }
+    let (number, unit) = split_number(text).ok_or_else(|| UnitError::InvalidNumber {
+        input: text.to_string(),
+        kind,
+    })?;
+    let unit = unit.trim();
+    let value: f64 = number.parse().map_err(|_| UnitError::InvalidNumber {
+        input: text.to_string(),
+        kind,
+    })?;
+    if unit.is_empty() {
+        return Err(UnitError::MissingUnit {
+            input: text.to_string(),
+            kind,
+        });
+    }
+    let factor = kind.factor(unit).map_err(|_| UnitError::UnknownUnit {
+        input: text.to_string(),
+        unit: unit.to_string(),
+        kind,
+    })?;
+    let si = value * factor;
+    if !si.is_finite() {
+        return Err(UnitError::NotFinite {
+            input: text.to_string(),
+            kind,
+        });
+    }
+    if si < 0.0 && !kind.allows_negative() {
+        return Err(UnitError::Negative {
+            input: text.to_string(),
+            kind,
+        });
+    }
+    Ok(si)
+}
+
+/// An angle (`9deg`, `0.157rad`, `9°`) in rad.
+pub fn parse_angle(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Angle)
+}
+
+/// An angular velocity (`0.1rad/s`, `5deg/s`) in rad/s.
+pub fn parse_angular_velocity(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::AngularVelocity)
+}
+
+/// A non-negative time (`20s`, `500ms`, `2min`, `1h`) in s.
+pub fn parse_time(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Time)
+}
+
+/// A non-negative length (`0.30m`, `30cm`, `300mm`) in m.
+pub fn parse_length(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Length)
+}
+
+/// A non-negative mass (`78kg`, `3300g`) in kg.
+pub fn parse_mass(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Mass)
+}
+
+/// A non-negative cadence (`84/min`, `5040/h`, `1.4/s`, also `steps/min` or
+/// `1/min`) in steps per second (1/s).
+pub fn parse_cadence(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Cadence)
+}
+
+/// A non-negative speed (`1.2m/s`, `4.3km/h`) in m/s.
+pub fn parse_speed(input: &str) -> Result<f64, UnitError> {
+    parse_quantity(input, QuantityKind::Speed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splits_numbers() {
+        assert_eq!(split_number("9deg"), Some(("9", "deg")));
+        assert_eq!(split_number("-1.5e-3 rad"), Some(("-1.5e-3", " rad")));
+        assert_eq!(split_number(".5s"), Some((".5", "s")));
+        assert_eq!(split_number("deg"), None);
+        assert_eq!(split_number("-."), None);
+    }
+}
