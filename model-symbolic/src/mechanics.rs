@@ -1,0 +1,369 @@
+//! Lagrangian mechanics of a planar open chain of rigid segments hanging from a fixed
+//! pivot under gravity: the derivation of paper Sections 2-3 and 5.1, for any N >= 1.
+//!
+//! Angles theta_i are absolute, measured from the downward vertical, positive forward
+//! (x forward, y up). Segment i has length L_i, mass m_i, centre of mass at C_i from its
+//! proximal joint, and moment of inertia I_i about its proximal joint (paper Eq. 12), or
+//! about its centre of mass if so declared (then I_joint = I_cm + m C^2, Steiner).
+//!
+//! The kinetic energy follows the paper's integral over each segment (Eq. 8-16): with
+//! v_P the velocity of segment i's proximal joint and e_i = (cos theta_i, sin theta_i),
+//! a point at distance s moves with v_P + s w_i e_i, so integrating over the mass gives
+//! K_i = m_i |v_P|^2 / 2 + m_i C_i w_i (v_P . e_i) + I_i w_i^2 / 2. The dot products
+//! are expanded and then simplified by the identities in [`crate::simplify`].
+
+use crate::calculus::{diff, split_quadratic, substitute};
+use crate::expr::{Expr, Symbol, SymbolKind};
+use crate::simplify::combine_trig;
+use std::collections::HashMap;
+
+/// Where a declared moment of inertia is taken about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InertiaReference {
+    /// About the proximal joint (the paper's I_i, Eq. 12).
+    ProximalJoint,
+    /// About the segment's centre of mass.
+    CentreOfMass,
+}
+
+/// One segment of a chain, each quantity a symbol or a literal (SI).
+#[derive(Clone, Debug)]
+pub struct SegmentSpec {
+    /// Name, e.g. `thigh`.
+    pub name: String,
+    /// Length L (m).
+    pub length: Expr,
+    /// Mass m (kg).
+    pub mass: Expr,
+    /// Distance C of the centre of mass from the proximal joint (m).
+    pub com: Expr,
+    /// Moment of inertia (kg m^2) about `inertia_reference`.
+    pub inertia: Expr,
+    /// Where `inertia` is taken about.
+    pub inertia_reference: InertiaReference,
+}
+
+/// A chain: gravity and segments from the pivot outwards.
+#[derive(Clone, Debug)]
+pub struct ChainSpec {
+    /// The model's name.
+    pub name: String,
+    /// Gravitational acceleration g (m/s^2).
+    pub gravity: Expr,
+    /// Segments, proximal first.
+    pub segments: Vec<SegmentSpec>,
+}
+
+/// The explicit two-segment form of paper Eq. 30-31:
+/// theta1'' = a1 - a2 w1^2 - a3 w2^2, theta2'' = a4 + a5 w1^2 + a6 w2^2.
+#[derive(Clone, Debug)]
+pub struct PaperForm {
+    /// a1..a6 as printed in Eq. 31 (signs as in Eq. 30), in terms of Delta0.
+    pub a: [Expr; 6],
+}
+
+/// Everything derived from a [`ChainSpec`].
+#[derive(Clone, Debug)]
+pub struct Mechanics {
+    /// The specification it was derived from.
+    pub spec: ChainSpec,
+    /// Number of segments N.
+    pub dof: usize,
+    /// theta_i (rad).
+    pub coordinates: Vec<Symbol>,
+    /// omega_i (rad/s).
+    pub velocities: Vec<Symbol>,
+    /// theta_i'' (rad/s^2).
+    pub accelerations: Vec<Symbol>,
+    /// p_i (kg m^2/s).
+    pub momenta: Vec<Symbol>,
+    /// Moment of inertia of each segment about its proximal joint.
+    pub joint_inertia: Vec<Expr>,
+    /// Kinetic energy K (paper Eq. 16 for N = 2).
+    pub kinetic: Expr,
+    /// Potential energy V (Eq. 21).
+    pub potential: Expr,
+    /// Lagrangian L = K - V (Eq. 22).
+    pub lagrangian: Expr,
+    /// Energy K + V in the velocities (Eq. 23).
+    pub energy: Expr,
+    /// Momenta p_i = dL/dw_i (Eq. 26).
+    pub momentum_defs: Vec<Expr>,
+    /// Hamiltonian in the momenta (Eq. 25), for N <= 2 (explicit inverse of M).
+    pub hamiltonian: Option<Expr>,
+    /// Euler-Lagrange expressions d/dt dL/dw_i - dL/dtheta_i (= 0; Eq. 28-29).
+    pub euler_lagrange: Vec<Expr>,
+    /// Mass matrix M(q): M q'' = f (row-major, symmetric).
+    pub mass_matrix: Vec<Vec<Expr>>,
+    /// f(q, w) = f0(q) + sum_j F_j(q) w_j^2.
+    pub forces: Vec<Expr>,
+    /// f0(q): the gravity part of f.
+    pub forces_gravity: Vec<Expr>,
+    /// F_j(q) for each j: coefficients of w_j^2 in f (indexed [i][j]).
+    pub forces_velocity_squared: Vec<Vec<Expr>>,
+    /// det M for N = 2, the paper's Delta0 (Eq. 26/31): name and definition.
+    pub delta0: Option<(Symbol, Expr)>,
+    /// Explicit accelerations for N <= 2 (for N = 2 in terms of Delta0), None for
+    /// N >= 3 (solved numerically from M q'' = f).
+    pub explicit_accelerations: Option<Vec<Expr>>,
+    /// The paper's a1..a6 (N = 2 only).
+    pub paper_form: Option<PaperForm>,
+    /// Jacobian block d theta''_i / d theta_k, d theta''_i / d w_k for N <= 2
+    /// (rows i, columns (theta_1..theta_N, w_1..w_N)); the full Jacobian of the first-order
+    /// system is [[0, I], [this]].
+    pub jacobian_explicit: Option<Vec<Vec<Expr>>>,
+    /// For any N: d f / d theta_k ([i][k]), d f / d w_k ([i][k]) and d M / d theta_k
+    /// ([k][i][j]), from which the Jacobian is dq''/dx = M^-1 (df/dx - dM/dx q'').
+    pub dforces_dq: Vec<Vec<Expr>>,
+    /// See [`Mechanics::dforces_dq`].
+    pub dforces_dw: Vec<Vec<Expr>>,
+    /// See [`Mechanics::dforces_dq`].
+    pub dmass_dq: Vec<Vec<Vec<Expr>>>,
+    /// Linearised mass matrix M(0) (Eq. 33-34).
+    pub linear_mass: Vec<Vec<Expr>>,
+    /// Linearised stiffness d^2 V / dq^2 at q = 0 (Eq. 33-34).
+    pub linear_stiffness: Vec<Vec<Expr>>,
+}
+
+/// Derives the mechanics of a chain. N = spec.segments.len() must be >= 1.
+pub fn derive(spec: &ChainSpec) -> Mechanics {
+    let n = spec.segments.len();
+    assert!(n >= 1, "a chain needs at least one segment");
+    let coordinates: Vec<Symbol> =
+        (0..n).map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Coordinate, i)).collect();
+    let velocities: Vec<Symbol> =
+        (0..n).map(|i| Symbol::new(&format!("omega{}", i + 1), SymbolKind::Velocity, i)).collect();
+    let accelerations: Vec<Symbol> =
+        (0..n).map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Acceleration, i)).collect();
+    let momenta: Vec<Symbol> = (0..n).map(|i| Symbol::new(&format!("p{}", i + 1), SymbolKind::Momentum, i)).collect();
+    let th: Vec<Expr> = coordinates.iter().cloned().map(Expr::sym).collect();
+    let w: Vec<Expr> = velocities.iter().cloned().map(Expr::sym).collect();
+    let g = spec.gravity.clone();
+
+    let joint_inertia: Vec<Expr> = spec
+        .segments
+        .iter()
+        .map(|s| match s.inertia_reference {
+            InertiaReference::ProximalJoint => s.inertia.clone(),
+            InertiaReference::CentreOfMass => &s.inertia + &(&s.mass * &s.com.powi(2)),
+        })
+        .collect();
+
+    // Kinematics: velocity of each segment's proximal joint, as (x, y) components,
+    // and its height; the chain hangs from the pivot at the origin.
+    let mut kinetic_parts = Vec::new();
+    let mut potential_parts = Vec::new();
+    let mut joint_vx: Vec<Expr> = Vec::new();
+    let mut joint_vy: Vec<Expr> = Vec::new();
+    let mut joint_y: Vec<Expr> = Vec::new();
+    for (i, seg) in spec.segments.iter().enumerate() {
+        let vx = Expr::add_all(joint_vx.iter().cloned());
+        let vy = Expr::add_all(joint_vy.iter().cloned());
+        let y = Expr::add_all(joint_y.iter().cloned());
+        let (ci, si) = (th[i].cos(), th[i].sin());
+        // |v_P|^2 and v_P . e_i, simplified.
+        let vp2 = combine_trig(&(&vx.powi(2) + &vy.powi(2)));
+        let vp_dot_e = combine_trig(&(&(&vx * &ci) + &(&vy * &si)));
+        kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), seg.mass.clone(), vp2]));
+        kinetic_parts.push(Expr::mul_all([seg.mass.clone(), seg.com.clone(), w[i].clone(), vp_dot_e]));
+        kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), joint_inertia[i].clone(), w[i].powi(2)]));
+        // V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i)  (y up).
+        let y_com = &y - &(&seg.com * &ci);
+        potential_parts.push(Expr::mul_all([g.clone(), seg.mass.clone(), y_com]));
+        // The next joint: distal end of this segment.
+        joint_vx.push(Expr::mul_all([seg.length.clone(), ci.clone(), w[i].clone()]));
+        joint_vy.push(Expr::mul_all([seg.length.clone(), si.clone(), w[i].clone()]));
+        joint_y.push((&seg.length * &ci).neg());
+    }
+    let kinetic = combine_trig(&Expr::add_all(kinetic_parts));
+    let potential = Expr::add_all(potential_parts);
+    let lagrangian = &kinetic - &potential;
+    let energy = &kinetic + &potential;
+
+    // Euler-Lagrange: d/dt (dL/dw_i) - dL/dtheta_i, with d/dt by the chain rule.
+    let momentum_defs: Vec<Expr> = velocities.iter().map(|v| diff(&lagrangian, v)).collect();
+    let euler_lagrange: Vec<Expr> = (0..n)
+        .map(|i| {
+            let p = &momentum_defs[i];
+            let mut parts = Vec::new();
+            for j in 0..n {
+                parts.push(&diff(p, &coordinates[j]) * &w[j]);
+                parts.push(&diff(p, &velocities[j]) * &Expr::sym(accelerations[j].clone()));
+            }
+            parts.push(diff(&lagrangian, &coordinates[i]).neg());
+            combine_trig(&Expr::add_all(parts))
+        })
+        .collect();
+
+    // M q'' = f.
+    let no_acc: HashMap<Symbol, Expr> = accelerations.iter().map(|a| (a.clone(), Expr::zero())).collect();
+    let mass_matrix: Vec<Vec<Expr>> =
+        euler_lagrange.iter().map(|el| accelerations.iter().map(|a| diff(el, a)).collect()).collect();
+    let forces: Vec<Expr> = euler_lagrange.iter().map(|el| substitute(el, &no_acc).neg()).collect();
+    let mut forces_gravity = Vec::new();
+    let mut forces_velocity_squared = Vec::new();
+    for f in &forces {
+        let split = split_quadratic(f, &velocities);
+        debug_assert!(split.linear.iter().all(Expr::is_zero) && split.cross.is_empty());
+        forces_gravity.push(split.constant);
+        forces_velocity_squared.push(split.square);
+    }
+
+    let dforces_dq: Vec<Vec<Expr>> = forces.iter().map(|f| coordinates.iter().map(|c| diff(f, c)).collect()).collect();
+    let dforces_dw: Vec<Vec<Expr>> = forces.iter().map(|f| velocities.iter().map(|v| diff(f, v)).collect()).collect();
+    let dmass_dq: Vec<Vec<Vec<Expr>>> = coordinates
+        .iter()
+        .map(|c| mass_matrix.iter().map(|row| row.iter().map(|m| diff(m, c)).collect()).collect())
+        .collect();
+
+    // Linearisation about q = 0, w = 0 (Eq. 33-34).
+    let at_rest: HashMap<Symbol, Expr> = coordinates.iter().map(|c| (c.clone(), Expr::zero())).collect();
+    let linear_mass: Vec<Vec<Expr>> =
+        mass_matrix.iter().map(|row| row.iter().map(|m| substitute(m, &at_rest)).collect()).collect();
+    let linear_stiffness: Vec<Vec<Expr>> = coordinates
+        .iter()
+        .map(|ci| {
+            let dv = diff(&potential, ci);
+            coordinates.iter().map(|cj| substitute(&diff(&dv, cj), &at_rest)).collect()
+        })
+        .collect();
+
+    let mut mech = Mechanics {
+        spec: spec.clone(),
+        dof: n,
+        coordinates,
+        velocities,
+        accelerations,
+        momenta,
+        joint_inertia,
+        kinetic,
+        potential,
+        lagrangian,
+        energy,
+        momentum_defs,
+        hamiltonian: None,
+        euler_lagrange,
+        mass_matrix,
+        forces,
+        forces_gravity,
+        forces_velocity_squared,
+        delta0: None,
+        explicit_accelerations: None,
+        paper_form: None,
+        jacobian_explicit: None,
+        dforces_dq,
+        dforces_dw,
+        dmass_dq,
+        linear_mass,
+        linear_stiffness,
+    };
+    match n {
+        1 => derive_one_segment_forms(&mut mech),
+        2 => derive_two_segment_forms(&mut mech),
+        _ => {}
+    }
+    mech
+}
+
+/// The explicit acceleration f/M, H(q, p) = p^2/(2M) + V and the Jacobian for N = 1.
+fn derive_one_segment_forms(mech: &mut Mechanics) {
+    let inv_m = mech.mass_matrix[0][0].powi(-1);
+    let acc = &mech.forces[0] * &inv_m;
+    let p = Expr::sym(mech.momenta[0].clone());
+    let hamiltonian = &Expr::mul_all([Expr::rat(1, 2), p.powi(2), inv_m]) + &mech.potential;
+    let state: Vec<Symbol> = mech.coordinates.iter().chain(&mech.velocities).cloned().collect();
+    let jac = vec![state.iter().map(|x| diff(&acc, x)).collect()];
+    mech.explicit_accelerations = Some(vec![acc]);
+    mech.hamiltonian = Some(hamiltonian);
+    mech.jacobian_explicit = Some(jac);
+}
+
+/// Delta0, the explicit accelerations by Cramer's rule, a1..a6, H(q, p) and the
+/// Jacobian, for N = 2 (paper Eq. 25, 30-31).
+fn derive_two_segment_forms(mech: &mut Mechanics) {
+    let m = &mech.mass_matrix;
+    let f = &mech.forces;
+    let delta_def = &(&m[0][0] * &m[1][1]) - &(&m[0][1] * &m[1][0]);
+    let delta_sym = Symbol::new("Delta0", SymbolKind::Derived, 0);
+    let inv_delta = Expr::sym(delta_sym.clone()).powi(-1);
+    let acc1 = &(&(&m[1][1] * &f[0]) - &(&m[0][1] * &f[1])) * &inv_delta;
+    let acc2 = &(&(&m[0][0] * &f[1]) - &(&m[1][0] * &f[0])) * &inv_delta;
+    let accs = vec![acc1, acc2];
+
+    let s1 = split_quadratic(&accs[0], &mech.velocities);
+    let s2 = split_quadratic(&accs[1], &mech.velocities);
+    let a = [
+        s1.constant.clone(),
+        s1.square[0].neg(),
+        s1.square[1].neg(),
+        s2.constant.clone(),
+        s2.square[0].clone(),
+        s2.square[1].clone(),
+    ];
+
+    // H = (M22 p1^2 - 2 M12 p1 p2 + M11 p2^2) / (2 Delta0) + V   (Eq. 25)
+    let p: Vec<Expr> = mech.momenta.iter().cloned().map(Expr::sym).collect();
+    let quad = Expr::add_all([
+        &m[1][1] * &p[0].powi(2),
+        Expr::mul_all([Expr::int(-2), m[0][1].clone(), p[0].clone(), p[1].clone()]),
+        &m[0][0] * &p[1].powi(2),
+    ]);
+    let hamiltonian = &Expr::mul_all([Expr::rat(1, 2), quad, inv_delta.clone()]) + &mech.potential;
+
+    // Jacobian through Delta0: d/dx e = de/dx + de/dDelta0 * dDelta0/dx.
+    let state: Vec<Symbol> = mech.coordinates.iter().chain(&mech.velocities).cloned().collect();
+    let jac: Vec<Vec<Expr>> = accs
+        .iter()
+        .map(|acc| {
+            let d_by_delta = diff(acc, &delta_sym);
+            state.iter().map(|x| &diff(acc, x) + &(&d_by_delta * &diff(&delta_def, x))).collect()
+        })
+        .collect();
+
+    mech.delta0 = Some((delta_sym, delta_def));
+    mech.explicit_accelerations = Some(accs);
+    mech.paper_form = Some(PaperForm { a });
+    mech.hamiltonian = Some(hamiltonian);
+    mech.jacobian_explicit = Some(jac);
+}
+
+impl Mechanics {
+    /// All parameter symbols that appear in the specification, sorted canonically.
+    pub fn parameters(&self) -> Vec<Symbol> {
+        let mut out: Vec<Symbol> = Vec::new();
+        let mut add = |e: &Expr| {
+            e.any_symbol(&mut |s| {
+                if s.kind == SymbolKind::Param && !out.contains(s) {
+                    out.push(s.clone());
+                }
+                false
+            });
+        };
+        add(&self.spec.gravity);
+        for s in &self.spec.segments {
+            add(&s.length);
+            add(&s.mass);
+            add(&s.com);
+            add(&s.inertia);
+        }
+        out
+    }
+
+    /// Definitions of derived symbols (Delta0), for evaluation and lowering.
+    pub fn definitions(&self) -> HashMap<Symbol, Expr> {
+        self.delta0.iter().cloned().collect()
+    }
+
+    /// The full Jacobian of the first-order system for N <= 2 as a 2N x 2N array of
+    /// expressions: [[0, I], [d theta''/d x]].
+    pub fn state_jacobian_explicit(&self) -> Option<Vec<Vec<Expr>>> {
+        let block = self.jacobian_explicit.as_ref()?;
+        let n = self.dof;
+        let mut rows = Vec::new();
+        for i in 0..n {
+            rows.push((0..2 * n).map(|j| if j == n + i { Expr::one() } else { Expr::zero() }).collect());
+        }
+        rows.extend(block.iter().cloned());
+        Some(rows)
+    }
+}
