@@ -1,0 +1,210 @@
+//! Dormand-Prince 8(5,3), the stepping and the 7th-order dense output (coefficients in
+//! [`tableau::dop853`](super::tableau::dop853)).
+//!
+//! Twelve rhs evaluations per accepted step (11 stages plus f(t + h, x1), which is the
+//! next step's first stage). The dense output needs three more; they are computed only
+//! when an observer first asks for an interior state of the step, so that runs which
+//! look only at step ends do not pay for them.
+
+use std::cell::RefCell;
+
+use super::error::IntegrationError;
+use super::observer::DenseOutput;
+use super::options::{Options, Tolerance};
+use super::scheme::{combine, ControllerDefaults, Embedded, Scheme};
+use super::tableau::dop853::{A, B, BHH, C, D, E5, STAGES, STAGES_DENSE};
+use crate::dynamics::OdeSystem;
+
+/// Index of the stage f(t + h, x1).
+const LAST: usize = STAGES;
+
+/// Buffers of DOP853.
+pub(crate) struct Dop853 {
+    n: usize,
+    /// Stages 0..=12, contiguous (12 is f(t + h, x1)).
+    k: Vec<f64>,
+    y: Vec<f64>,
+    dense: RefCell<DenseCache>,
+}
+
+/// Lazily computed part of the dense output.
+struct DenseCache {
+    ready: bool,
+    /// All 16 stages (0..=12 copied from the step, 13..=15 computed here).
+    k: Vec<f64>,
+    y: Vec<f64>,
+    /// Coefficients r_0..r_6, contiguous.
+    r: Vec<f64>,
+}
+
+impl Scheme for Dop853 {
+    const ORDER: u32 = 8;
+    type Dense<'a> = Dop853Dense<'a>;
+
+    fn new(dim: usize, _options: &Options) -> Self {
+        Dop853 {
+            n: dim,
+            k: vec![0.0; (STAGES + 1) * dim],
+            y: vec![0.0; dim],
+            dense: RefCell::new(DenseCache {
+                ready: false,
+                k: vec![0.0; STAGES_DENSE * dim],
+                y: vec![0.0; dim],
+                r: vec![0.0; 7 * dim],
+            }),
+        }
+    }
+
+    fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t0: f64, x0: &[f64]) {
+        sys.rhs(t0, x0, &mut self.k[..self.n]);
+    }
+
+    fn f0(&self) -> &[f64] {
+        &self.k[..self.n]
+    }
+
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        h: f64,
+        x0: &[f64],
+        x1: &mut [f64],
+        tol: Option<&Tolerance>,
+    ) -> Result<f64, IntegrationError> {
+        let n = self.n;
+        for s in 1..STAGES {
+            let (done, rest) = self.k.split_at_mut(s * n);
+            combine(&mut self.y, x0, h, A[s], done);
+            sys.rhs(t + C[s] * h, &self.y, &mut rest[..n]);
+        }
+        combine(x1, x0, h, &B, &self.k);
+        let Some(tol) = tol else { return Ok(0.0) };
+        // Hairer, Norsett & Wanner, Section II.10: err = h E5^2 / sqrt(n (E5^2 + 0.01 E3^2)),
+        // with E5, E3 the scaled 2-norms of the 5th- and 3rd-order estimates; it behaves
+        // like the 5th-order estimate for small h and stays reliable for large h.
+        let (mut e5, mut e3) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = tol.scale(x0[i], x1[i]);
+            let mut b = 0.0;
+            for &(j, w) in B.iter() {
+                b += w * self.k[j * n + i];
+            }
+            let mut bhh = 0.0;
+            for &(j, w) in BHH.iter() {
+                bhh += w * self.k[j * n + i];
+            }
+            let mut er = 0.0;
+            for &(j, w) in E5.iter() {
+                er += w * self.k[j * n + i];
+            }
+            let r3 = (b - bhh) / sk;
+            let r5 = er / sk;
+            e3 += r3 * r3;
+            e5 += r5 * r5;
+        }
+        let mut deno = e5 + 0.01 * e3;
+        if !(deno > 0.0) {
+            deno = 1.0;
+        }
+        Ok(h.abs() * e5 / (n.max(1) as f64 * deno).sqrt())
+    }
+
+    fn finish<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, h: f64, _x0: &[f64], x1: &[f64]) {
+        let n = self.n;
+        sys.rhs(t + h, x1, &mut self.k[LAST * n..(LAST + 1) * n]);
+        self.dense.get_mut().ready = false;
+    }
+
+    fn dense<'a>(
+        &'a self,
+        sys: &'a dyn OdeSystem,
+        t: f64,
+        h: f64,
+        x0: &'a [f64],
+        x1: &'a [f64],
+    ) -> Dop853Dense<'a> {
+        Dop853Dense {
+            scheme: self,
+            sys,
+            t0: t,
+            h,
+            x0,
+            x1,
+        }
+    }
+
+    fn advance(&mut self) {
+        let n = self.n;
+        self.k.copy_within(LAST * n..(LAST + 1) * n, 0);
+    }
+}
+
+impl Embedded for Dop853 {
+    const CONTROLLER: ControllerDefaults = ControllerDefaults {
+        error_order: 7,
+        min_factor: 0.333,
+        max_factor: 6.0,
+        beta: 0.0,
+        beta_coupling: 0.2,
+    };
+}
+
+/// The 7th-order interpolant of a DOP853 step (three extra stages on first use).
+pub(crate) struct Dop853Dense<'a> {
+    scheme: &'a Dop853,
+    sys: &'a dyn OdeSystem,
+    t0: f64,
+    h: f64,
+    x0: &'a [f64],
+    x1: &'a [f64],
+}
+
+impl Dop853Dense<'_> {
+    fn prepare(&self, cache: &mut DenseCache) {
+        let n = self.scheme.n;
+        let h = self.h;
+        let x0 = self.x0;
+        cache.k[..(LAST + 1) * n].copy_from_slice(&self.scheme.k);
+        for s in LAST + 1..STAGES_DENSE {
+            let (done, rest) = cache.k.split_at_mut(s * n);
+            combine(&mut cache.y, x0, h, A[s], done);
+            self.sys.rhs(self.t0 + C[s] * h, &cache.y, &mut rest[..n]);
+        }
+        // x(t0 + s h) = x0 + s (r0 + (1-s) (r1 + s (r2 + (1-s) (r3 + s (r4 + (1-s) (r5 + s r6))))))
+        for i in 0..n {
+            let dx = self.x1[i] - x0[i];
+            let b = h * cache.k[i] - dx;
+            cache.r[i] = dx;
+            cache.r[n + i] = b;
+            cache.r[2 * n + i] = dx - h * cache.k[LAST * n + i] - b;
+            for (m, row) in D.iter().enumerate() {
+                let mut acc = 0.0;
+                for (j, &w) in row.iter().enumerate() {
+                    if w != 0.0 {
+                        acc += w * cache.k[j * n + i];
+                    }
+                }
+                cache.r[(3 + m) * n + i] = h * acc;
+            }
+        }
+        cache.ready = true;
+    }
+}
+
+impl DenseOutput for Dop853Dense<'_> {
+    fn state_at(&self, t: f64, out: &mut [f64]) {
+        let mut cache = self.scheme.dense.borrow_mut();
+        if !cache.ready {
+            self.prepare(&mut cache);
+        }
+        let n = self.scheme.n;
+        let s = (t - self.t0) / self.h;
+        let s1 = 1.0 - s;
+        for (i, o) in out.iter_mut().enumerate() {
+            let r = |m: usize| cache.r[m * n + i];
+            let inner = r(3) + s * (r(4) + s1 * (r(5) + s * r(6)));
+            *o = self.x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)));
+        }
+    }
+}

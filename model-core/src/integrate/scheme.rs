@@ -1,0 +1,133 @@
+//! The contract between a one-step method and the step loops in
+//! [`driver`](super::driver): what a method must do per step, and nothing about loops,
+//! error control or observers.
+
+use std::cell::Cell;
+
+use super::error::IntegrationError;
+use super::observer::DenseOutput;
+use super::options::{Options, Tolerance};
+use super::stats::Stats;
+use crate::dynamics::OdeSystem;
+
+/// Controller defaults of an embedded method (see [`Options`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ControllerDefaults {
+    /// Order q of the error estimate; the controller exponent is 1 / (q + 1).
+    pub error_order: u32,
+    /// Smallest step ratio.
+    pub min_factor: f64,
+    /// Largest step ratio.
+    pub max_factor: f64,
+    /// PI exponent of the previous error.
+    pub beta: f64,
+    /// Weight of `beta` subtracted from the exponent of the current error (Hairer's
+    /// codes: 0.75 in DOPRI5, 0.2 in DOP853).
+    pub beta_coupling: f64,
+}
+
+/// A one-step method, with buffers allocated once in [`Scheme::new`].
+///
+/// Per step the loop calls `attempt` (possibly several times if the error control
+/// rejects), then `finish` once the step is accepted, then builds the `dense` view for
+/// the observer, then `advance` before the next step.
+pub(crate) trait Scheme {
+    /// Classical order of the propagated solution.
+    const ORDER: u32;
+    /// Dense output borrowed from the scheme's buffers.
+    type Dense<'a>: DenseOutput
+    where
+        Self: 'a;
+
+    /// Allocates all buffers for dimension `dim`.
+    fn new(dim: usize, options: &Options) -> Self;
+    /// Prepares the first step from (t0, x0), e.g. evaluates f(t0, x0).
+    fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t0: f64, x0: &[f64]);
+    /// f(t, x) at the current step start (valid after `start` and `advance`).
+    fn f0(&self) -> &[f64];
+    /// Takes a trial step of size `h` from (t, x0) and writes the result into `x1`.
+    /// With `tol`, returns the scaled error norm (accept when <= 1); without, 0.
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        h: f64,
+        x0: &[f64],
+        x1: &mut [f64],
+        tol: Option<&Tolerance>,
+    ) -> Result<f64, IntegrationError>;
+    /// Completes an accepted step: evaluates f(t + h, x1) where the method needs it
+    /// and prepares the dense output.
+    fn finish<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, h: f64, x0: &[f64], x1: &[f64]);
+    /// The interpolant of the accepted step [t, t + h].
+    fn dense<'a>(
+        &'a self,
+        sys: &'a dyn OdeSystem,
+        t: f64,
+        h: f64,
+        x0: &'a [f64],
+        x1: &'a [f64],
+    ) -> Self::Dense<'a>;
+    /// Makes the end of the accepted step the start of the next.
+    fn advance(&mut self);
+    /// Adds method-specific counters (Newton iterations, LU factorisations).
+    fn add_stats(&self, _stats: &mut Stats) {}
+}
+
+/// Embedded methods additionally provide an error estimate and controller defaults.
+pub(crate) trait Embedded: Scheme {
+    const CONTROLLER: ControllerDefaults;
+}
+
+/// Counts the calls to a system (interior mutability, so that observers holding only
+/// `&dyn OdeSystem` are counted too).
+pub(crate) struct Counted<'s, S: ?Sized> {
+    inner: &'s S,
+    rhs: Cell<u64>,
+    jacobian: Cell<u64>,
+}
+
+impl<'s, S: OdeSystem + ?Sized> Counted<'s, S> {
+    pub fn new(inner: &'s S) -> Self {
+        Counted {
+            inner,
+            rhs: Cell::new(0),
+            jacobian: Cell::new(0),
+        }
+    }
+    pub fn rhs_count(&self) -> u64 {
+        self.rhs.get()
+    }
+    pub fn jacobian_count(&self) -> u64 {
+        self.jacobian.get()
+    }
+}
+
+impl<S: OdeSystem + ?Sized> OdeSystem for Counted<'_, S> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.rhs.set(self.rhs.get() + 1);
+        self.inner.rhs(t, x, dx)
+    }
+    fn jacobian(&self, t: f64, x: &[f64], jac: &mut [f64]) {
+        self.jacobian.set(self.jacobian.get() + 1);
+        self.inner.jacobian(t, x, jac)
+    }
+}
+
+/// out = x0 + h * sum_j w_j k_j over a sparse list of (stage, weight), with the stages
+/// stored contiguously (`k[j * n .. (j + 1) * n]`).
+#[inline]
+pub(crate) fn combine(out: &mut [f64], x0: &[f64], h: f64, weights: &[(usize, f64)], k: &[f64]) {
+    let n = x0.len();
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for &(j, w) in weights {
+            s += w * k[j * n + i];
+        }
+        *o = x0[i] + h * s;
+    }
+}
