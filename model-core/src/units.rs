@@ -83,7 +83,8 @@ pub fn m_per_s_to_km_per_h(m_per_s: f64) -> f64 {
 }
 
 /// The kind of a quantity, which fixes its SI unit and the units accepted for it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum QuantityKind {
     /// Angle; SI rad.
     Angle,
@@ -381,5 +382,157 @@ mod tests {
         assert_eq!(split_number(".5s"), Some((".5", "s")));
         assert_eq!(split_number("deg"), None);
         assert_eq!(split_number("-."), None);
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-14 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn accepts_the_documented_forms() {
+        let deg = std::f64::consts::PI / 180.0;
+        let cases: &[(&str, QuantityKind, f64)] = &[
+            ("9deg", QuantityKind::Angle, 9.0 * deg),
+            ("0.157rad", QuantityKind::Angle, 0.157),
+            ("-5 deg", QuantityKind::Angle, -5.0 * deg),
+            ("25°", QuantityKind::Angle, 25.0 * deg),
+            ("0.1rad/s", QuantityKind::AngularVelocity, 0.1),
+            ("5deg/s", QuantityKind::AngularVelocity, 5.0 * deg),
+            ("-0.1 rad/s", QuantityKind::AngularVelocity, -0.1),
+            ("20s", QuantityKind::Time, 20.0),
+            ("500ms", QuantityKind::Time, 0.5),
+            ("2min", QuantityKind::Time, 120.0),
+            ("0.30m", QuantityKind::Length, 0.30),
+            ("30cm", QuantityKind::Length, 0.30),
+            ("300mm", QuantityKind::Length, 0.30),
+            (" 1e-1 m ", QuantityKind::Length, 0.1),
+            ("78kg", QuantityKind::Mass, 78.0),
+            ("3300g", QuantityKind::Mass, 3.3),
+            ("84/min", QuantityKind::Cadence, 1.4),
+            ("5040/h", QuantityKind::Cadence, 1.4),
+            ("1.4/s", QuantityKind::Cadence, 1.4),
+            ("84 steps/min", QuantityKind::Cadence, 1.4),
+            ("1.44km/h", QuantityKind::Speed, 0.4),
+            ("0.5m/s", QuantityKind::Speed, 0.5),
+        ];
+        for (text, kind, si) in cases {
+            let v = parse_quantity(text, *kind).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert!(close(v, *si), "{text}: {v} vs {si}");
+        }
+        assert!(close(parse_angle("9deg").unwrap_or(f64::NAN), 9.0 * deg));
+        assert!(close(
+            parse_angular_velocity("5deg/s").unwrap_or(f64::NAN),
+            5.0 * deg
+        ));
+        assert!(close(parse_time("500ms").unwrap_or(f64::NAN), 0.5));
+        assert!(close(parse_length("30cm").unwrap_or(f64::NAN), 0.3));
+        assert!(close(parse_mass("78kg").unwrap_or(f64::NAN), 78.0));
+        assert!(close(parse_cadence("5040/h").unwrap_or(f64::NAN), 1.4));
+        assert!(close(parse_speed("3.6km/h").unwrap_or(f64::NAN), 1.0));
+    }
+
+    #[test]
+    fn rejects_bare_numbers_naming_the_accepted_units() {
+        let err = parse_angle("9").unwrap_err();
+        assert_eq!(
+            err,
+            UnitError::MissingUnit {
+                input: "9".into(),
+                kind: QuantityKind::Angle
+            }
+        );
+        let msg = err.to_string();
+        assert!(msg.contains("`rad`") && msg.contains("`deg`"), "{msg}");
+        let msg = parse_cadence("84").unwrap_err().to_string();
+        assert!(
+            msg.contains("`/min`") && msg.contains("`/h`") && msg.contains("`/s`"),
+            "{msg}"
+        );
+        let msg = parse_length("0.3").unwrap_err().to_string();
+        assert!(
+            msg.contains("`m`") && msg.contains("`cm`") && msg.contains("`mm`"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn rejects_unknown_units_and_bad_input() {
+        let err = parse_angle("9grad").unwrap_err();
+        assert!(matches!(&err, UnitError::UnknownUnit { unit, .. } if unit == "grad"));
+        assert!(err.to_string().contains("`deg`"));
+        assert!(matches!(
+            parse_time("20 sec"),
+            Err(UnitError::UnknownUnit { .. })
+        ));
+        assert!(matches!(
+            parse_length("30 CM"),
+            Err(UnitError::UnknownUnit { .. })
+        ));
+        assert!(matches!(
+            parse_angle("9rad/s"),
+            Err(UnitError::UnknownUnit { .. })
+        ));
+        assert!(matches!(parse_angle(""), Err(UnitError::Empty { .. })));
+        assert!(matches!(
+            parse_angle("deg"),
+            Err(UnitError::InvalidNumber { .. })
+        ));
+        assert!(matches!(
+            parse_angle("nan deg"),
+            Err(UnitError::InvalidNumber { .. })
+        ));
+        assert!(matches!(
+            parse_length("1e400m"),
+            Err(UnitError::NotFinite { .. })
+        ));
+        assert!(matches!(parse_time("-1s"), Err(UnitError::Negative { .. })));
+        assert!(matches!(
+            parse_mass("-78kg"),
+            Err(UnitError::Negative { .. })
+        ));
+        assert!(matches!(
+            parse_cadence("-84/min"),
+            Err(UnitError::Negative { .. })
+        ));
+    }
+
+    #[test]
+    fn conversions() {
+        assert!(close(cm_to_m(51.0), 0.51));
+        assert!(close(m_to_cm(0.51), 51.0));
+        assert!(close(kg_cm2_to_kg_m2(1564.0), 0.1564));
+        assert!(close(kg_m2_to_kg_cm2(0.1564), 1564.0));
+        assert!(close(percent_to_fraction(41.4), 0.414));
+        assert!(close(fraction_to_percent(0.414), 41.4));
+        assert!(close(deg_to_rad(180.0), std::f64::consts::PI));
+        assert!(close(rad_to_deg(std::f64::consts::PI), 180.0));
+        assert!(close(km_per_h_to_m_per_s(3.6), 1.0));
+        assert!(close(m_per_s_to_km_per_h(1.0), 3.6));
+    }
+
+    #[test]
+    fn a_unit_belongs_to_one_kind() {
+        use QuantityKind::*;
+        let kinds = [
+            Angle,
+            AngularVelocity,
+            Time,
+            Length,
+            Mass,
+            Cadence,
+            Speed,
+            Acceleration,
+            MomentOfInertia,
+            Density,
+        ];
+        for a in kinds {
+            for b in kinds {
+                if a != b {
+                    for u in a.accepted_units() {
+                        assert!(b.factor(u).is_err(), "`{u}` is both a {a} and a {b} unit");
+                    }
+                }
+            }
+        }
     }
 }
