@@ -39,8 +39,76 @@ pub enum ParameterError {
     SegmentCount { expected: usize, found: usize },
     /// One symbol is used for two quantities whose values differ.
     #[error("parameter `{symbol}` is used for several quantities with different values ({first} and {second})")]
-    Conflict { symbol: &'static str, first: f64, second: f64 },
+    Conflict {
+        symbol: &'static str,
+        first: f64,
+        second: f64,
+    },
     /// A value outside its physical range.
     #[error("{field} = {value} is out of range: {allowed}")]
-    OutOfRange { field: String, value: f64, allowed: &'static str },
+    OutOfRange {
+        field: String,
+        value: f64,
+        allowed: &'static str,
+    },
+}
+
+/// Checks chain data before it fills a model with `dof` segments: the segment count,
+/// g > 0, L > 0, m > 0, 0 <= C <= L, and I >= m C^2 (the moment about the proximal joint
+/// is at least the point-mass part, by the parallel-axis theorem).
+pub fn check_chain(chain: &ChainParameters, dof: usize) -> Result<(), ParameterError> {
+    if chain.segments.len() != dof {
+        return Err(ParameterError::SegmentCount {
+            expected: dof,
+            found: chain.segments.len(),
+        });
+    }
+    let bad = |field: String, value: f64, allowed: &'static str| {
+        Err(ParameterError::OutOfRange {
+            field,
+            value,
+            allowed,
+        })
+    };
+    if !(chain.gravity > 0.0 && chain.gravity.is_finite()) {
+        return bad("gravity (m/s^2)".into(), chain.gravity, "a positive number");
+    }
+    for s in &chain.segments {
+        if !(s.length > 0.0 && s.length.is_finite()) {
+            return bad(
+                format!("segment `{}` length (m)", s.name),
+                s.length,
+                "a positive number",
+            );
+        }
+        if !(s.mass > 0.0 && s.mass.is_finite()) {
+            return bad(
+                format!("segment `{}` mass (kg)", s.name),
+                s.mass,
+                "a positive number",
+            );
+        }
+        if !(s.com >= 0.0 && s.com <= s.length) {
+            return bad(
+                format!(
+                    "segment `{}` centre of mass (m from the proximal joint)",
+                    s.name
+                ),
+                s.com,
+                "between 0 and the segment length",
+            );
+        }
+        let point_mass = s.mass * s.com * s.com;
+        if !(s.inertia.is_finite() && s.inertia > 0.0 && s.inertia >= point_mass * (1.0 - 1e-12)) {
+            return bad(
+                format!(
+                    "segment `{}` moment of inertia about the proximal joint (kg m^2)",
+                    s.name
+                ),
+                s.inertia,
+                "positive and at least m C^2 (parallel-axis theorem)",
+            );
+        }
+    }
+    Ok(())
 }

@@ -73,10 +73,12 @@ fn subs_memo(e: &Expr, map: &HashMap<Symbol, Expr>, memo: &mut HashMap<Expr, Exp
         Node::Num(_) => e.clone(),
         Node::Sym(s) => map.get(s).cloned().unwrap_or_else(|| e.clone()),
         Node::Add(c, ts) => Expr::add_all(
-            std::iter::once(Expr::num(*c)).chain(ts.iter().map(|(t, k)| subs_memo(t, map, memo).scale(*k))),
+            std::iter::once(Expr::num(*c))
+                .chain(ts.iter().map(|(t, k)| subs_memo(t, map, memo).scale(*k))),
         ),
         Node::Mul(c, fs) => Expr::mul_all(
-            std::iter::once(Expr::num(*c)).chain(fs.iter().map(|(b, k)| subs_memo(b, map, memo).powi(*k))),
+            std::iter::once(Expr::num(*c))
+                .chain(fs.iter().map(|(b, k)| subs_memo(b, map, memo).powi(*k))),
         ),
         Node::Sin(a) => subs_memo(a, map, memo).sin(),
         Node::Cos(a) => subs_memo(a, map, memo).cos(),
@@ -145,7 +147,12 @@ pub fn split_quadratic(e: &Expr, vars: &[Symbol]) -> QuadraticSplit {
             }
         }
     }
-    QuadraticSplit { constant, linear, square, cross }
+    QuadraticSplit {
+        constant,
+        linear,
+        square,
+        cross,
+    }
 }
 
 #[cfg(test)]

@@ -58,14 +58,20 @@ pub fn build_program(mech: &Mechanics) -> ModelProgram {
         }
         f.finish();
     }
-    for (name, e) in [("kinetic_energy", &mech.kinetic), ("potential_energy", &mech.potential)] {
+    for (name, e) in [
+        ("kinetic_energy", &mech.kinetic),
+        ("potential_energy", &mech.potential),
+    ] {
         let mut f = program.function(name, &defs);
         f.output(e);
         f.finish();
     }
     {
         let mut f = program.function("linearisation", &defs);
-        for e in flat(&mech.linear_mass).iter().chain(flat(&mech.linear_stiffness).iter()) {
+        for e in flat(&mech.linear_mass)
+            .iter()
+            .chain(flat(&mech.linear_stiffness).iter())
+        {
             f.output(e);
         }
         f.finish();

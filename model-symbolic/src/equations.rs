@@ -22,11 +22,29 @@ pub struct PrintedEquation {
 }
 
 fn eq(name: String, latex_name: String, group: &'static str, e: &Expr) -> PrintedEquation {
-    PrintedEquation { name, group, text: text(e), latex: latex(e), latex_name }
+    PrintedEquation {
+        name,
+        group,
+        text: text(e),
+        latex: latex(e),
+        latex_name,
+    }
 }
 
-fn note(name: String, latex_name: String, group: &'static str, text_form: &str, latex_form: &str) -> PrintedEquation {
-    PrintedEquation { name, group, text: text_form.to_string(), latex: latex_form.to_string(), latex_name }
+fn note(
+    name: String,
+    latex_name: String,
+    group: &'static str,
+    text_form: &str,
+    latex_form: &str,
+) -> PrintedEquation {
+    PrintedEquation {
+        name,
+        group,
+        text: text_form.to_string(),
+        latex: latex_form.to_string(),
+        latex_name,
+    }
 }
 
 /// All equations of a model in derivation order (1-based indices in names).
@@ -35,7 +53,12 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
     let mut out = Vec::new();
     out.push(eq("K".into(), "K".into(), "energy", &m.kinetic));
     out.push(eq("V".into(), "V".into(), "energy", &m.potential));
-    out.push(eq("L".into(), "\\mathcal{L}".into(), "energy", &m.lagrangian));
+    out.push(eq(
+        "L".into(),
+        "\\mathcal{L}".into(),
+        "energy",
+        &m.lagrangian,
+    ));
     out.push(eq("E".into(), "E = K + V".into(), "energy", &m.energy));
     match &m.hamiltonian {
         Some(h) => out.push(eq("H".into(), "H".into(), "energy", h)),
@@ -48,26 +71,56 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
         )),
     }
     for i in 0..n {
-        out.push(eq(format!("p{}", i + 1), format!("p_{{{}}}", i + 1), "momenta", &m.momentum_defs[i]));
+        out.push(eq(
+            format!("p{}", i + 1),
+            format!("p_{{{}}}", i + 1),
+            "momenta",
+            &m.momentum_defs[i],
+        ));
     }
     for i in 0..n {
-        out.push(eq(format!("EL{}", i + 1), format!("\\mathrm{{EL}}_{{{}}}", i + 1), "euler_lagrange", &m.euler_lagrange[i]));
+        out.push(eq(
+            format!("EL{}", i + 1),
+            format!("\\mathrm{{EL}}_{{{}}}", i + 1),
+            "euler_lagrange",
+            &m.euler_lagrange[i],
+        ));
     }
     for i in 0..n {
         for j in 0..n {
-            out.push(eq(format!("M[{}][{}]", i + 1, j + 1), format!("M_{{{}{}}}", i + 1, j + 1), "mass_matrix", &m.mass_matrix[i][j]));
+            out.push(eq(
+                format!("M[{}][{}]", i + 1, j + 1),
+                format!("M_{{{}{}}}", i + 1, j + 1),
+                "mass_matrix",
+                &m.mass_matrix[i][j],
+            ));
         }
     }
     for i in 0..n {
-        out.push(eq(format!("f{}", i + 1), format!("f_{{{}}}", i + 1), "forces", &m.forces[i]));
+        out.push(eq(
+            format!("f{}", i + 1),
+            format!("f_{{{}}}", i + 1),
+            "forces",
+            &m.forces[i],
+        ));
     }
     if let Some((sym, def)) = &m.delta0 {
-        out.push(eq(sym.name.to_string(), "\\Delta_{0}".into(), "accelerations", def));
+        out.push(eq(
+            sym.name.to_string(),
+            "\\Delta_{0}".into(),
+            "accelerations",
+            def,
+        ));
     }
     match &m.explicit_accelerations {
         Some(acc) => {
             for (i, a) in acc.iter().enumerate() {
-                out.push(eq(format!("theta{}''", i + 1), format!("\\ddot{{\\theta}}_{{{}}}", i + 1), "accelerations", a));
+                out.push(eq(
+                    format!("theta{}''", i + 1),
+                    format!("\\ddot{{\\theta}}_{{{}}}", i + 1),
+                    "accelerations",
+                    a,
+                ));
             }
         }
         None => out.push(note(
@@ -79,15 +132,37 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
         )),
     }
     if let Some(pf) = &m.paper_form {
-        out.push(note("theta1''".into(), "\\ddot{\\theta}_{1}".into(), "paper_form", "a1 - a2*omega1^2 - a3*omega2^2", "a_{1} - a_{2} \\dot{\\theta}_{1}^{2} - a_{3} \\dot{\\theta}_{2}^{2}"));
-        out.push(note("theta2''".into(), "\\ddot{\\theta}_{2}".into(), "paper_form", "a4 + a5*omega1^2 + a6*omega2^2", "a_{4} + a_{5} \\dot{\\theta}_{1}^{2} + a_{6} \\dot{\\theta}_{2}^{2}"));
+        out.push(note(
+            "theta1''".into(),
+            "\\ddot{\\theta}_{1}".into(),
+            "paper_form",
+            "a1 - a2*omega1^2 - a3*omega2^2",
+            "a_{1} - a_{2} \\dot{\\theta}_{1}^{2} - a_{3} \\dot{\\theta}_{2}^{2}",
+        ));
+        out.push(note(
+            "theta2''".into(),
+            "\\ddot{\\theta}_{2}".into(),
+            "paper_form",
+            "a4 + a5*omega1^2 + a6*omega2^2",
+            "a_{4} + a_{5} \\dot{\\theta}_{1}^{2} + a_{6} \\dot{\\theta}_{2}^{2}",
+        ));
         for (k, a) in pf.a.iter().enumerate() {
-            out.push(eq(format!("a{}", k + 1), format!("a_{{{}}}", k + 1), "paper_form", a));
+            out.push(eq(
+                format!("a{}", k + 1),
+                format!("a_{{{}}}", k + 1),
+                "paper_form",
+                a,
+            ));
         }
     }
     // The general form theta_i'' = a_i0 + sum_j a_ij w_j^2 through f = f0 + sum_j F_j w_j^2.
     for i in 0..n {
-        out.push(eq(format!("f0[{}]", i + 1), format!("f^{{(0)}}_{{{}}}", i + 1), "forces_split", &m.forces_gravity[i]));
+        out.push(eq(
+            format!("f0[{}]", i + 1),
+            format!("f^{{(0)}}_{{{}}}", i + 1),
+            "forces_split",
+            &m.forces_gravity[i],
+        ));
         for j in 0..n {
             out.push(eq(
                 format!("F[{}][{}]", i + 1, j + 1),
@@ -97,8 +172,10 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
             ));
         }
     }
-    let state_names: Vec<String> =
-        (0..n).map(|i| format!("theta{}", i + 1)).chain((0..n).map(|i| format!("omega{}", i + 1))).collect();
+    let state_names: Vec<String> = (0..n)
+        .map(|i| format!("theta{}", i + 1))
+        .chain((0..n).map(|i| format!("omega{}", i + 1)))
+        .collect();
     let state_latex: Vec<String> = (0..n)
         .map(|i| format!("\\theta_{{{}}}", i + 1))
         .chain((0..n).map(|i| format!("\\dot{{\\theta}}_{{{}}}", i + 1)))
@@ -109,7 +186,11 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
                 for (k, e) in row.iter().enumerate() {
                     out.push(eq(
                         format!("d(theta{}'')/d({})", i + 1, state_names[k]),
-                        format!("\\partial \\ddot{{\\theta}}_{{{}}} / \\partial {}", i + 1, state_latex[k]),
+                        format!(
+                            "\\partial \\ddot{{\\theta}}_{{{}}} / \\partial {}",
+                            i + 1,
+                            state_latex[k]
+                        ),
                         "jacobian",
                         e,
                     ));
@@ -126,10 +207,24 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
             ));
             for i in 0..n {
                 for k in 0..n {
-                    out.push(eq(format!("d(f{})/d({})", i + 1, state_names[k]), format!("\\partial f_{{{}}} / \\partial {}", i + 1, state_latex[k]), "jacobian", &m.dforces_dq[i][k]));
+                    out.push(eq(
+                        format!("d(f{})/d({})", i + 1, state_names[k]),
+                        format!("\\partial f_{{{}}} / \\partial {}", i + 1, state_latex[k]),
+                        "jacobian",
+                        &m.dforces_dq[i][k],
+                    ));
                 }
                 for k in 0..n {
-                    out.push(eq(format!("d(f{})/d({})", i + 1, state_names[n + k]), format!("\\partial f_{{{}}} / \\partial {}", i + 1, state_latex[n + k]), "jacobian", &m.dforces_dw[i][k]));
+                    out.push(eq(
+                        format!("d(f{})/d({})", i + 1, state_names[n + k]),
+                        format!(
+                            "\\partial f_{{{}}} / \\partial {}",
+                            i + 1,
+                            state_latex[n + k]
+                        ),
+                        "jacobian",
+                        &m.dforces_dw[i][k],
+                    ));
                 }
             }
             for k in 0..n {
@@ -137,7 +232,17 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
                     for j in i..n {
                         let e = &m.dmass_dq[k][i][j];
                         if !e.is_zero() {
-                            out.push(eq(format!("d(M[{}][{}])/d({})", i + 1, j + 1, state_names[k]), format!("\\partial M_{{{}{}}} / \\partial {}", i + 1, j + 1, state_latex[k]), "jacobian", e));
+                            out.push(eq(
+                                format!("d(M[{}][{}])/d({})", i + 1, j + 1, state_names[k]),
+                                format!(
+                                    "\\partial M_{{{}{}}} / \\partial {}",
+                                    i + 1,
+                                    j + 1,
+                                    state_latex[k]
+                                ),
+                                "jacobian",
+                                e,
+                            ));
                         }
                     }
                 }
@@ -146,12 +251,22 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
     }
     for i in 0..n {
         for j in 0..n {
-            out.push(eq(format!("M0[{}][{}]", i + 1, j + 1), format!("M^{{(0)}}_{{{}{}}}", i + 1, j + 1), "linearisation", &m.linear_mass[i][j]));
+            out.push(eq(
+                format!("M0[{}][{}]", i + 1, j + 1),
+                format!("M^{{(0)}}_{{{}{}}}", i + 1, j + 1),
+                "linearisation",
+                &m.linear_mass[i][j],
+            ));
         }
     }
     for i in 0..n {
         for j in 0..n {
-            out.push(eq(format!("K0[{}][{}]", i + 1, j + 1), format!("K^{{(0)}}_{{{}{}}}", i + 1, j + 1), "linearisation", &m.linear_stiffness[i][j]));
+            out.push(eq(
+                format!("K0[{}][{}]", i + 1, j + 1),
+                format!("K^{{(0)}}_{{{}{}}}", i + 1, j + 1),
+                "linearisation",
+                &m.linear_stiffness[i][j],
+            ));
         }
     }
     out

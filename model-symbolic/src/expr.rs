@@ -54,11 +54,19 @@ pub struct Symbol {
 impl Symbol {
     /// A parameter symbol.
     pub fn param(name: &str) -> Symbol {
-        Symbol { name: name.into(), kind: SymbolKind::Param, index: 0 }
+        Symbol {
+            name: name.into(),
+            kind: SymbolKind::Param,
+            index: 0,
+        }
     }
     /// A symbol of the given kind and index.
     pub fn new(name: &str, kind: SymbolKind, index: usize) -> Symbol {
-        Symbol { name: name.into(), kind, index }
+        Symbol {
+            name: name.into(),
+            kind,
+            index,
+        }
     }
 }
 
@@ -107,7 +115,8 @@ pub struct Expr(Rc<Inner>);
 
 impl PartialEq for Expr {
     fn eq(&self, other: &Self) -> bool {
-        Rc::ptr_eq(&self.0, &other.0) || (self.0.hash == other.0.hash && self.0.node == other.0.node)
+        Rc::ptr_eq(&self.0, &other.0)
+            || (self.0.hash == other.0.hash && self.0.node == other.0.node)
     }
 }
 impl Eq for Expr {}
@@ -251,7 +260,10 @@ impl Expr {
     fn make(node: Node) -> Expr {
         let mut h = DefaultHasher::new();
         node.hash(&mut h);
-        Expr(Rc::new(Inner { node, hash: h.finish() }))
+        Expr(Rc::new(Inner {
+            node,
+            hash: h.finish(),
+        }))
     }
 
     /// The node.
@@ -352,8 +364,11 @@ impl Expr {
                 }
             }
         }
-        let terms: Vec<(Expr, Num)> =
-            terms.into_iter().filter(|(_, c)| !c.is_zero()).map(|(k, c)| (k.0, c)).collect();
+        let terms: Vec<(Expr, Num)> = terms
+            .into_iter()
+            .filter(|(_, c)| !c.is_zero())
+            .map(|(k, c)| (k.0, c))
+            .collect();
         match (terms.len(), constant.is_zero()) {
             (0, _) => Expr::num(constant),
             (1, true) => {
@@ -466,7 +481,11 @@ impl Expr {
     /// sin(self), with a canonical argument.
     pub fn sin(&self) -> Expr {
         if let Some(n) = self.as_num() {
-            return if n.is_zero() { Expr::zero() } else { Expr::float(n.to_f64().sin()) };
+            return if n.is_zero() {
+                Expr::zero()
+            } else {
+                Expr::float(n.to_f64().sin())
+            };
         }
         if self.has_negative_lead() {
             return Expr::make(Node::Sin(self.neg())).scale(Num::MINUS_ONE);
@@ -477,7 +496,11 @@ impl Expr {
     /// cos(self), with a canonical argument.
     pub fn cos(&self) -> Expr {
         if let Some(n) = self.as_num() {
-            return if n.is_zero() { Expr::one() } else { Expr::float(n.to_f64().cos()) };
+            return if n.is_zero() {
+                Expr::one()
+            } else {
+                Expr::float(n.to_f64().cos())
+            };
         }
         if self.has_negative_lead() {
             return Expr::make(Node::Cos(self.neg()));

@@ -102,7 +102,10 @@ pub struct Function {
 impl Function {
     /// Number of sine and cosine evaluations in the body.
     pub fn trig_count(&self) -> usize {
-        self.body.iter().filter(|op| matches!(op, Op::Sin(_) | Op::Cos(_))).count()
+        self.body
+            .iter()
+            .filter(|op| matches!(op, Op::Sin(_) | Op::Cos(_)))
+            .count()
     }
 }
 
@@ -132,11 +135,18 @@ impl ModelProgram {
     }
 
     /// Starts a function; derived symbols are lowered through `definitions`.
-    pub fn function<'a>(&'a mut self, name: &str, definitions: &'a HashMap<Symbol, Expr>) -> FunctionBuilder<'a> {
+    pub fn function<'a>(
+        &'a mut self,
+        name: &str,
+        definitions: &'a HashMap<Symbol, Expr>,
+    ) -> FunctionBuilder<'a> {
         FunctionBuilder {
             program: self,
             definitions,
-            function: Function { name: name.to_string(), ..Function::default() },
+            function: Function {
+                name: name.to_string(),
+                ..Function::default()
+            },
             keys: HashMap::new(),
             memo: HashMap::new(),
         }
@@ -151,9 +161,15 @@ impl ModelProgram {
     pub fn eval_prelude(&self, param: &dyn Fn(&str) -> f64) -> Vec<f64> {
         let mut vals: Vec<f64> = Vec::with_capacity(self.prelude.len());
         for op in &self.prelude {
-            let v = eval_op(op, &vals, &[], &|i| match i {
-                _ => unreachable!("the prelude has no state inputs: {i:?}"),
-            }, param);
+            let v = eval_op(
+                op,
+                &vals,
+                &[],
+                &|i| match i {
+                    _ => unreachable!("the prelude has no state inputs: {i:?}"),
+                },
+                param,
+            );
             vals.push(v);
         }
         vals
@@ -161,11 +177,18 @@ impl ModelProgram {
 
     /// Interprets function `name` with a prelude from [`ModelProgram::eval_prelude`]
     /// and the state inputs; returns its outputs.
-    pub fn eval(&self, name: &str, prelude: &[f64], input: &dyn Fn(&Input) -> f64) -> Option<Vec<f64>> {
+    pub fn eval(
+        &self,
+        name: &str,
+        prelude: &[f64],
+        input: &dyn Fn(&Input) -> f64,
+    ) -> Option<Vec<f64>> {
         let f = self.get(name)?;
         let mut vals: Vec<f64> = Vec::with_capacity(f.body.len());
         for op in &f.body {
-            let v = eval_op(op, prelude, &vals, input, &|p| panic!("parameter {p} outside the prelude"));
+            let v = eval_op(op, prelude, &vals, input, &|p| {
+                panic!("parameter {p} outside the prelude")
+            });
             vals.push(v);
         }
         Some(
@@ -180,7 +203,13 @@ impl ModelProgram {
     }
 }
 
-fn eval_op(op: &Op, pre: &[f64], local: &[f64], input: &dyn Fn(&Input) -> f64, param: &dyn Fn(&str) -> f64) -> f64 {
+fn eval_op(
+    op: &Op,
+    pre: &[f64],
+    local: &[f64],
+    input: &dyn Fn(&Input) -> f64,
+    param: &dyn Fn(&str) -> f64,
+) -> f64 {
     let get = |v: &Value| match v {
         Value::Pre(i) => pre[*i],
         Value::Local(i) => local[*i],
@@ -270,7 +299,11 @@ impl FunctionBuilder<'_> {
                     .map(|(t, k)| (t.depends_on_state(), self.lower(t), k.to_f64()))
                     .collect();
                 parts.sort_by_key(|(state, _, _)| *state);
-                let mut acc: Option<Value> = if c.is_zero() { None } else { Some(self.constant(c.to_f64())) };
+                let mut acc: Option<Value> = if c.is_zero() {
+                    None
+                } else {
+                    Some(self.constant(c.to_f64()))
+                };
                 for (_, v, k) in parts {
                     let magnitude = if k.abs() == 1.0 {
                         v
@@ -303,8 +336,11 @@ impl FunctionBuilder<'_> {
                 numer.sort_by_key(|(s, _)| *s);
                 denom.sort_by_key(|(s, _)| *s);
                 let coeff = c.to_f64();
-                let mut acc: Option<Value> =
-                    if coeff.abs() == 1.0 { None } else { Some(self.constant(coeff.abs())) };
+                let mut acc: Option<Value> = if coeff.abs() == 1.0 {
+                    None
+                } else {
+                    Some(self.constant(coeff.abs()))
+                };
                 for (_, v) in numer {
                     acc = Some(match acc {
                         None => v,

@@ -129,13 +129,18 @@ pub struct Mechanics {
 pub fn derive(spec: &ChainSpec) -> Mechanics {
     let n = spec.segments.len();
     assert!(n >= 1, "a chain needs at least one segment");
-    let coordinates: Vec<Symbol> =
-        (0..n).map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Coordinate, i)).collect();
-    let velocities: Vec<Symbol> =
-        (0..n).map(|i| Symbol::new(&format!("omega{}", i + 1), SymbolKind::Velocity, i)).collect();
-    let accelerations: Vec<Symbol> =
-        (0..n).map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Acceleration, i)).collect();
-    let momenta: Vec<Symbol> = (0..n).map(|i| Symbol::new(&format!("p{}", i + 1), SymbolKind::Momentum, i)).collect();
+    let coordinates: Vec<Symbol> = (0..n)
+        .map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Coordinate, i))
+        .collect();
+    let velocities: Vec<Symbol> = (0..n)
+        .map(|i| Symbol::new(&format!("omega{}", i + 1), SymbolKind::Velocity, i))
+        .collect();
+    let accelerations: Vec<Symbol> = (0..n)
+        .map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Acceleration, i))
+        .collect();
+    let momenta: Vec<Symbol> = (0..n)
+        .map(|i| Symbol::new(&format!("p{}", i + 1), SymbolKind::Momentum, i))
+        .collect();
     let th: Vec<Expr> = coordinates.iter().cloned().map(Expr::sym).collect();
     let w: Vec<Expr> = velocities.iter().cloned().map(Expr::sym).collect();
     let g = spec.gravity.clone();
@@ -165,14 +170,31 @@ pub fn derive(spec: &ChainSpec) -> Mechanics {
         let vp2 = combine_trig(&(&vx.powi(2) + &vy.powi(2)));
         let vp_dot_e = combine_trig(&(&(&vx * &ci) + &(&vy * &si)));
         kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), seg.mass.clone(), vp2]));
-        kinetic_parts.push(Expr::mul_all([seg.mass.clone(), seg.com.clone(), w[i].clone(), vp_dot_e]));
-        kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), joint_inertia[i].clone(), w[i].powi(2)]));
+        kinetic_parts.push(Expr::mul_all([
+            seg.mass.clone(),
+            seg.com.clone(),
+            w[i].clone(),
+            vp_dot_e,
+        ]));
+        kinetic_parts.push(Expr::mul_all([
+            Expr::rat(1, 2),
+            joint_inertia[i].clone(),
+            w[i].powi(2),
+        ]));
         // V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i)  (y up).
         let y_com = &y - &(&seg.com * &ci);
         potential_parts.push(Expr::mul_all([g.clone(), seg.mass.clone(), y_com]));
         // The next joint: distal end of this segment.
-        joint_vx.push(Expr::mul_all([seg.length.clone(), ci.clone(), w[i].clone()]));
-        joint_vy.push(Expr::mul_all([seg.length.clone(), si.clone(), w[i].clone()]));
+        joint_vx.push(Expr::mul_all([
+            seg.length.clone(),
+            ci.clone(),
+            w[i].clone(),
+        ]));
+        joint_vy.push(Expr::mul_all([
+            seg.length.clone(),
+            si.clone(),
+            w[i].clone(),
+        ]));
         joint_y.push((&seg.length * &ci).neg());
     }
     let kinetic = combine_trig(&Expr::add_all(kinetic_parts));
@@ -196,10 +218,18 @@ pub fn derive(spec: &ChainSpec) -> Mechanics {
         .collect();
 
     // M q'' = f.
-    let no_acc: HashMap<Symbol, Expr> = accelerations.iter().map(|a| (a.clone(), Expr::zero())).collect();
-    let mass_matrix: Vec<Vec<Expr>> =
-        euler_lagrange.iter().map(|el| accelerations.iter().map(|a| diff(el, a)).collect()).collect();
-    let forces: Vec<Expr> = euler_lagrange.iter().map(|el| substitute(el, &no_acc).neg()).collect();
+    let no_acc: HashMap<Symbol, Expr> = accelerations
+        .iter()
+        .map(|a| (a.clone(), Expr::zero()))
+        .collect();
+    let mass_matrix: Vec<Vec<Expr>> = euler_lagrange
+        .iter()
+        .map(|el| accelerations.iter().map(|a| diff(el, a)).collect())
+        .collect();
+    let forces: Vec<Expr> = euler_lagrange
+        .iter()
+        .map(|el| substitute(el, &no_acc).neg())
+        .collect();
     let mut forces_gravity = Vec::new();
     let mut forces_velocity_squared = Vec::new();
     for f in &forces {
@@ -209,22 +239,41 @@ pub fn derive(spec: &ChainSpec) -> Mechanics {
         forces_velocity_squared.push(split.square);
     }
 
-    let dforces_dq: Vec<Vec<Expr>> = forces.iter().map(|f| coordinates.iter().map(|c| diff(f, c)).collect()).collect();
-    let dforces_dw: Vec<Vec<Expr>> = forces.iter().map(|f| velocities.iter().map(|v| diff(f, v)).collect()).collect();
+    let dforces_dq: Vec<Vec<Expr>> = forces
+        .iter()
+        .map(|f| coordinates.iter().map(|c| diff(f, c)).collect())
+        .collect();
+    let dforces_dw: Vec<Vec<Expr>> = forces
+        .iter()
+        .map(|f| velocities.iter().map(|v| diff(f, v)).collect())
+        .collect();
     let dmass_dq: Vec<Vec<Vec<Expr>>> = coordinates
         .iter()
-        .map(|c| mass_matrix.iter().map(|row| row.iter().map(|m| diff(m, c)).collect()).collect())
+        .map(|c| {
+            mass_matrix
+                .iter()
+                .map(|row| row.iter().map(|m| diff(m, c)).collect())
+                .collect()
+        })
         .collect();
 
     // Linearisation about q = 0, w = 0 (Eq. 33-34).
-    let at_rest: HashMap<Symbol, Expr> = coordinates.iter().map(|c| (c.clone(), Expr::zero())).collect();
-    let linear_mass: Vec<Vec<Expr>> =
-        mass_matrix.iter().map(|row| row.iter().map(|m| substitute(m, &at_rest)).collect()).collect();
+    let at_rest: HashMap<Symbol, Expr> = coordinates
+        .iter()
+        .map(|c| (c.clone(), Expr::zero()))
+        .collect();
+    let linear_mass: Vec<Vec<Expr>> = mass_matrix
+        .iter()
+        .map(|row| row.iter().map(|m| substitute(m, &at_rest)).collect())
+        .collect();
     let linear_stiffness: Vec<Vec<Expr>> = coordinates
         .iter()
         .map(|ci| {
             let dv = diff(&potential, ci);
-            coordinates.iter().map(|cj| substitute(&diff(&dv, cj), &at_rest)).collect()
+            coordinates
+                .iter()
+                .map(|cj| substitute(&diff(&dv, cj), &at_rest))
+                .collect()
         })
         .collect();
 
@@ -271,7 +320,12 @@ fn derive_one_segment_forms(mech: &mut Mechanics) {
     let acc = &mech.forces[0] * &inv_m;
     let p = Expr::sym(mech.momenta[0].clone());
     let hamiltonian = &Expr::mul_all([Expr::rat(1, 2), p.powi(2), inv_m]) + &mech.potential;
-    let state: Vec<Symbol> = mech.coordinates.iter().chain(&mech.velocities).cloned().collect();
+    let state: Vec<Symbol> = mech
+        .coordinates
+        .iter()
+        .chain(&mech.velocities)
+        .cloned()
+        .collect();
     let jac = vec![state.iter().map(|x| diff(&acc, x)).collect()];
     mech.explicit_accelerations = Some(vec![acc]);
     mech.hamiltonian = Some(hamiltonian);
@@ -311,12 +365,20 @@ fn derive_two_segment_forms(mech: &mut Mechanics) {
     let hamiltonian = &Expr::mul_all([Expr::rat(1, 2), quad, inv_delta.clone()]) + &mech.potential;
 
     // Jacobian through Delta0: d/dx e = de/dx + de/dDelta0 * dDelta0/dx.
-    let state: Vec<Symbol> = mech.coordinates.iter().chain(&mech.velocities).cloned().collect();
+    let state: Vec<Symbol> = mech
+        .coordinates
+        .iter()
+        .chain(&mech.velocities)
+        .cloned()
+        .collect();
     let jac: Vec<Vec<Expr>> = accs
         .iter()
         .map(|acc| {
             let d_by_delta = diff(acc, &delta_sym);
-            state.iter().map(|x| &diff(acc, x) + &(&d_by_delta * &diff(&delta_def, x))).collect()
+            state
+                .iter()
+                .map(|x| &diff(acc, x) + &(&d_by_delta * &diff(&delta_def, x)))
+                .collect()
         })
         .collect();
 
@@ -361,7 +423,17 @@ impl Mechanics {
         let n = self.dof;
         let mut rows = Vec::new();
         for i in 0..n {
-            rows.push((0..2 * n).map(|j| if j == n + i { Expr::one() } else { Expr::zero() }).collect());
+            rows.push(
+                (0..2 * n)
+                    .map(|j| {
+                        if j == n + i {
+                            Expr::one()
+                        } else {
+                            Expr::zero()
+                        }
+                    })
+                    .collect(),
+            );
         }
         rows.extend(block.iter().cloned());
         Some(rows)

@@ -182,10 +182,18 @@ impl PartialOrd for Num {
 impl Ord for Num {
     fn cmp(&self, other: &Self) -> Ordering {
         match (*self, *other) {
-            (Num::Rat(a, b), Num::Rat(c, d)) => ((a as i128) * (d as i128)).cmp(&((c as i128) * (b as i128))),
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                ((a as i128) * (d as i128)).cmp(&((c as i128) * (b as i128)))
+            }
             (Num::Float(x), Num::Float(y)) => x.total_cmp(&y),
-            (Num::Rat(..), Num::Float(_)) => self.to_f64().total_cmp(&other.to_f64()).then(Ordering::Less),
-            (Num::Float(_), Num::Rat(..)) => self.to_f64().total_cmp(&other.to_f64()).then(Ordering::Greater),
+            (Num::Rat(..), Num::Float(_)) => self
+                .to_f64()
+                .total_cmp(&other.to_f64())
+                .then(Ordering::Less),
+            (Num::Float(_), Num::Rat(..)) => self
+                .to_f64()
+                .total_cmp(&other.to_f64())
+                .then(Ordering::Greater),
         }
     }
 }

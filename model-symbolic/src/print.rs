@@ -43,10 +43,14 @@ pub fn symbol_latex(s: &Symbol) -> String {
         _ => stem,
     };
     let greek = [
-        "alpha", "beta", "gamma", "delta", "epsilon", "theta", "lambda", "mu", "rho", "sigma", "tau", "phi",
-        "omega", "Delta", "Gamma", "Theta", "Lambda", "Omega",
+        "alpha", "beta", "gamma", "delta", "epsilon", "theta", "lambda", "mu", "rho", "sigma",
+        "tau", "phi", "omega", "Delta", "Gamma", "Theta", "Lambda", "Omega",
     ];
-    let mut base = if greek.contains(&stem) { format!("\\{stem}") } else { stem.to_string() };
+    let mut base = if greek.contains(&stem) {
+        format!("\\{stem}")
+    } else {
+        stem.to_string()
+    };
     match s.kind {
         SymbolKind::Velocity => base = format!("\\dot{{{base}}}"),
         SymbolKind::Acceleration => base = format!("\\ddot{{{base}}}"),
@@ -102,8 +106,14 @@ fn common_factors(terms: &[(Expr, Num)]) -> BTreeMap<Expr, i32> {
 }
 
 fn render_sum(e: &Expr, style: Style) -> String {
-    let Node::Add(constant, terms) = e.node() else { unreachable!() };
-    let common = if constant.is_zero() && terms.len() > 1 { common_factors(terms) } else { BTreeMap::new() };
+    let Node::Add(constant, terms) = e.node() else {
+        unreachable!()
+    };
+    let common = if constant.is_zero() && terms.len() > 1 {
+        common_factors(terms)
+    } else {
+        BTreeMap::new()
+    };
     let mut inner_terms: Vec<(Num, Vec<(Expr, i32)>)> = terms
         .iter()
         .map(|(t, c)| {
@@ -123,7 +133,9 @@ fn render_sum(e: &Expr, style: Style) -> String {
         inner_terms.sort_by(|a, b| crate::expr::term_order(&as_expr(&a.1), &as_expr(&b.1)));
     }
     // Pull a common sign out when every term is negative.
-    let all_negative = !inner_terms.is_empty() && inner_terms.iter().all(|(c, _)| c.is_negative()) && !common.is_empty();
+    let all_negative = !inner_terms.is_empty()
+        && inner_terms.iter().all(|(c, _)| c.is_negative())
+        && !common.is_empty();
     let mut body = String::new();
     if !constant.is_zero() {
         body.push_str(&render_num(*constant, style));
@@ -145,7 +157,11 @@ fn render_sum(e: &Expr, style: Style) -> String {
         return body;
     }
     let common: Vec<(Expr, i32)> = common.into_iter().collect();
-    let outer_coeff = if all_negative { Num::MINUS_ONE } else { Num::ONE };
+    let outer_coeff = if all_negative {
+        Num::MINUS_ONE
+    } else {
+        Num::ONE
+    };
     let grouped = match style {
         Style::Text => format!("({body})"),
         Style::Latex => format!("\\left({body}\\right)"),
@@ -168,7 +184,12 @@ fn render_term(c: Num, factors: &[(Expr, i32)], style: Style) -> String {
 }
 
 /// Renders c * factors (* group), with negative powers as a denominator.
-fn render_term_with(c: Num, factors: &[(Expr, i32)], group: Option<String>, style: Style) -> String {
+fn render_term_with(
+    c: Num,
+    factors: &[(Expr, i32)],
+    group: Option<String>,
+    style: Style,
+) -> String {
     let (num_coeff, den_coeff, negative) = match c {
         Num::Rat(p, q) => (Num::Rat(p.abs(), 1), Num::Rat(q, 1), p < 0),
         Num::Float(x) => (Num::Float(x.abs()), Num::ONE, x < 0.0),
@@ -193,7 +214,11 @@ fn render_term_with(c: Num, factors: &[(Expr, i32)], group: Option<String>, styl
         numer.push(g);
     }
     let sep = if style == Style::Text { "*" } else { " " };
-    let numer_s = if numer.is_empty() { "1".to_string() } else { numer.join(sep) };
+    let numer_s = if numer.is_empty() {
+        "1".to_string()
+    } else {
+        numer.join(sep)
+    };
     let body = if denom.is_empty() {
         numer_s
     } else {
@@ -235,7 +260,11 @@ fn render_atom(b: &Expr, style: Style) -> String {
             Style::Latex => symbol_latex(s),
         },
         Node::Sin(a) | Node::Cos(a) => {
-            let f = if matches!(b.node(), Node::Sin(_)) { "sin" } else { "cos" };
+            let f = if matches!(b.node(), Node::Sin(_)) {
+                "sin"
+            } else {
+                "cos"
+            };
             match style {
                 Style::Text => format!("{f}({})", render(a, style)),
                 Style::Latex => format!("\\{f}\\left({}\\right)", render(a, style)),

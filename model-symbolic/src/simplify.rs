@@ -60,9 +60,12 @@ pub fn combine_trig(e: &Expr) -> Expr {
                 // cos(u)^2 + sin(u)^2 = 1
                 if k >= 2 {
                     let sin_u = u.sin();
-                    if let Some(partner) = adjust(f, cos_u, -2).and_then(|g| adjust(&g, &sin_u, 2)) {
+                    if let Some(partner) = adjust(f, cos_u, -2).and_then(|g| adjust(&g, &sin_u, 2))
+                    {
                         if pool.get(&partner) == Some(c) {
-                            let result = adjust(f, cos_u, -2).map(|g| from_factors(&g)).unwrap_or_else(Expr::one);
+                            let result = adjust(f, cos_u, -2)
+                                .map(|g| from_factors(&g))
+                                .unwrap_or_else(Expr::one);
                             rewrite = Some((f.clone(), partner, *c, result));
                             break 'search;
                         }
@@ -80,7 +83,9 @@ pub fn combine_trig(e: &Expr) -> Expr {
                         .and_then(|g| adjust(&g, &sin_v, 1));
                     if let Some(partner) = partner {
                         if pool.get(&partner) == Some(c) {
-                            let rest = adjust(f, cos_u, -1).and_then(|g| adjust(&g, cos_v, -1)).unwrap_or_default();
+                            let rest = adjust(f, cos_u, -1)
+                                .and_then(|g| adjust(&g, cos_v, -1))
+                                .unwrap_or_default();
                             let result = &from_factors(&rest) * &(u - v).cos();
                             rewrite = Some((f.clone(), partner, *c, result));
                             break 'search;

@@ -1,0 +1,271 @@
+//! Meaning checks of a declaration, producing the model specification for
+//! `model-symbolic`. Every mistake is a `syn::Error` at the offending token, saying
+//! what is allowed; all errors are collected and reported together.
+
+use crate::ast::{ModelDecl, Value};
+use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec, Symbol};
+use std::collections::HashMap;
+use syn::Ident;
+
+/// The keys a segment accepts.
+pub const SEGMENT_KEYS: [&str; 5] = ["length", "mass", "com", "inertia", "inertia_cm"];
+
+/// Which quantity a parameter symbol fills, for the generated `from_chain`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Role {
+    Gravity,
+    Length(usize),
+    Mass(usize),
+    Com(usize),
+    /// Inertia about the proximal joint of segment i.
+    InertiaJoint(usize),
+    /// Inertia about the centre of mass of segment i.
+    InertiaCm(usize),
+}
+
+/// A validated model.
+pub struct Validated {
+    pub spec: ChainSpec,
+    /// Parameter names in first-use order, each with its roles.
+    pub params: Vec<(Ident, Vec<Role>)>,
+    pub segment_names: Vec<Ident>,
+}
+
+fn reserved(name: &str) -> bool {
+    let stem_digits = |stem: &str| {
+        name.strip_prefix(stem)
+            .is_some_and(|rest| !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()))
+    };
+    stem_digits("theta")
+        || stem_digits("omega")
+        || stem_digits("p")
+        || name == "Delta0"
+        || name == "self"
+}
+
+struct Collector {
+    errors: Option<syn::Error>,
+}
+
+impl Collector {
+    fn push(&mut self, e: syn::Error) {
+        match &mut self.errors {
+            Some(all) => all.combine(e),
+            None => self.errors = Some(e),
+        }
+    }
+}
+
+/// Checks the declaration and builds the specification.
+pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
+    let mut errs = Collector { errors: None };
+    let mut params: Vec<(Ident, Vec<Role>)> = Vec::new();
+    let use_value = |v: &Value,
+                     role: Role,
+                     params: &mut Vec<(Ident, Vec<Role>)>,
+                     errs: &mut Collector|
+     -> Expr {
+        match v {
+            Value::Literal(x, _) => Expr::float(*x),
+            Value::Symbol(id) => {
+                let name = id.to_string();
+                if reserved(&name) {
+                    errs.push(syn::Error::new(
+                        id.span(),
+                        format!("`{name}` is reserved for the generated coordinates, velocities, momenta and Delta0; choose another parameter name"),
+                    ));
+                }
+                match params.iter_mut().find(|(p, _)| *p == *id) {
+                    Some((_, roles)) => roles.push(role),
+                    None => params.push((id.clone(), vec![role])),
+                }
+                Expr::sym(Symbol::param(&name))
+            }
+        }
+    };
+
+    let gravity = match decl.gravity.as_slice() {
+        [] => {
+            errs.push(syn::Error::new(
+                decl.name.span(),
+                format!("model `{}` has no gravity: add `gravity: g;` (a parameter) or `gravity: 9.81;` (m/s^2)", decl.name),
+            ));
+            Expr::zero()
+        }
+        [(_, v), rest @ ..] => {
+            for (kw, _) in rest {
+                errs.push(syn::Error::new(
+                    kw.span(),
+                    "`gravity` is given more than once",
+                ));
+            }
+            if let Value::Literal(x, span) = v {
+                if !(*x > 0.0 && x.is_finite()) {
+                    errs.push(syn::Error::new(
+                        *span,
+                        format!("gravity must be positive (m/s^2), got {x}"),
+                    ));
+                }
+            }
+            use_value(v, Role::Gravity, &mut params, &mut errs)
+        }
+    };
+
+    if decl.segments.is_empty() {
+        errs.push(syn::Error::new(
+            decl.name.span(),
+            format!("model `{}` has no segments: add at least one `segment NAME {{ length: .., mass: .., com: .., inertia: .. }}`", decl.name),
+        ));
+    }
+
+    let mut segment_names: Vec<Ident> = Vec::new();
+    let mut segments = Vec::new();
+    for (i, seg) in decl.segments.iter().enumerate() {
+        if let Some(first) = segment_names.iter().find(|n| **n == seg.name) {
+            let mut e = syn::Error::new(
+                seg.name.span(),
+                format!(
+                    "segment name `{}` is used twice; segment names must be unique",
+                    seg.name
+                ),
+            );
+            e.combine(syn::Error::new(first.span(), "first used here"));
+            errs.push(e);
+        }
+        segment_names.push(seg.name.clone());
+        let mut seen: HashMap<String, &Ident> = HashMap::new();
+        let mut get: HashMap<&'static str, &Value> = HashMap::new();
+        for field in &seg.fields {
+            let key = field.key.to_string();
+            let Some(&known) = SEGMENT_KEYS.iter().find(|k| **k == key) else {
+                errs.push(syn::Error::new(
+                    field.key.span(),
+                    format!("unknown key `{key}` in segment `{}`; allowed keys: length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)", seg.name),
+                ));
+                continue;
+            };
+            // inertia and inertia_cm are one field given two ways.
+            let slot = if known == "inertia_cm" {
+                "inertia"
+            } else {
+                known
+            };
+            if let Some(prev) = seen.get(slot) {
+                let what = if **prev == field.key {
+                    format!("`{key}` is given twice")
+                } else {
+                    format!("`{key}` conflicts with `{prev}`: give the moment of inertia once, about the proximal joint (`inertia`) or about the centre of mass (`inertia_cm`)")
+                };
+                errs.push(syn::Error::new(
+                    field.key.span(),
+                    format!("{what} in segment `{}`", seg.name),
+                ));
+                continue;
+            }
+            seen.insert(slot.to_string(), &field.key);
+            get.insert(known, &field.value);
+        }
+        for required in ["length", "mass", "com"] {
+            if !get.contains_key(required) {
+                errs.push(syn::Error::new(
+                    seg.name.span(),
+                    format!("segment `{}` is missing `{required}`", seg.name),
+                ));
+            }
+        }
+        if !get.contains_key("inertia") && !get.contains_key("inertia_cm") {
+            errs.push(syn::Error::new(
+                seg.name.span(),
+                format!("segment `{}` is missing `inertia` (about the proximal joint) or `inertia_cm` (about the centre of mass)", seg.name),
+            ));
+        }
+        let literal = |k: &str| match get.get(k) {
+            Some(Value::Literal(x, s)) => Some((*x, *s)),
+            _ => None,
+        };
+        for (k, what) in [("length", "length (m)"), ("mass", "mass (kg)")] {
+            if let Some((x, span)) = literal(k) {
+                if !(x > 0.0 && x.is_finite()) {
+                    errs.push(syn::Error::new(
+                        span,
+                        format!(
+                            "the {what} of segment `{}` must be positive, got {x}",
+                            seg.name
+                        ),
+                    ));
+                }
+            }
+        }
+        for k in ["inertia", "inertia_cm"] {
+            if let Some((x, span)) = literal(k) {
+                let ok = if k == "inertia" { x > 0.0 } else { x >= 0.0 };
+                if !ok || !x.is_finite() {
+                    errs.push(syn::Error::new(
+                        span,
+                        format!(
+                            "the moment of inertia (kg m^2) of segment `{}` must be {}, got {x}",
+                            seg.name,
+                            if k == "inertia" {
+                                "positive"
+                            } else {
+                                "non-negative"
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some((c, span)) = literal("com") {
+            let length = literal("length").map(|(l, _)| l);
+            let outside = c < 0.0 || !c.is_finite() || length.is_some_and(|l| c > l);
+            if outside {
+                let range = match length {
+                    Some(l) => format!("between 0 and the segment's length {l} m"),
+                    None => "at least 0 m (and at most the segment's length)".to_string(),
+                };
+                errs.push(syn::Error::new(span, format!("the centre of mass of segment `{}` lies outside the segment: `com` is measured from the proximal joint and must be {range}, got {c}", seg.name)));
+            }
+        }
+        let mut expr = |k: &str, role: Role| -> Expr {
+            match get.get(k) {
+                Some(v) => use_value(v, role, &mut params, &mut errs),
+                None => Expr::one(),
+            }
+        };
+        let length = expr("length", Role::Length(i));
+        let mass = expr("mass", Role::Mass(i));
+        let com = expr("com", Role::Com(i));
+        let (inertia, reference) = if get.contains_key("inertia_cm") {
+            (
+                expr("inertia_cm", Role::InertiaCm(i)),
+                InertiaReference::CentreOfMass,
+            )
+        } else {
+            (
+                expr("inertia", Role::InertiaJoint(i)),
+                InertiaReference::ProximalJoint,
+            )
+        };
+        segments.push(SegmentSpec {
+            name: seg.name.to_string(),
+            length,
+            mass,
+            com,
+            inertia,
+            inertia_reference: reference,
+        });
+    }
+
+    if let Some(e) = errs.errors {
+        return Err(e);
+    }
+    Ok(Validated {
+        spec: ChainSpec {
+            name: decl.name.to_string(),
+            gravity,
+            segments,
+        },
+        params,
+        segment_names,
+    })
+}
