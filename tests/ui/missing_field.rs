@@ -1,0 +1,10 @@
+use model_core::limb_model;
+
+limb_model! {
+    pub Leg {
+        gravity: g;
+        segment thigh { length: l1, com: c1, inertia: i1 }
+    }
+}
+
+fn main() {}
