@@ -401,10 +401,12 @@ fn parse_heel_strikes(text: &str) -> Result<(Vec<f64>, Vec<f64>), AsymmetryError
 /// one per cycle (s).
 ///
 /// This is the event the paper proposes for the model in Section 7.2.2 (the moment
-/// each leg reaches theta1,max). In real walking peak hip flexion comes shortly
-/// before initial contact (late swing), so these times run a few per cent of the cycle
-/// early; the offset is alike on both sides and largely cancels in the heel-strike PD,
-/// but use measured events when there are any. Method: the hip angle minus its mean
+/// each leg reaches theta1,max). In real walking peak hip flexion comes in late swing,
+/// before initial contact: in the fixture trial (`fixtures/treadmill_walking.c3d`)
+/// 0.14 to 0.16 of the cycle before the recorded foot strike. The offset is alike on
+/// both sides and cancels in the heel-strike PD to within its spread (0.497 +- 0.009
+/// from detected events against 0.493 +- 0.004 from the recorded ones in that
+/// trial), but these are not heel strikes: use measured events when there are any. Method: the hip angle minus its mean
 /// is treated as theta1 of [`crate::gait`]: turning points located by parabolic
 /// interpolation, those within 20 % of the half-range of the mean dropped (jitter
 /// around the mean crossing), same-side ones merged to the farthest, and the forward

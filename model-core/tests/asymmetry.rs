@@ -358,6 +358,32 @@ fn c3d_phase_analysis() {
             );
         }
     }
+
+    // Heel strikes detected from peak hip flexion instead of the recorded ones: the
+    // events run early (late swing) but alike on both sides, so the PD agrees.
+    let detected = MeasuredGait {
+        left_heel_strikes_s: detect_heel_strikes(&g.time_s, &g.left_hip_deg).unwrap(),
+        right_heel_strikes_s: detect_heel_strikes(&g.time_s, &g.right_hip_deg).unwrap(),
+        ..g.clone()
+    };
+    for (d, h) in detected
+        .left_heel_strikes_s
+        .iter()
+        .zip(&g.left_heel_strikes_s)
+    {
+        let early = (h - d) / r.stride_time_s.mean;
+        assert!(
+            (0.1..0.2).contains(&early),
+            "peak hip flexion {early} of a cycle early"
+        );
+    }
+    let rd = analyse(&detected, &AsymmetryOptions::default()).unwrap();
+    let dh = rd.pd_heel_strike;
+    println!(
+        "detected events: heel-strike PD {:.4} +- {:.4} over {} strides",
+        dh.mean, dh.sd, dh.count
+    );
+    assert!((dh.mean - hs.mean).abs() <= dh.sd + hs.sd);
 }
 
 /// Wall time of reading the file and analysing it (report only; run with --release
