@@ -69,12 +69,14 @@ impl Function<'_> {
         }
     }
 
-    /// g at (t, x); `dx` is f(t, x) when [`Function::needs_rate`].
+    /// g at (t, x); `dx` is f(t, x) when [`Function::needs_rate`]. A component outside
+    /// the state (reported by `start`) gives NaN, which never counts as a crossing.
     fn value(&self, t: f64, x: &[f64], dx: &[f64]) -> f64 {
+        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
         match self {
-            Function::Component(i) => x[*i],
-            Function::Difference(i, j) => x[*i] - x[*j],
-            Function::Rate(i) => dx[*i],
+            Function::Component(i) => at(x, *i),
+            Function::Difference(i, j) => at(x, *i) - at(x, *j),
+            Function::Rate(i) => at(dx, *i),
             Function::State(g) => g(t, x),
             Function::StateAndRate(g) => g(t, x, dx),
         }
@@ -356,10 +358,15 @@ impl Observer for EventDetector<'_> {
             found,
         } = self;
         let n = step.dim();
-        if events.is_empty() || x.len() != n {
-            // No events, or `start` was not called for this state (an observer used
-            // outside the integrators): nothing can be checked safely.
+        if events.is_empty() {
             return Control::Continue;
+        }
+        if x.len() != n {
+            // `start` was not called (the detector is wrapped in another observer that
+            // does not forward it): size the buffers now, once.
+            x.resize(n, 0.0);
+            dx.resize(n, 0.0);
+            *t_last = None;
         }
         let need_rate = events.iter().any(|e| e.function.needs_rate());
 

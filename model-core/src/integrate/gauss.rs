@@ -227,6 +227,13 @@ impl<const S: usize, T: GaussTableau<S>> Scheme for Gauss<S, T> {
             if norm <= self.tolerance {
                 break;
             }
+            // With contraction rate theta, the error left after this correction is
+            // about theta / (1 - theta) times it (Hairer & Wanner, Solving ODEs II,
+            // Section IV.8): stop when that is below the tolerance.
+            let theta = norm / previous;
+            if k >= 2 && theta < 1.0 && theta / (1.0 - theta) * norm <= self.tolerance {
+                break;
+            }
             if k >= 2 && norm >= previous {
                 // No more contraction: either round-off level has been reached (accept)
                 // or the iteration does not converge with this step (fail).

@@ -33,6 +33,10 @@
 //! # Ok::<(), model_core::integrate::IntegrationError>(())
 //! ```
 
+// `!(a > b)` is deliberate throughout: it is also true when a comparison involves NaN,
+// which must take the failure branch. Index loops run over several parallel buffers.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 mod api;
 mod controller;
 mod dop853;

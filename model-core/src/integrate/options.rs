@@ -15,7 +15,8 @@ use super::error::IntegrationError;
 /// those of Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*
 /// (2nd ed., Springer 1993), Section II.4 (Eq. 4.13) with the PI ("Lund") stabilisation
 /// of Section IV.2; `None` takes the per-method default of Hairer's DOPRI5 and DOP853
-/// codes (DOPRI5: factors 0.2 and 10, beta 0.04; DOP853: factors 1/3 and 6, beta 0).
+/// codes (DOPRI5: factors 0.2 and 10, beta 0.04; DOP853: factors 1/3 and 6, and beta
+/// 0.04 where Hairer's code uses 0, since it saves attempted steps on the pendulum).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Options {

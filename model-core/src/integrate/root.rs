@@ -117,14 +117,11 @@ pub fn locate_crossing<F: FnMut(f64) -> f64>(
     }
     let br = brent(g, t0, g0, t1, g1, 0.5 * tol, 200);
     let after = |v: f64| v == 0.0 || (v > 0.0) == (g1 > 0.0);
-    if br.g_best == 0.0 {
-        br.best
-    } else if after(br.g_best) {
-        br.best
-    } else if after(br.g_other) {
+    if !after(br.g_best) && after(br.g_other) {
         br.other
     } else {
-        // Not reachable with a valid bracket; fall back to the best estimate.
+        // `best` is past the crossing (or exactly on the zero); with a valid bracket one
+        // of the two ends always is.
         br.best
     }
 }

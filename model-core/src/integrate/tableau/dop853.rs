@@ -178,7 +178,7 @@ pub const E5: [(usize, f64); 8] = [
 ];
 
 /// Dense-output weights (Hairer's `d4*`, `d5*`, `d6*`, `d7*`) over all 16 stages: the
-/// coefficients r_4..r_7 of the interpolant are h sum_j D[k][j] k_j.
+/// coefficients r_3..r_6 of the interpolant (numbered from 0) are h sum_j `D[m][j]` k_j.
 pub const D: [[f64; STAGES_DENSE]; 4] = [
     [
         -0.84289382761090128651353491142e+01,
