@@ -1,1 +1,47 @@
-fn main() {}
+//! `limb`: the command-line face of the limb toolkit. Argument parsing lives here and in
+//! each command's `Args`; the physics lives in `model-core`.
+
+mod cmd;
+mod data;
+mod error;
+mod output;
+
+use clap::{Parser, Subcommand};
+use error::{CliError, EXIT_OK};
+
+/// Mechanics of the human swing leg (Dantchev, Nikolov, Nikolova, Biomechanics 2026):
+/// derived equations, normal modes, simulation, gait numbers and the paper's reproduction.
+/// SI units throughout; angles and times on the command line carry their unit (9deg, 20s).
+#[derive(Parser, Debug)]
+#[command(name = "limb", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print the derived equations (K, V, L, H, Euler-Lagrange, a1..a6, Jacobian, linearisation).
+    Equations(cmd::equations::EquationsArgs),
+    /// Exact normal modes vs the paper's approximation (Eq. 36-37) and printed values (Eq. 38).
+    Modes(cmd::modes::ModesArgs),
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Equations(args) => cmd::equations::run(&args),
+        Command::Modes(args) => cmd::modes::run(&args),
+    }
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let code = match run(cli) {
+        Ok(()) => EXIT_OK,
+        Err(e) => {
+            eprintln!("limb: error: {e}");
+            e.code
+        }
+    };
+    std::process::exit(code);
+}

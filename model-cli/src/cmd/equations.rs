@@ -1,0 +1,134 @@
+//! `limb equations`: the derived equations of the paper's leg (embedded at compile time
+//! by `limb_model!`), or of an N-segment chain derived at runtime.
+
+use crate::error::{CliError, CliResult};
+use crate::output::{json_text, print_stdout};
+use clap::{Args, ValueEnum};
+use model_core::models::PaperLeg;
+use serde::Serialize;
+
+/// Output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Canonical plain text, grouped.
+    Text,
+    /// LaTeX `align*` blocks.
+    Latex,
+    /// JSON: symbols and equations with text and LaTeX.
+    Json,
+}
+
+/// Arguments of `limb equations`.
+#[derive(Args, Debug)]
+pub struct EquationsArgs {
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: Format,
+    /// Derive a generic chain of N segments (parameters L_i, m_i, C_i, I_i, g) at runtime
+    /// instead of printing the paper's leg.
+    #[arg(long, value_name = "N")]
+    pub segments: Option<usize>,
+}
+
+#[derive(Serialize)]
+struct JsonEquation<'a> {
+    name: &'a str,
+    group: &'a str,
+    text: &'a str,
+    latex: &'a str,
+}
+
+#[derive(Serialize)]
+struct JsonEquations<'a> {
+    model: &'a str,
+    symbols: Vec<(&'a str, &'a str)>,
+    equations: Vec<JsonEquation<'a>>,
+}
+
+/// Runs the command.
+pub fn run(args: &EquationsArgs) -> CliResult {
+    match args.segments {
+        None => {
+            let set = PaperLeg::equations();
+            let text = match args.format {
+                Format::Text => {
+                    let mut s = format!(
+                        "# {}: derived by limb_model! at compile time\n# symbols\n",
+                        set.model
+                    );
+                    for (name, meaning) in set.symbols {
+                        s.push_str(&format!("#   {name}: {meaning}\n"));
+                    }
+                    s.push('\n');
+                    s + &set.to_text()
+                }
+                Format::Latex => set.to_latex(),
+                Format::Json => json_text(&JsonEquations {
+                    model: set.model,
+                    symbols: set.symbols.to_vec(),
+                    equations: set
+                        .equations
+                        .iter()
+                        .map(|e| JsonEquation {
+                            name: e.name,
+                            group: e.group,
+                            text: e.text,
+                            latex: e.latex,
+                        })
+                        .collect(),
+                })?,
+            };
+            print_stdout(&text)
+        }
+        Some(n) => {
+            if !(1..=8).contains(&n) {
+                return Err(CliError::input(format!(
+                    "--segments must be between 1 and 8, got {n}"
+                )));
+            }
+            let spec = generic_chain(n);
+            let mech = model_symbolic::derive(&spec);
+            let eqs = model_symbolic::equations::printed_equations(&mech);
+            let text = match args.format {
+                Format::Text => model_symbolic::equations::render_text(&eqs),
+                Format::Latex => eqs
+                    .iter()
+                    .map(|e| format!("{} &= {} \\\\\n", e.latex_name, e.latex))
+                    .collect(),
+                Format::Json => json_text(&JsonEquations {
+                    model: &spec.name,
+                    symbols: Vec::new(),
+                    equations: eqs
+                        .iter()
+                        .map(|e| JsonEquation {
+                            name: &e.name,
+                            group: e.group,
+                            text: &e.text,
+                            latex: &e.latex,
+                        })
+                        .collect(),
+                })?,
+            };
+            print_stdout(&text)
+        }
+    }
+}
+
+fn generic_chain(n: usize) -> model_symbolic::ChainSpec {
+    use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec, Symbol};
+    let p = |s: String| Expr::sym(Symbol::param(&s));
+    ChainSpec {
+        name: format!("Chain{n}"),
+        gravity: p("g".into()),
+        segments: (1..=n)
+            .map(|i| SegmentSpec {
+                name: format!("segment{i}"),
+                length: p(format!("L{i}")),
+                mass: p(format!("m{i}")),
+                com: p(format!("C{i}")),
+                inertia: p(format!("I{i}")),
+                inertia_reference: InertiaReference::ProximalJoint,
+            })
+            .collect(),
+    }
+}

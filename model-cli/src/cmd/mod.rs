@@ -1,0 +1,4 @@
+//! One module per subcommand; each parses nothing itself and does the work of one command.
+
+pub mod equations;
+pub mod modes;

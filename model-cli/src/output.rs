@@ -1,0 +1,74 @@
+//! Writing results: to stdout or to a file that appears whole or not at all.
+
+use crate::error::{CliError, CliResult};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed,
+/// so an interrupted or failed run leaves no partial file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult {
+    write_atomic_with(path, |w| w.write_all(contents))
+}
+
+/// Like [`write_atomic`], with the contents produced by a writer callback (for streams).
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> CliResult {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::input(format!(
+            "cannot write {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    let name = path.file_name().ok_or_else(|| {
+        CliError::input(format!("cannot write {}: not a file path", path.display()))
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| -> std::io::Result<()> {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::new(file);
+        fill(&mut w)?;
+        w.flush()?;
+        w.get_ref().sync_all()?;
+        drop(w);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CliError::failure(format!(
+            "cannot write {}: {e}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Prints to stdout, reporting a closed pipe as an error rather than panicking.
+pub fn print_stdout(text: &str) -> CliResult {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.flush())
+        .map_err(|e| CliError::failure(format!("cannot write to stdout: {e}")))
+}
+
+/// JSON text of a value, pretty-printed, with a final newline.
+pub fn json_text<T: serde::Serialize>(value: &T) -> CliResult<String> {
+    serde_json::to_string_pretty(value)
+        .map(|s| s + "\n")
+        .map_err(|e| CliError::failure(format!("cannot encode JSON: {e}")))
+}
+
+/// Relative difference as a signed percentage, e.g. `+0.04 %`.
+pub fn percent(x: f64) -> String {
+    format!("{:+.2} %", 100.0 * x)
+}

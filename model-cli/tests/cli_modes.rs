@@ -1,0 +1,104 @@
+//! `limb equations` and `limb modes` as a user runs them: the JSON contract, the table,
+//! the paper's Bulgarian values, and clear errors with the bad-input exit code.
+
+use std::process::Command;
+
+fn limb(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args(args)
+        .output()
+        .expect("limb runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn modes_json_follows_the_contract() {
+    let (code, stdout, stderr) = limb(&["modes", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("valid JSON");
+    let pops = v["populations"].as_array().expect("populations list");
+    let names: Vec<&str> = pops.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["bulgarian", "russian", "german", "us-american"]);
+    for p in pops {
+        assert_eq!(p["inertia"], "paper");
+        let modes = p["modes"].as_array().unwrap();
+        assert_eq!(modes.len(), 2);
+        let slow = modes[0]["omega_rad_s"].as_f64().unwrap();
+        let fast = modes[1]["omega_rad_s"].as_f64().unwrap();
+        assert!(slow < fast, "slow mode first");
+        for m in modes {
+            let omega = m["omega_rad_s"].as_f64().unwrap();
+            let period = m["period_s"].as_f64().unwrap();
+            let half = m["half_period_s"].as_f64().unwrap();
+            assert!((period - 2.0 * std::f64::consts::PI / omega).abs() < 1e-12 * period);
+            assert!((half - period / 2.0).abs() < 1e-12 * period);
+            assert!(m["amplitude_ratio"].is_f64());
+        }
+        for key in ["omega_rad_s", "amplitude_ratio"] {
+            assert!(p["paper_approximation"][key].is_f64());
+            assert!(p["paper_printed"][key].is_f64());
+        }
+    }
+    // The paper's approximation reproduces the Bulgarian Eq. 38 (4.709 rad/s, 1.618) to 0.1 %.
+    let bg = &pops[0];
+    let w = bg["paper_approximation"]["omega_rad_s"].as_f64().unwrap();
+    let r = bg["paper_approximation"]["amplitude_ratio"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (w / 4.709 - 1.0).abs() < 1e-3 && (r / 1.618 - 1.0).abs() < 1e-3,
+        "omega {w}, r {r}"
+    );
+}
+
+#[test]
+fn modes_table_names_units_and_the_verdict() {
+    let (code, stdout, _) = limb(&["modes", "--population", "german", "--inertia", "rigid"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("omega [rad/s]") && stdout.contains("period [s]"));
+    assert!(stdout.contains("rigid"));
+    assert!(
+        stdout.contains("NOT reproduced"),
+        "the German Eq. 38 values do not follow from Table 1:\n{stdout}"
+    );
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let (code, _, stderr) = limb(&["modes", "--population", "martian"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("martian") && stderr.contains("bulgarian"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = limb(&["modes", "--data", "/nonexistent/table.toml"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("/nonexistent/table.toml"));
+    let (code, _, _) = limb(&["equations", "--segments", "0"]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn equations_in_three_formats() {
+    let (code, text, _) = limb(&["equations"]);
+    assert_eq!(code, 0);
+    assert!(text.contains("Delta0 = ") && text.contains("a6 = "));
+    let (code, latex, _) = limb(&["equations", "--format", "latex"]);
+    assert_eq!(code, 0);
+    assert!(latex.contains("\\begin{align*}") && latex.contains("\\Delta_{0}"));
+    let (code, json, _) = limb(&["equations", "--format", "json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert!(v["equations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e["name"] == "a1"));
+    let (code, chain, _) = limb(&["equations", "--segments", "3"]);
+    assert_eq!(code, 0);
+    assert!(chain.contains("M[3][3] = I3"));
+}
