@@ -5,6 +5,7 @@ mod cmd;
 mod data;
 mod error;
 mod output;
+mod plot;
 
 use clap::{Parser, Subcommand};
 use error::{CliError, EXIT_OK};

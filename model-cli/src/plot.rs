@@ -1,0 +1,193 @@
+//! Figures as SVG (plotters): the paper's kind of figure (angles against time and the
+//! phase portrait, as in its Figures 3-5) and simple line plots. Axis labels carry units.
+
+use crate::error::{CliError, CliResult};
+use plotters::prelude::*;
+
+/// One named curve.
+pub struct Series<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Abscissae.
+    pub x: &'a [f64],
+    /// Ordinates.
+    pub y: &'a [f64],
+}
+
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+fn plot_err<E: std::fmt::Debug>(e: E) -> CliError {
+    CliError::failure(format!("cannot draw the figure: {e:?}"))
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    points: bool,
+) -> CliResult
+where
+    DB::ErrorType: 'static,
+{
+    let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()));
+    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()));
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(plot_err)?;
+    for (k, s) in series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let data =
+            s.x.iter()
+                .copied()
+                .zip(s.y.iter().copied())
+                .filter(|(x, y)| x.is_finite() && y.is_finite());
+        if points {
+            chart
+                .draw_series(data.map(|(x, y)| Circle::new((x, y), 1, colour.filled())))
+                .map_err(plot_err)?
+                .label(s.label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(data, colour.stroke_width(1)))
+                .map_err(plot_err)?
+                .label(s.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
+
+/// The paper's figure of a run: (a) theta1(t) and theta2(t), (b) the phase portrait
+/// theta against omega for both segments. Returns the SVG text.
+pub fn trajectory_figure(
+    title: &str,
+    t: &[f64],
+    theta1: &[f64],
+    theta2: &[f64],
+    omega1: &[f64],
+    omega2: &[f64],
+) -> CliResult<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(560);
+        draw_panel(
+            &left,
+            "(a) angles against time",
+            "t [s]",
+            "angle [rad]",
+            &[
+                Series {
+                    label: "theta1 (thigh)",
+                    x: t,
+                    y: theta1,
+                },
+                Series {
+                    label: "theta2 (shank)",
+                    x: t,
+                    y: theta2,
+                },
+            ],
+            false,
+        )?;
+        draw_panel(
+            &right,
+            "(b) phase portrait",
+            "theta [rad]",
+            "omega [rad/s]",
+            &[
+                Series {
+                    label: "thigh",
+                    x: theta1,
+                    y: omega1,
+                },
+                Series {
+                    label: "shank",
+                    x: theta2,
+                    y: omega2,
+                },
+            ],
+            false,
+        )?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// A single-panel plot of lines (or points, for sections and scatter). Returns SVG text.
+pub fn line_plot(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    points: bool,
+) -> CliResult<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        draw_panel(&root, title, x_desc, y_desc, series, points)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_is_svg_with_unit_labels() {
+        let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.1).collect();
+        let a: Vec<f64> = t.iter().map(|t| (4.4 * t).cos() * 0.15).collect();
+        let w: Vec<f64> = t.iter().map(|t| -(4.4 * t).sin() * 0.66).collect();
+        let svg = trajectory_figure("test", &t, &a, &a, &w, &w).unwrap();
+        assert!(svg.starts_with("<svg"));
+        for label in ["t [s]", "angle [rad]", "omega [rad/s]", "theta1 (thigh)"] {
+            assert!(svg.contains(label), "missing {label}");
+        }
+    }
+}
