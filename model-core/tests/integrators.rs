@@ -9,7 +9,7 @@ use model_core::integrate::{
     from_fn, integrate, integrate_sampled, Control, Direction, Event, EventDetector,
     IntegrationError, Method, Observer, Options, Outcome, Sampler, Samples, Step, Termination,
 };
-use model_core::OdeSystem;
+use model_core::{Dynamics, FirstOrder, Linearisation, OdeSystem};
 
 // ---------------------------------------------------------------------------------
 // Test problems with known solutions or invariants.
@@ -1217,4 +1217,191 @@ fn gauss_newton_failure_is_reported() {
             method.name()
         );
     }
+}
+
+// ---------------------------------------------------------------------------------
+// Mechanics through the `Dynamics` interface, and a double pendulum.
+
+/// A point mass `m` (kg) on a massless rod of length `l` (m), as a [`Dynamics`] with
+/// one degree of freedom, so that it is integrated through `FirstOrder`.
+struct PointPendulum {
+    m: f64,
+    l: f64,
+    g: f64,
+}
+
+impl Dynamics for PointPendulum {
+    fn dof(&self) -> usize {
+        1
+    }
+    fn accelerations(&self, q: &[f64], _w: &[f64], acc: &mut [f64]) {
+        acc[0] = -self.g / self.l * q[0].sin();
+    }
+    fn state_jacobian(&self, q: &[f64], _w: &[f64], jac: &mut [f64]) {
+        jac.copy_from_slice(&[0.0, 1.0, -self.g / self.l * q[0].cos(), 0.0]);
+    }
+    fn mass_matrix(&self, _q: &[f64], mass: &mut [f64]) {
+        mass[0] = self.m * self.l * self.l;
+    }
+    fn forces(&self, q: &[f64], _w: &[f64], forces: &mut [f64]) {
+        forces[0] = -self.m * self.g * self.l * q[0].sin();
+    }
+    fn kinetic_energy(&self, _q: &[f64], w: &[f64]) -> f64 {
+        0.5 * self.m * self.l * self.l * w[0] * w[0]
+    }
+    fn potential_energy(&self, q: &[f64]) -> f64 {
+        -self.m * self.g * self.l * q[0].cos()
+    }
+    fn segment_lengths(&self, lengths: &mut [f64]) {
+        lengths[0] = self.l;
+    }
+    fn linearisation(&self) -> Linearisation {
+        Linearisation {
+            dof: 1,
+            mass: vec![self.m * self.l * self.l],
+            stiffness: vec![self.m * self.g * self.l],
+        }
+    }
+    fn gravity(&self) -> f64 {
+        self.g
+    }
+}
+
+/// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean.
+fn elliptic_k(k: f64) -> f64 {
+    let (mut a, mut b) = (1.0, (1.0 - k * k).sqrt());
+    while (a - b).abs() > 1e-16 * a {
+        (a, b) = (0.5 * (a + b), (a * b).sqrt());
+    }
+    PI / (2.0 * a)
+}
+
+/// The turning points (zeros of omega, i.e. extrema of theta) of a large-amplitude
+/// pendulum are k T/2 apart, with the exact period T = 4 sqrt(l/g) K(sin(theta0/2)).
+#[test]
+fn pendulum_turning_points_match_the_elliptic_period() {
+    let model = PointPendulum {
+        m: 3.0,
+        l: 0.8,
+        g: 9.81,
+    };
+    let system = FirstOrder(&model);
+    let theta0: f64 = 2.5;
+    let half_period = 2.0 * (model.l / model.g).sqrt() * elliptic_k((0.5 * theta0).sin());
+    let x0 = [theta0, 0.0];
+    let e0 = model.energy(&x0[..1], &x0[1..]);
+    for (method, accuracy) in [
+        (
+            Method::Dop853 {
+                rtol: 1e-12,
+                atol: 1e-12,
+            },
+            1e-9,
+        ),
+        (Method::Gauss3 { step: 0.005 }, 1e-8),
+    ] {
+        // Turning point = zero of omega, state component N + 0 with N = 1 coordinate;
+        // the same as the extremum of theta through the rhs.
+        let mut detector = EventDetector::new(vec![Event::zero_of(1), Event::extremum_of(0)]);
+        let out = integrate(
+            &system,
+            method,
+            0.0,
+            &x0,
+            10.0,
+            &Options::default(),
+            &mut detector,
+        )
+        .expect("integrates");
+        let turning: Vec<&_> = detector.hits_of(0).collect();
+        assert_eq!(turning.len(), (10.0 / half_period) as usize);
+        for hit in &turning {
+            let exact = half_period * hit.occurrence as f64;
+            assert!(
+                (hit.t - exact).abs() < accuracy,
+                "{}: {} vs {exact}",
+                method.name(),
+                hit.t
+            );
+        }
+        for (a, b) in detector.hits_of(0).zip(detector.hits_of(1)) {
+            assert!((a.t - b.t).abs() < accuracy);
+        }
+        let drift = ((model.energy(&out.x[..1], &out.x[1..]) - e0) / e0).abs();
+        println!(
+            "{}: T/2 = {half_period:.12} s, energy drift {drift:.1e}",
+            method.name()
+        );
+        assert!(drift < 1e-9);
+    }
+}
+
+/// A double pendulum of point masses (the paper's free leg with point masses): chaotic
+/// at this energy, but DOP853 at rtol = atol = 1e-12 still keeps the energy to 1e-10.
+struct DoublePendulum {
+    m1: f64,
+    m2: f64,
+    l1: f64,
+    l2: f64,
+    g: f64,
+}
+
+impl DoublePendulum {
+    fn energy(&self, x: &[f64]) -> f64 {
+        let (t1, t2, w1, w2) = (x[0], x[1], x[2], x[3]);
+        let k = 0.5 * (self.m1 + self.m2) * self.l1 * self.l1 * w1 * w1
+            + 0.5 * self.m2 * self.l2 * self.l2 * w2 * w2
+            + self.m2 * self.l1 * self.l2 * w1 * w2 * (t1 - t2).cos();
+        let v = -(self.m1 + self.m2) * self.g * self.l1 * t1.cos()
+            - self.m2 * self.g * self.l2 * t2.cos();
+        k + v
+    }
+}
+
+impl OdeSystem for DoublePendulum {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let (t1, t2, w1, w2) = (x[0], x[1], x[2], x[3]);
+        let (m1, m2, l1, l2, g) = (self.m1, self.m2, self.l1, self.l2, self.g);
+        let d = t1 - t2;
+        let den = 2.0 * m1 + m2 - m2 * (2.0 * d).cos();
+        dx[0] = w1;
+        dx[1] = w2;
+        dx[2] = (-g * (2.0 * m1 + m2) * t1.sin()
+            - m2 * g * (t1 - 2.0 * t2).sin()
+            - 2.0 * d.sin() * m2 * (w2 * w2 * l2 + w1 * w1 * l1 * d.cos()))
+            / (l1 * den);
+        dx[3] = 2.0
+            * d.sin()
+            * (w1 * w1 * l1 * (m1 + m2) + g * (m1 + m2) * t1.cos() + w2 * w2 * l2 * m2 * d.cos())
+            / (l2 * den);
+    }
+}
+
+#[test]
+fn dop853_conserves_double_pendulum_energy() {
+    let leg = DoublePendulum {
+        m1: 7.0,
+        m2: 3.5,
+        l1: 0.45,
+        l2: 0.45,
+        g: 9.81,
+    };
+    let x0 = [1.2, -0.5, 0.0, 2.0];
+    let e0 = leg.energy(&x0);
+    let mut worst: f64 = 0.0;
+    let observer = from_fn(|step: &Step<'_>| {
+        worst = worst.max(((leg.energy(step.x1) - e0) / e0).abs());
+        Control::Continue
+    });
+    let method = Method::Dop853 {
+        rtol: 1e-12,
+        atol: 1e-12,
+    };
+    let out =
+        integrate(&leg, method, 0.0, &x0, 20.0, &Options::default(), observer).expect("integrates");
+    println!("double pendulum: energy drift {worst:.1e}, {:?}", out.stats);
+    assert!(worst < 1e-10, "{worst:e}");
 }
