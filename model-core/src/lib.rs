@@ -18,4 +18,5 @@ pub mod gait;
 pub mod integrate;
 pub mod modes;
 pub mod population;
+pub mod simulate;
 pub mod units;

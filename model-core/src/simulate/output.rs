@@ -1,0 +1,250 @@
+//! What a run hands out while it runs: sampled rows (to a [`SampleSink`], with bounded
+//! memory, or collected into a [`SampledTrajectory`]) and [`Progress`] reports.
+
+use std::time::{Duration, Instant};
+
+use serde::ser::SerializeMap;
+use serde::{Serialize, Serializer};
+
+/// An error raised by a [`SampleSink`] (for example an I/O error while writing CSV).
+/// It ends the run; [`simulate_with`](super::simulate_with) returns it as
+/// [`SimulateError::Sink`](super::SimulateError::Sink).
+pub type SinkError = Box<dyn std::error::Error + Send + Sync + 'static>;
+
+/// One sample of a trajectory, taken from the integrator's dense output at a grid time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleRow<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// Angles theta_1..theta_N (rad), absolute, from the downward vertical.
+    pub q: &'a [f64],
+    /// Angular velocities omega_1..omega_N (rad/s).
+    pub w: &'a [f64],
+    /// Energy H = K + V (J), zero level of V at the pivot.
+    pub energy: f64,
+}
+
+impl SampleRow<'_> {
+    /// The values in the order of [`column_names`]: t, theta_1..N, omega_1..N, energy.
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        std::iter::once(self.t)
+            .chain(self.q.iter().copied())
+            .chain(self.w.iter().copied())
+            .chain(std::iter::once(self.energy))
+    }
+}
+
+/// Column names of a trajectory of an N-segment chain: `t`, `theta1`..`thetaN`,
+/// `omega1`..`omegaN`, `energy` (units s, rad, rad/s, J), as in the JSON contract of
+/// `limb simulate`.
+pub fn column_names(dof: usize) -> Vec<String> {
+    let mut names = vec!["t".to_string()];
+    names.extend((1..=dof).map(|i| format!("theta{i}")));
+    names.extend((1..=dof).map(|i| format!("omega{i}")));
+    names.push("energy".to_string());
+    names
+}
+
+/// The units of [`column_names`], in the same order.
+pub fn column_units(dof: usize) -> Vec<&'static str> {
+    let mut units = vec!["s"];
+    units.extend((0..dof).map(|_| "rad"));
+    units.extend((0..dof).map(|_| "rad/s"));
+    units.push("J");
+    units
+}
+
+/// Receives the sampled rows of a run, in time order, one at a time: memory does not
+/// grow with the run. Implemented for closures `FnMut(&SampleRow) -> Result<(), E>`
+/// (E converts into [`SinkError`], e.g. `std::io::Error`) and for
+/// [`SampledTrajectory`] (collects).
+pub trait SampleSink {
+    /// Takes one row; an error ends the run.
+    fn sample(&mut self, row: &SampleRow<'_>) -> Result<(), SinkError>;
+}
+
+impl<F, E> SampleSink for F
+where
+    F: FnMut(&SampleRow<'_>) -> Result<(), E>,
+    E: Into<SinkError>,
+{
+    fn sample(&mut self, row: &SampleRow<'_>) -> Result<(), SinkError> {
+        self(row).map_err(Into::into)
+    }
+}
+
+/// A sampled trajectory kept in memory, column by column (for short runs and plots).
+///
+/// Serialises as the `limb simulate` JSON contract: `{"t": [...], "theta1": [...], ...,
+/// "omega1": [...], ..., "energy": [...]}` in s, rad, rad/s and J.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SampledTrajectory {
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// theta[i][k]: angle of segment i + 1 at sample k (rad).
+    pub theta: Vec<Vec<f64>>,
+    /// omega[i][k]: angular velocity of segment i + 1 at sample k (rad/s).
+    pub omega: Vec<Vec<f64>>,
+    /// Energy H at each sample (J).
+    pub energy: Vec<f64>,
+}
+
+impl SampledTrajectory {
+    /// An empty trajectory of an N-segment chain.
+    pub fn new(dof: usize) -> Self {
+        SampledTrajectory {
+            t: Vec::new(),
+            theta: vec![Vec::new(); dof],
+            omega: vec![Vec::new(); dof],
+            energy: Vec::new(),
+        }
+    }
+
+    /// Number of segments N.
+    pub fn dof(&self) -> usize {
+        self.theta.len()
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// No samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The state (q, w) at sample k, or `None` past the end.
+    pub fn state(&self, k: usize) -> Option<Vec<f64>> {
+        (k < self.len()).then(|| {
+            self.theta
+                .iter()
+                .chain(&self.omega)
+                .map(|column| column[k])
+                .collect()
+        })
+    }
+}
+
+impl SampleSink for SampledTrajectory {
+    fn sample(&mut self, row: &SampleRow<'_>) -> Result<(), SinkError> {
+        if row.q.len() != self.dof() || row.w.len() != self.dof() {
+            return Err(format!(
+                "a row of {} angles does not fit a trajectory of {} segments",
+                row.q.len(),
+                self.dof()
+            )
+            .into());
+        }
+        self.t.push(row.t);
+        for (column, &v) in self.theta.iter_mut().zip(row.q) {
+            column.push(v);
+        }
+        for (column, &v) in self.omega.iter_mut().zip(row.w) {
+            column.push(v);
+        }
+        self.energy.push(row.energy);
+        Ok(())
+    }
+}
+
+impl Serialize for SampledTrajectory {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let n = self.dof();
+        let mut map = serializer.serialize_map(Some(2 * n + 2))?;
+        map.serialize_entry("t", &self.t)?;
+        for (i, column) in self.theta.iter().enumerate() {
+            map.serialize_entry(&format!("theta{}", i + 1), column)?;
+        }
+        for (i, column) in self.omega.iter().enumerate() {
+            map.serialize_entry(&format!("omega{}", i + 1), column)?;
+        }
+        map.serialize_entry("energy", &self.energy)?;
+        map.end()
+    }
+}
+
+/// A progress report of a long run (see
+/// [`SimulationOptions::progress_delay`](super::SimulationOptions::progress_delay)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Progress {
+    /// Simulated time reached (s).
+    pub t_s: f64,
+    /// Requested end time (s).
+    pub t_end_s: f64,
+    /// t_s / t_end_s, in [0, 1].
+    pub fraction: f64,
+    /// Wall time since the run started (s).
+    pub elapsed_s: f64,
+    /// Accepted integration steps so far.
+    pub accepted_steps: u64,
+    /// True for the last report, sent once when the run ends (only if an earlier report
+    /// was sent), so that a terminal display can finish its line.
+    pub finished: bool,
+}
+
+/// A progress callback.
+pub type ProgressHook<'a> = &'a mut dyn FnMut(&Progress);
+
+/// Calls the hook after `delay` of wall time, then every `interval`; checks the clock
+/// every few steps only.
+pub(crate) struct ProgressTracker<'a> {
+    hook: Option<ProgressHook<'a>>,
+    start: Instant,
+    next: Duration,
+    interval: Duration,
+    reported: bool,
+    pub steps: u64,
+}
+
+impl<'a> ProgressTracker<'a> {
+    /// Steps between looks at the clock (a power of two).
+    const CHECK_EVERY: u64 = 32;
+
+    pub fn new(hook: Option<ProgressHook<'a>>, delay: Duration, interval: Duration) -> Self {
+        ProgressTracker {
+            hook,
+            start: Instant::now(),
+            next: delay,
+            interval,
+            reported: false,
+            steps: 0,
+        }
+    }
+
+    /// One more accepted step, ending at `t` (s).
+    pub fn step(&mut self, t: f64, t_end: f64) {
+        self.steps += 1;
+        if self.hook.is_none() || (self.steps & (Self::CHECK_EVERY - 1)) != 0 {
+            return;
+        }
+        let elapsed = self.start.elapsed();
+        if elapsed >= self.next {
+            self.next = elapsed + self.interval;
+            self.report(t, t_end, elapsed, false);
+        }
+    }
+
+    /// The end of the run at `t` (s).
+    pub fn finish(&mut self, t: f64, t_end: f64) {
+        if self.reported {
+            let elapsed = self.start.elapsed();
+            self.report(t, t_end, elapsed, true);
+        }
+    }
+
+    fn report(&mut self, t: f64, t_end: f64, elapsed: Duration, finished: bool) {
+        if let Some(hook) = self.hook.as_mut() {
+            self.reported = true;
+            hook(&Progress {
+                t_s: t,
+                t_end_s: t_end,
+                fraction: (t / t_end).clamp(0.0, 1.0),
+                elapsed_s: elapsed.as_secs_f64(),
+                accepted_steps: self.steps,
+                finished,
+            });
+        }
+    }
+}
