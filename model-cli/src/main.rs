@@ -26,12 +26,18 @@ enum Command {
     Equations(cmd::equations::EquationsArgs),
     /// Exact normal modes vs the paper's approximation (Eq. 36-37) and printed values (Eq. 38).
     Modes(cmd::modes::ModesArgs),
+    /// Integrate the leg and write the trajectory (CSV or JSON) and the paper's figure (SVG).
+    Simulate(cmd::simulate::SimulateArgs),
+    /// Gait numbers of a run: half period, amplitude, cadence, step length, speed.
+    Gait(cmd::gait::GaitArgs),
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Equations(args) => cmd::equations::run(&args),
         Command::Modes(args) => cmd::modes::run(&args),
+        Command::Simulate(args) => cmd::simulate::run(&args),
+        Command::Gait(args) => cmd::gait::run(&args),
     }
 }
 

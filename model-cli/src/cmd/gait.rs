@@ -1,0 +1,234 @@
+//! `limb gait`: the gait numbers of a run (design.md "Gait numbers", paper Section 6):
+//! turning points and swings of the thigh, T1/2, amplitude, cadence, step length, speed,
+//! each with the swings averaged and their spread, the energy drift and the knee's
+//! hyperextended time.
+
+use crate::cmd::run::{terminal_progress, RunArgs};
+use crate::error::{CliError, CliResult};
+use crate::output::{json_text, print_stdout};
+use clap::{Args, ValueEnum};
+use model_core::gait::{GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition};
+use model_core::simulate::{simulate_with, Simulation};
+use serde::Serialize;
+
+/// Step-length definitions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StepName {
+    /// The paper's (L1 + L2) sin(2 theta1,max) (Section 6).
+    Paper,
+    /// Straight-line distance between the ankle positions at the swing's turning points.
+    Chord,
+    /// Horizontal travel of the ankle over the swing.
+    Ankle,
+}
+
+/// Half-period definitions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum HalfPeriodName {
+    /// Mean duration of a swing between turning points on opposite sides (design.md).
+    Swings,
+    /// Spacing of successive zero crossings of theta1 (the paper's reading).
+    ZeroCrossings,
+}
+
+/// Arguments of `limb gait`.
+#[derive(Args, Debug)]
+pub struct GaitArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Step-length definition.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub step_definition: StepName,
+    /// Definition of the half period T1/2.
+    #[arg(long, value_enum, default_value = "swings")]
+    pub half_period: HalfPeriodName,
+    /// Average only the first N complete swings.
+    #[arg(long, value_name = "N")]
+    pub swings: Option<usize>,
+    /// Print JSON instead of a report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl GaitArgs {
+    /// The gait options from the flags.
+    pub fn options(&self) -> CliResult<GaitOptions> {
+        if self.swings == Some(0) {
+            return Err(CliError::input("--swings must be at least 1"));
+        }
+        Ok(GaitOptions {
+            half_period: match self.half_period {
+                HalfPeriodName::Swings => HalfPeriodDefinition::Swings,
+                HalfPeriodName::ZeroCrossings => HalfPeriodDefinition::ZeroCrossings,
+            },
+            step: match self.step_definition {
+                StepName::Paper => StepDefinition::Paper,
+                StepName::Chord => StepDefinition::Chord,
+                StepName::Ankle => StepDefinition::Ankle,
+            },
+            max_swings: self.swings,
+        })
+    }
+}
+
+/// The JSON of `limb gait --json`: the contract's fields first, then the full report.
+#[derive(Serialize)]
+pub struct GaitJson<'a> {
+    pub half_period_s: f64,
+    pub theta1_max_rad: f64,
+    pub cadence_steps_per_min: f64,
+    pub step_length_m: f64,
+    pub speed_m_s: f64,
+    pub swings: usize,
+    pub turning_points_s: &'a [f64],
+    pub zero_crossings_s: &'a [f64],
+    pub max_energy_drift: f64,
+    pub hyperextension_fraction: f64,
+    pub population: &'a str,
+    pub inertia: &'a str,
+    pub method: &'a str,
+    pub knee: &'a str,
+    pub t_end_s: f64,
+    pub initial_state: &'a [f64],
+    pub rhs_evaluations: u64,
+    pub report: &'a GaitReport,
+}
+
+/// Simulates and computes the gait numbers.
+pub fn compute(args: &GaitArgs) -> CliResult<(Simulation, GaitReport)> {
+    let options = args.options()?;
+    let setup = args.run.setup()?;
+    let mut progress = terminal_progress();
+    let hook = progress
+        .as_mut()
+        .map(|p| p as &mut dyn FnMut(&model_core::simulate::Progress));
+    let run = simulate_with(
+        &setup.leg,
+        &setup.x0,
+        setup.t_end,
+        &setup.options,
+        None,
+        hook,
+    )
+    .map_err(|e| CliError::failure(format!("the simulation failed: {e}")))?;
+    let report = run
+        .gait_numbers(&options)
+        .map_err(|e| CliError::failure(format!("no gait numbers from this run: {e}")))?;
+    Ok((run, report))
+}
+
+/// Runs the command.
+pub fn run(args: &GaitArgs) -> CliResult {
+    let (run, report) = compute(args)?;
+    if args.json {
+        let json = GaitJson {
+            half_period_s: report.half_period_s,
+            theta1_max_rad: report.theta1_max_rad,
+            cadence_steps_per_min: report.cadence_steps_per_min,
+            step_length_m: report.step_length_m,
+            speed_m_s: report.speed_m_s,
+            swings: report.swings,
+            turning_points_s: &report.turning_points_s,
+            zero_crossings_s: &report.zero_crossings_s,
+            max_energy_drift: run.energy.max_drift,
+            hyperextension_fraction: run.hyperextension_fraction,
+            population: &args.run.population,
+            inertia: args.run.data.inertia.as_str(),
+            method: run.method.name(),
+            knee: run.knee.as_str(),
+            t_end_s: run.t_end_s,
+            initial_state: &run.initial_state,
+            rhs_evaluations: run.stats.rhs_evaluations,
+            report: &report,
+        };
+        return print_stdout(&json_text(&json)?);
+    }
+    print_stdout(&render(
+        &args.run.population,
+        args.run.data.inertia.as_str(),
+        &run,
+        &report,
+    ))
+}
+
+/// The human-readable report.
+pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport) -> String {
+    let x = &run.initial_state;
+    let mut s = format!(
+        "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\n\n",
+        run.knee.as_str(),
+        run.method.name(),
+        run.t_end_s,
+        x[0],
+        x[0].to_degrees(),
+        x[1],
+        x[1].to_degrees(),
+        x[2],
+        x[3]
+    );
+    let tp: Vec<String> = r
+        .turning_points_s
+        .iter()
+        .map(|t| format!("{t:.4}"))
+        .collect();
+    s.push_str(&format!(
+        "turning points of the thigh [s] ({}): {}\n",
+        tp.len(),
+        tp.join(", ")
+    ));
+    s.push_str(&format!(
+        "swings averaged: {} of {} complete\n\n",
+        r.swings, r.swings_available
+    ));
+    let line = |label: &str, value: String, spread: String| {
+        format!("  {label:<28} {value:<26} {spread}\n")
+    };
+    s.push_str(&line(
+        "half period T1/2",
+        format!("{:.4} s", r.half_period_s),
+        format!(
+            "SD {:.4} s, min {:.4}, max {:.4} (n = {})",
+            r.half_period_spread_s.sd,
+            r.half_period_spread_s.min,
+            r.half_period_spread_s.max,
+            r.half_period_spread_s.count
+        ),
+    ));
+    s.push_str(&line(
+        "amplitude theta1,max",
+        format!(
+            "{:.4} rad ({:.2} deg)",
+            r.theta1_max_rad,
+            r.theta1_max_rad.to_degrees()
+        ),
+        format!(
+            "SD {:.4} rad (n = {})",
+            r.theta1_max_spread_rad.sd, r.theta1_max_spread_rad.count
+        ),
+    ));
+    s.push_str(&line(
+        "cadence",
+        format!("{:.2} steps/min", r.cadence_steps_per_min),
+        format!("{:.0} steps/h", r.cadence_steps_per_h),
+    ));
+    s.push_str(&line(
+        "step length",
+        format!("{:.4} m", r.step_length_m),
+        format!(
+            "SD {:.4} m (n = {})",
+            r.step_length_spread_m.sd, r.step_length_spread_m.count
+        ),
+    ));
+    s.push_str(&line(
+        "speed",
+        format!("{:.4} m/s", r.speed_m_s),
+        format!("{:.3} km/h", r.speed_km_h),
+    ));
+    s.push_str(&format!(
+        "\n  knee hyperextended (theta2 > theta1): {:.1} % of the run\n  max relative energy drift |H - H0| / (H0 - V_min): {:.2e}\n  right-hand-side evaluations: {}\n",
+        100.0 * run.hyperextension_fraction,
+        run.energy.max_drift,
+        run.stats.rhs_evaluations
+    ));
+    s
+}

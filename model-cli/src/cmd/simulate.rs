@@ -1,0 +1,190 @@
+//! `limb simulate`: integrate the leg and write the trajectory (t, theta1, theta2,
+//! omega1, omega2, energy) as CSV or JSON, sampled from the dense output, and optionally
+//! the paper's kind of figure.
+
+use crate::cmd::run::{terminal_progress, RunArgs};
+use crate::error::{CliError, CliResult};
+use crate::output::write_atomic_with;
+use crate::plot::trajectory_figure;
+use clap::{Args, ValueEnum};
+use model_core::simulate::{simulate_with, SampleRow, SampleSink, SampledTrajectory, Simulation};
+use model_core::units;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Trajectory file formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TrajectoryFormat {
+    /// Comma-separated values with a header naming each column and its unit.
+    Csv,
+    /// `{"t": [...], "theta1": [...], ...}` in SI units.
+    Json,
+}
+
+/// Arguments of `limb simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Where to write the trajectory: a file (format from its extension, .csv or .json)
+    /// or `-` for stdout.
+    #[arg(long, default_value = "-")]
+    pub out: String,
+    /// Trajectory format (overrides the extension; stdout defaults to CSV).
+    #[arg(long, value_enum)]
+    pub format: Option<TrajectoryFormat>,
+    /// Sampling interval of the written trajectory, with unit (from the dense output).
+    #[arg(long, default_value = "10ms")]
+    pub sample: String,
+    /// Also draw theta(t) and the phase portrait to this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+fn format_of(args: &SimulateArgs) -> CliResult<TrajectoryFormat> {
+    if let Some(f) = args.format {
+        return Ok(f);
+    }
+    if args.out == "-" {
+        return Ok(TrajectoryFormat::Csv);
+    }
+    match Path::new(&args.out).extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()) {
+        Some(e) if e == "csv" => Ok(TrajectoryFormat::Csv),
+        Some(e) if e == "json" => Ok(TrajectoryFormat::Json),
+        _ => Err(CliError::input(format!("cannot tell the format of --out {} from its extension: use .csv or .json, or give --format", args.out))),
+    }
+}
+
+const CSV_HEADER: &str = "t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,energy_j\n";
+
+fn csv_row(w: &mut dyn Write, row: &SampleRow<'_>) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{},{},{},{},{},{}",
+        row.t, row.q[0], row.q[1], row.w[0], row.w[1], row.energy
+    )
+}
+
+fn write_json(w: &mut dyn Write, s: &SampledTrajectory) -> std::io::Result<()> {
+    serde_json::to_writer(&mut *w, s).map_err(std::io::Error::other)?;
+    w.write_all(b"\n")
+}
+
+/// Runs the simulation with the CSV rows streamed to `w` (bounded memory) and, when a
+/// plot or JSON is wanted, the samples kept.
+fn run_streaming(
+    args: &SimulateArgs,
+    w: &mut dyn Write,
+    format: TrajectoryFormat,
+) -> CliResult<(Simulation, Option<SampledTrajectory>)> {
+    let setup = args.run.setup()?;
+    let dt =
+        units::parse_time(&args.sample).map_err(|e| CliError::input(format!("--sample: {e}")))?;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(CliError::input(format!(
+            "--sample must be positive, got {}",
+            args.sample
+        )));
+    }
+    let options = setup.options.clone().sample_every(dt);
+    let keep = format == TrajectoryFormat::Json || args.plot.is_some();
+    let mut kept = SampledTrajectory::new(2);
+    if format == TrajectoryFormat::Csv {
+        w.write_all(CSV_HEADER.as_bytes())
+            .map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
+    }
+    let mut sink = |row: &SampleRow<'_>| -> Result<(), model_core::simulate::SinkError> {
+        if keep {
+            kept.sample(row)?;
+        }
+        if format == TrajectoryFormat::Csv {
+            csv_row(w, row)?;
+        }
+        Ok(())
+    };
+    let mut progress = terminal_progress();
+    let hook = progress
+        .as_mut()
+        .map(|p| p as &mut dyn FnMut(&model_core::simulate::Progress));
+    let run = simulate_with(
+        &setup.leg,
+        &setup.x0,
+        setup.t_end,
+        &options,
+        Some(&mut sink),
+        hook,
+    )
+    .map_err(|e| CliError::failure(format!("the simulation failed: {e}")))?;
+    Ok((run, keep.then_some(kept)))
+}
+
+/// Runs the command.
+pub fn run(args: &SimulateArgs) -> CliResult {
+    let format = format_of(args)?;
+    if let Some(plot) = &args.plot {
+        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return Err(CliError::input(format!(
+                "--plot {} must name an .svg file",
+                plot.display()
+            )));
+        }
+    }
+    let mut outcome: CliResult<(Simulation, Option<SampledTrajectory>)> =
+        Err(CliError::failure("not run"));
+    let mut write = |w: &mut dyn Write| -> std::io::Result<()> {
+        outcome = run_streaming(args, w, format);
+        match &outcome {
+            Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
+            Ok(_) => Ok(()),
+            Err(e) => Err(std::io::Error::other(e.message.clone())),
+        }
+    };
+    if args.out == "-" {
+        let stdout = std::io::stdout();
+        let mut lock = std::io::BufWriter::new(stdout.lock());
+        let io = write(&mut lock).and_then(|_| lock.flush());
+        if let Err(e) = io {
+            if outcome.is_ok() {
+                return Err(CliError::failure(format!("cannot write to stdout: {e}")));
+            }
+        }
+    } else {
+        // Validate everything before creating any file: a bad argument leaves nothing behind.
+        args.run.setup()?;
+        let written = write_atomic_with(Path::new(&args.out), &mut write);
+        if outcome.is_ok() {
+            written?;
+        }
+    }
+    let (run, samples) = outcome?;
+    if let (Some(plot), Some(s)) = (&args.plot, &samples) {
+        let title = format!(
+            "{}: theta1(0) = {:.4} rad, theta2(0) = {:.4} rad, omega = ({:.3}, {:.3}) rad/s, {}",
+            args.run.population,
+            run.initial_state[0],
+            run.initial_state[1],
+            run.initial_state[2],
+            run.initial_state[3],
+            run.method.name()
+        );
+        let svg = trajectory_figure(
+            &title,
+            &s.t,
+            &s.theta[0],
+            &s.theta[1],
+            &s.omega[0],
+            &s.omega[1],
+        )?;
+        crate::output::write_atomic(plot, svg.as_bytes())?;
+    }
+    eprintln!(
+        "limb: {} s simulated with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
+        run.t_end_s,
+        run.method.name(),
+        run.stats.accepted_steps,
+        run.stats.rhs_evaluations,
+        run.energy.max_drift,
+        100.0 * run.hyperextension_fraction
+    );
+    Ok(())
+}
