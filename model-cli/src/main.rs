@@ -30,6 +30,8 @@ enum Command {
     Simulate(cmd::simulate::SimulateArgs),
     /// Gait numbers of a run: half period, amplitude, cadence, step length, speed.
     Gait(cmd::gait::GaitArgs),
+    /// Reproduce the paper's study (Table 1, equations, modes, Figures 3-5, Section 6) as a report.
+    Reproduce(cmd::reproduce::ReproduceArgs),
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
@@ -38,6 +40,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Modes(args) => cmd::modes::run(&args),
         Command::Simulate(args) => cmd::simulate::run(&args),
         Command::Gait(args) => cmd::gait::run(&args),
+        Command::Reproduce(args) => cmd::reproduce::run(&args),
     }
 }
 

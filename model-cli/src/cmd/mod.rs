@@ -3,5 +3,6 @@
 pub mod equations;
 pub mod gait;
 pub mod modes;
+pub mod reproduce;
 pub mod run;
 pub mod simulate;

@@ -1,0 +1,103 @@
+//! `limb reproduce` on its default data: it writes a whole report whose numbers are the
+//! library's own (computed here independently through model-core's API).
+
+use model_core::gait::GaitOptions;
+use model_core::models::PaperLeg;
+use model_core::modes::normal_modes;
+use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::simulate::{simulate, SimulationOptions};
+use model_core::Dynamics;
+use std::process::Command;
+
+#[test]
+fn reproduce_writes_a_report_matching_the_library() {
+    let dir = std::env::temp_dir().join(format!("limb-reproduce-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args(["reproduce", "--out-dir"])
+        .arg(&dir)
+        .output()
+        .expect("limb runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("report.md"),
+        "it says where the report is"
+    );
+
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    for heading in [
+        "Table 1",
+        "derived equations",
+        "Normal modes",
+        "Figures 3-5",
+        "Section 6",
+    ] {
+        assert!(md.contains(heading), "report lacks {heading}");
+    }
+    // Every figure it links exists and is SVG.
+    for line in md.lines().filter(|l| l.starts_with("![")) {
+        let file = &line[line.find('(').unwrap() + 1..line.len() - 1];
+        let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(svg.starts_with("<svg"));
+    }
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let table = PopulationTable::embedded().unwrap();
+    for conv in [InertiaConvention::Paper, InertiaConvention::Rigid] {
+        for name in table.names() {
+            let leg =
+                PaperLeg::from_chain(&table.get(name).unwrap().chain_parameters(conv)).unwrap();
+            let modes = normal_modes(&leg.linearisation()).unwrap();
+            let row = json["modes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["population"] == name && r["inertia"] == conv.as_str())
+                .expect("modes row");
+            assert_eq!(row["slow_omega_rad_s"].as_f64().unwrap(), modes[0].omega);
+            assert_eq!(row["fast_omega_rad_s"].as_f64().unwrap(), modes[1].omega);
+        }
+    }
+    // The Figure 5 run's gait numbers, recomputed through the library.
+    let printed = PaperResults::embedded().unwrap();
+    let f = &printed.figure5;
+    let leg = PaperLeg::from_chain(
+        &table
+            .get("bulgarian")
+            .unwrap()
+            .chain_parameters(InertiaConvention::Paper),
+    )
+    .unwrap();
+    let run = simulate(
+        &leg,
+        &[f.theta1_0.si, f.theta2_0.si, f.omega1_0.si, f.omega2_0.si],
+        f.duration.si,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let gait = run.gait_numbers(&GaitOptions::default()).unwrap();
+    let row = json["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| {
+            r["figure"] == "figure5"
+                && r["population"] == "bulgarian"
+                && r["inertia"] == "paper"
+                && r["knee"] == "ignore"
+        })
+        .expect("figure 5 row");
+    assert_eq!(
+        row["half_period_swings_s"].as_f64().unwrap(),
+        gait.half_period_s
+    );
+    assert_eq!(row["step_length_m"].as_f64().unwrap(), gait.step_length_m);
+    assert_eq!(row["speed_km_h"].as_f64().unwrap(), gait.speed_km_h);
+    assert!(md.contains(&format!("{:.4} s by swings", gait.half_period_s)));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
