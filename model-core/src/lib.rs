@@ -13,6 +13,7 @@ pub use dynamics::{Dynamics, FirstOrder, Linearisation, OdeSystem};
 pub use equations::{Equation, EquationSet};
 pub use model_macros::limb_model;
 pub mod asymmetry;
+pub mod bsp;
 pub mod c3d;
 pub mod gait;
 pub mod integrate;
