@@ -356,7 +356,7 @@ fn a_180cm_78kg_male_is_plausible_by_both_tables() {
         for s in [thigh, shank] {
             assert!((0.35..0.46).contains(&s.com_fraction), "{table} {}", s.name);
         }
-        // The natural swing: slow mode near 1 Hz-ish territory, fast mode above it.
+        // The natural swing: a slow mode of 0.5-1.1 Hz, a fast mode well above it.
         for conv in conventions(table) {
             let (slow, fast) = modes(&r.chain(conv).unwrap());
             assert!(
