@@ -32,6 +32,8 @@ enum Command {
     Gait(cmd::gait::GaitArgs),
     /// Reproduce the paper's study (Table 1, equations, modes, Figures 3-5, Section 6) as a report.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Left/right phase differences and step-length asymmetry (Section 7.2), model or measured.
+    Asymmetry(cmd::asymmetry::AsymmetryArgs),
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
@@ -41,6 +43,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Simulate(args) => cmd::simulate::run(&args),
         Command::Gait(args) => cmd::gait::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
+        Command::Asymmetry(args) => cmd::asymmetry::run(&args),
     }
 }
 

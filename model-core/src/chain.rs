@@ -112,3 +112,18 @@ pub fn check_chain(chain: &ChainParameters, dof: usize) -> Result<(), ParameterE
     }
     Ok(())
 }
+
+impl ChainParameters {
+    /// The same chain with every length scaled by `k` at unchanged masses: L and C by
+    /// k, moments of inertia by k^2 (a geometrically similar limb, e.g. a longer leg).
+    pub fn with_lengths_scaled(&self, k: f64) -> ChainParameters {
+        ChainParameters {
+            gravity: self.gravity,
+            segments: self
+                .segments
+                .iter()
+                .map(|s| SegmentParameters { name: s.name.clone(), length: s.length * k, mass: s.mass, com: s.com * k, inertia: s.inertia * k * k })
+                .collect(),
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! One module per subcommand; each parses nothing itself and does the work of one command.
 
+pub mod asymmetry;
 pub mod equations;
 pub mod gait;
 pub mod modes;

@@ -1,0 +1,255 @@
+//! `limb asymmetry`: left/right phase differences and step-length asymmetry (paper
+//! Section 7.2), on two model legs or on measured joint angles (C3D or CSV), by the
+//! paper's three measures, each per stride and as mean and SD.
+
+use crate::data::DataArgs;
+use crate::error::{CliError, CliResult};
+use crate::output::{json_text, print_stdout};
+use clap::{Args, ValueEnum};
+use model_core::asymmetry::{
+    analyse, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait, PdInterpretation,
+    StepLengthAsymmetry,
+};
+use model_core::bilateral::{bilateral_gait, BilateralOptions, Timing};
+use model_core::c3d::C3d;
+use model_core::models::PaperLeg;
+use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::simulate::SimulationOptions;
+use model_core::units;
+use std::path::PathBuf;
+
+/// The right leg's clock in a model walk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TimingName {
+    /// Section 7.2: the same angular frequency for both legs.
+    SameFrequency,
+    /// Each leg swings at its own frequency.
+    OwnFrequency,
+}
+
+/// Arguments of `limb asymmetry`.
+#[derive(Args, Debug)]
+pub struct AsymmetryArgs {
+    /// Measured joint angles: a C3D file (Plug-in-Gait L/RHipAngles, L/RKneeAngles and
+    /// its Foot Strike events) or a CSV with columns
+    /// time_s,left_hip_deg,left_knee_deg,right_hip_deg,right_knee_deg.
+    #[arg(long, value_name = "FILE")]
+    pub measured: Option<PathBuf>,
+    /// Heel strikes for a CSV: columns side,time_s (side = left|right). Without it they
+    /// are taken at the peaks of hip flexion.
+    #[arg(long, value_name = "FILE")]
+    pub heel_strikes: Option<PathBuf>,
+    /// Model walk: the left leg's population.
+    #[arg(long, default_value = "bulgarian")]
+    pub left: String,
+    /// Model walk: the right leg's population (default: the left's).
+    #[arg(long)]
+    pub right: Option<String>,
+    /// Model walk: scale all lengths of the right leg by this factor (masses kept).
+    #[arg(long, default_value_t = 1.0)]
+    pub right_scale: f64,
+    /// Population file for the right leg (default: the --data file or Table 1).
+    #[arg(long, value_name = "FILE")]
+    pub right_data: Option<PathBuf>,
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// Initial angles (both legs), with unit.
+    #[arg(long, default_value = "9deg", allow_hyphen_values = true)]
+    pub theta1: String,
+    #[arg(long, default_value = "9deg", allow_hyphen_values = true)]
+    pub theta2: String,
+    /// Initial angular velocities (both legs), with unit.
+    #[arg(long, default_value = "0.1rad/s", allow_hyphen_values = true)]
+    pub omega1: String,
+    #[arg(long, default_value = "0.1rad/s", allow_hyphen_values = true)]
+    pub omega2: String,
+    /// Duration of the model walk, with unit.
+    #[arg(long, default_value = "20s")]
+    pub t_end: String,
+    /// The right leg's clock in a model walk.
+    #[arg(long, value_enum, default_value = "same-frequency")]
+    pub timing: TimingName,
+    /// Harmonics of the Fourier series (measure 3).
+    #[arg(long, default_value_t = 5)]
+    pub harmonics: usize,
+    /// Print JSON instead of a report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymmetry, String)> {
+    if !(args.right_scale.is_finite() && args.right_scale > 0.0) {
+        return Err(CliError::input(format!(
+            "--right-scale must be a positive number, got {}",
+            args.right_scale
+        )));
+    }
+    let left_table = args.data.table()?;
+    let right_table = match &args.right_data {
+        Some(p) => PopulationTable::from_path(p)?,
+        None => args.data.table()?,
+    };
+    let conv: InertiaConvention = args.data.inertia;
+    let right_name = args.right.clone().unwrap_or_else(|| args.left.clone());
+    let left_chain = left_table.get(&args.left)?.chain_parameters(conv);
+    let right_chain = right_table
+        .get(&right_name)?
+        .chain_parameters(conv)
+        .with_lengths_scaled(args.right_scale);
+    let left = PaperLeg::from_chain(&left_chain)?;
+    let right = PaperLeg::from_chain(&right_chain)?;
+    let angle = |f: &str, s: &str| {
+        units::parse_angle(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
+    };
+    let rate = |f: &str, s: &str| {
+        units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
+    };
+    let x0 = [
+        angle("theta1", &args.theta1)?,
+        angle("theta2", &args.theta2)?,
+        rate("omega1", &args.omega1)?,
+        rate("omega2", &args.omega2)?,
+    ];
+    let t_end =
+        units::parse_time(&args.t_end).map_err(|e| CliError::input(format!("--t-end: {e}")))?;
+    if !(t_end > 0.0) {
+        return Err(CliError::input(format!(
+            "--t-end must be positive, got {}",
+            args.t_end
+        )));
+    }
+    let options = BilateralOptions {
+        t_end,
+        timing: match args.timing {
+            TimingName::SameFrequency => Timing::SameFrequency,
+            TimingName::OwnFrequency => Timing::OwnFrequency,
+        },
+        simulation: SimulationOptions::default(),
+        ..BilateralOptions::default()
+    };
+    let walk = bilateral_gait(&left, &right, &x0, &options)
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    let source = format!(
+        "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({:?}), right leg starts {:.2} s later",
+        args.left, right_name, args.right_scale, conv.as_str(), walk.right_clock_scale, options.timing, walk.right_delay_s
+    );
+    Ok((walk.gait, walk.step_lengths, source))
+}
+
+fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(MeasuredGait, String)> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("c3d") => {
+            let c3d =
+                C3d::read(path).map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
+            let gait = c3d
+                .measured_gait()
+                .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
+            Ok((gait, format!("measured: {} (C3D; hip and knee flexion = X of L/RHipAngles, L/RKneeAngles; heel strikes = EVENT Foot Strike)", path.display())))
+        }
+        Some("csv") => {
+            let read = |p: &PathBuf| {
+                std::fs::read_to_string(p)
+                    .map_err(|e| CliError::input(format!("cannot read {}: {e}", p.display())))
+            };
+            let angles = read(path)?;
+            let hs = heel_strikes.as_ref().map(read).transpose()?;
+            let gait = MeasuredGait::from_csv_str(&angles, hs.as_deref())
+                .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
+            let events = if heel_strikes.is_some() {
+                "heel strikes from the events file"
+            } else {
+                "heel strikes at peaks of hip flexion"
+            };
+            Ok((
+                gait,
+                format!("measured: {} (CSV; {events})", path.display()),
+            ))
+        }
+        _ => Err(CliError::input(format!(
+            "--measured {}: expected a .c3d or .csv file",
+            path.display()
+        ))),
+    }
+}
+
+fn reading(r: &PdInterpretation) -> String {
+    format!(
+        "{:?}, {:?} (PD - 0.5 = {:+.4})",
+        r.class, r.lead, r.deviation
+    )
+}
+
+fn joint_text(name: &str, j: &JointPhase) -> String {
+    let mut s = format!(
+        "  {name}:\n    PD by cross-correlation   {:.4} +- {:.4}  -> {}\n    PD from delta phi1         {:.4} +- {:.4}\n",
+        j.pd_xcorr.mean,
+        j.pd_xcorr.sd,
+        reading(&j.pd_xcorr_reading),
+        j.pd_harmonic.mean,
+        j.pd_harmonic.sd
+    );
+    for h in &j.delta_phi {
+        s.push_str(&format!(
+            "    delta phi{} = {:.4} +- {:.4} rad (amplitudes left {:.2} deg, right {:.2} deg)\n",
+            h.k, h.mean_rad, h.sd_rad, h.left_amplitude_deg, h.right_amplitude_deg
+        ));
+    }
+    s.push_str(&format!(
+        "    delta phi1 - pi = {:+.4} rad\n",
+        j.delta_phi1_reading.deviation_from_pi_rad
+    ));
+    s
+}
+
+fn render(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymmetry>) -> String {
+    let mut s = format!("Left/right asymmetry (paper Section 7.2)\n{source}\nstrides: {} ({})\nstride time: {:.4} +- {:.4} s\nstatistics: {}\n\n", r.strides, r.stride_segmentation, r.stride_time_s.mean, r.stride_time_s.sd, r.statistics);
+    s.push_str(&format!(
+        "PD from heel-strike timing (t_HS,R - t_HS,L)/T_stride: {:.4} +- {:.4}  -> {}\n",
+        r.pd_heel_strike.mean,
+        r.pd_heel_strike.sd,
+        reading(&r.pd_heel_strike_reading)
+    ));
+    s.push_str(&joint_text("hip", &r.hip));
+    s.push_str(&joint_text("knee", &r.knee));
+    if let Some(st) = steps {
+        s.push_str(&format!("\nstep lengths (L1 + L2) sin(2 theta1,max): left {:.4} m, right {:.4} m; symmetry index 2|L - R|/(L + R) = {:.4}\n", st.left_m, st.right_m, st.symmetry_index));
+    }
+    s.push_str("\nRanges (Section 7.2.2): PD = 0.5 perfect anti-phase; healthy within +-0.02; pathological gait often 0.45-0.60; PD > 0.5: the right limb lags. Healthy delta phi1 is near pi.\n");
+    s
+}
+
+/// Runs the command.
+pub fn run(args: &AsymmetryArgs) -> CliResult {
+    let (gait, steps, source) = match &args.measured {
+        Some(path) => {
+            let (g, src) = measured(path, &args.heel_strikes)?;
+            (g, None, src)
+        }
+        None => {
+            let (g, st, src) = model_walk(args)?;
+            (g, Some(st), src)
+        }
+    };
+    let options = AsymmetryOptions {
+        harmonics: args.harmonics,
+        ..AsymmetryOptions::default()
+    };
+    let report = analyse(&gait, &options)
+        .map_err(|e| CliError::failure(format!("the asymmetry analysis failed: {e}")))?;
+    if args.json {
+        let mut v = serde_json::to_value(&report).map_err(|e| CliError::failure(e.to_string()))?;
+        v["step_length_m"] = match &steps {
+            Some(st) => {
+                serde_json::json!({"left": st.left_m, "right": st.right_m, "symmetry_index": st.symmetry_index})
+            }
+            None => serde_json::json!({"left": null, "right": null}),
+        };
+        v["source"] = serde_json::Value::String(source);
+        return print_stdout(&json_text(&v)?);
+    }
+    print_stdout(&render(&source, &report, steps.as_ref()))
+}
