@@ -3,13 +3,30 @@
 
 use crate::error::{CliError, CliResult};
 use clap::Args;
+use model_core::bsp::{individual_chain, BspTable, Individual};
 use model_core::models::PaperLeg;
 use model_core::population::{InertiaConvention, Population, PopulationTable};
+use model_core::ChainParameters;
 use std::path::PathBuf;
 
-/// Options that select the leg's parameters.
+/// Options that select the leg's parameters: a population of Table 1 (or of a user's
+/// file), or an individual from body height and mass by a published regression.
 #[derive(Args, Clone, Debug)]
 pub struct DataArgs {
+    /// An individual instead of a population: body height with unit (e.g. 180cm).
+    /// Needs --mass and --sex; the segments come from --bsp.
+    #[arg(long, requires_all = ["mass", "sex"])]
+    pub height: Option<String>,
+    /// Body mass of the individual, with unit (e.g. 78kg).
+    #[arg(long, requires = "height")]
+    pub mass: Option<String>,
+    /// Sex of the individual: male or female.
+    #[arg(long, requires = "height")]
+    pub sex: Option<String>,
+    /// Body-segment parameter table for --height: de-leva (de Leva 1996) or winter
+    /// (Winter 2009, after Dempster; rigid inertia only).
+    #[arg(long, default_value = "de-leva")]
+    pub bsp: String,
     /// A population file of the same format as fixtures/populations.toml (default: the
     /// embedded Table 1 of the paper).
     #[arg(long, value_name = "FILE")]
@@ -25,6 +42,40 @@ fn parse_convention(s: &str) -> Result<InertiaConvention, String> {
 }
 
 impl DataArgs {
+    /// The individual of --height/--mass/--sex with its table, if given.
+    pub fn individual(&self) -> CliResult<Option<(Individual, BspTable)>> {
+        let (Some(h), Some(m), Some(sex)) = (&self.height, &self.mass, &self.sex) else {
+            return Ok(None);
+        };
+        let individual =
+            Individual::parse(h, m, sex).map_err(|e| CliError::input(e.to_string()))?;
+        let table: BspTable = self
+            .bsp
+            .parse()
+            .map_err(|e: model_core::bsp::BspError| CliError::input(format!("--bsp: {e}")))?;
+        Ok(Some((individual, table)))
+    }
+
+    /// The chain of the individual, if --height was given.
+    pub fn individual_chain(&self) -> CliResult<Option<ChainParameters>> {
+        match self.individual()? {
+            Some((individual, table)) => Ok(Some(
+                individual_chain(&individual, table, self.inertia)
+                    .map_err(|e| CliError::input(e.to_string()))?,
+            )),
+            None => Ok(None),
+        }
+    }
+
+    /// The leg: the individual's if given, else the named population's.
+    pub fn leg_for(&self, population: &str) -> CliResult<PaperLeg> {
+        if let Some(chain) = self.individual_chain()? {
+            return Ok(PaperLeg::from_chain(&chain)?);
+        }
+        let table = self.table()?;
+        leg(table.get(population)?, self.inertia)
+    }
+
     /// The population table.
     pub fn table(&self) -> CliResult<PopulationTable> {
         Ok(match &self.data {

@@ -6,6 +6,7 @@ use crate::data::{leg, select, DataArgs};
 use crate::error::CliResult;
 use crate::output::{json_text, percent, print_stdout};
 use clap::Args;
+use model_core::models::PaperLeg;
 use model_core::modes::{residual, PaperComparison};
 use model_core::population::{InertiaConvention, PaperResults};
 use model_core::Dynamics;
@@ -66,6 +67,20 @@ struct JsonPopulation {
 #[derive(Serialize)]
 struct JsonModes {
     populations: Vec<JsonPopulation>,
+    /// For an individual: the body-segment table and which radius of gyration defines
+    /// the moment for a swing in the sagittal plane, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    individual: Option<JsonIndividual>,
+}
+
+#[derive(Serialize)]
+struct JsonIndividual {
+    height_m: f64,
+    mass_kg: f64,
+    sex: String,
+    bsp: &'static str,
+    citation: String,
+    sagittal_swing_radius: &'static str,
 }
 
 /// The tolerance within which the paper's approximation counts as reproducing Eq. 38.
@@ -80,6 +95,13 @@ fn omega_r(omega: f64, r: f64) -> OmegaR {
 
 /// Computes the comparison for the selected populations.
 fn compute(args: &ModesArgs) -> CliResult<(Vec<PaperComparison>, Vec<f64>, Vec<[f64; 2]>)> {
+    if let Some(chain) = args.data.individual_chain()? {
+        let model = PaperLeg::from_chain(&chain)?;
+        let lin = model.linearisation();
+        let cmp = PaperComparison::new("individual", args.data.inertia, &chain, &lin, None)?;
+        let residuals = vec![[residual(&lin, &cmp.slow), residual(&lin, &cmp.fast)]];
+        return Ok((vec![cmp], vec![model.gravity()], residuals));
+    }
     let table = args.data.table()?;
     let printed = PaperResults::embedded()?;
     let mut out = Vec::new();
@@ -138,9 +160,39 @@ pub fn run(args: &ModesArgs) -> CliResult {
                     .map(|d| d.omega.abs() <= REPRODUCED && d.r.abs() <= REPRODUCED),
             })
             .collect();
-        return print_stdout(&json_text(&JsonModes { populations })?);
+        let individual = match args.data.individual()? {
+            Some((ind, t)) => {
+                let report = model_core::bsp::individual_report(&ind, t)
+                    .map_err(|e| crate::error::CliError::input(e.to_string()))?;
+                Some(JsonIndividual {
+                    height_m: ind.height_m,
+                    mass_kg: ind.mass_kg,
+                    sex: ind.sex.to_string(),
+                    bsp: t.as_str(),
+                    citation: report.citation.clone(),
+                    sagittal_swing_radius: model_core::bsp::SAGITTAL_SWING_RADIUS,
+                })
+            }
+            None => None,
+        };
+        return print_stdout(&json_text(&JsonModes {
+            populations,
+            individual,
+        })?);
     }
-    print_stdout(&table(&cmps, &gravity, args.data.inertia))
+    let mut text = table(&cmps, &gravity, args.data.inertia);
+    if let Some((ind, t)) = args.data.individual()? {
+        text.push_str(&format!(
+            "\nindividual: height {} m, mass {} kg, {}, body-segment parameters from {} ({}).\n{}\n",
+            ind.height_m,
+            ind.mass_kg,
+            ind.sex,
+            t.as_str(),
+            model_core::bsp::individual_report(&ind, t).map_err(|e| crate::error::CliError::input(e.to_string()))?.citation,
+            model_core::bsp::SAGITTAL_SWING_RADIUS
+        ));
+    }
+    print_stdout(&text)
 }
 
 /// The human-readable table.

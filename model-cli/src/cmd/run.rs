@@ -2,7 +2,7 @@
 //! (`simulate`, `gait`, `fit`): population, initial conditions with units, integration
 //! method and tolerances, and the knee policy.
 
-use crate::data::{leg, DataArgs};
+use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use model_core::integrate::Method;
@@ -175,9 +175,7 @@ impl RunArgs {
 
     /// Everything a run needs, validated.
     pub fn setup(&self) -> CliResult<RunSetup> {
-        let table = self.data.table()?;
-        let population = table.get(&self.population)?;
-        let leg = leg(population, self.data.inertia)?;
+        let leg = self.data.leg_for(&self.population)?;
         let options = SimulationOptions::default()
             .with_method(self.method()?)
             .with_knee(self.knee_policy());
