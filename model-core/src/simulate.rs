@@ -9,7 +9,7 @@
 //! [`integrate`](crate::integrate) to [`SimulationOptions::event_time_tolerance`]
 //! (1e-12 s by default):
 //! - **turning points** of the thigh: zeros of omega1, with theta1 and theta2 there
-//!   (the input of [`gait::gait_numbers`](crate::gait::gait_numbers), design.md "Gait
+//!   (the input of [`gait::gait_numbers`], design.md "Gait
 //!   numbers", paper Section 6);
 //! - **zero crossings** of theta1 (the paper's reading of T1/2);
 //! - **knee crossings**: zeros of the flexion theta1 - theta2 with their direction, so
@@ -63,6 +63,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{Dynamics, FirstOrder};
 use crate::gait::{self, GaitError, GaitEvents, GaitOptions, GaitReport, TurningPoint};
+use crate::integrate::root::locate_crossing;
 use crate::integrate::{
     integrate, Control, Direction, Event, EventDetector, EventHit, IntegrationError, Method,
     Observer, Options, Stats, Step, Termination,
@@ -180,9 +181,13 @@ pub struct SimulationOptions {
     pub sample_interval: Option<f64>,
     /// Tolerance of event times (s), finite and > 0; default 1e-12 s.
     pub event_time_tolerance: f64,
-    /// Sign checks per step for events (sub-intervals, >= 1; default 4), so that a
-    /// function crossing zero twice within one step (a small wiggle of omega1 from the
-    /// fast mode) is still seen when the crossings fall in different sub-intervals.
+    /// Sign checks per step for events (sub-intervals, >= 1; default 1: the step ends).
+    /// A function crossing zero twice within one sub-interval is still found through the
+    /// zero of its derivative between the crossings (see the notes in the source at
+    /// `PhaseObserver`); more sub-intervals only help when the derivative itself may
+    /// cross zero twice in one, i.e. with fixed steps long against the fast mode's
+    /// period (about 0.58 s for the paper's leg). Each costs one dense-output
+    /// evaluation and one rhs evaluation per step.
     pub event_scan: usize,
     /// Limit on knee locks plus unlocks (`lock` only), >= 1; default 10^6.
     pub max_knee_events: usize,
@@ -203,7 +208,7 @@ impl Default for SimulationOptions {
             knee: KneePolicy::Ignore,
             sample_interval: None,
             event_time_tolerance: EventDetector::DEFAULT_TIME_TOLERANCE,
-            event_scan: 4,
+            event_scan: 1,
             max_knee_events: 1_000_000,
             progress_delay: Duration::from_secs(2),
             progress_interval: Duration::from_millis(500),
@@ -421,6 +426,12 @@ impl Simulation {
 const TURN: usize = 0;
 const ZERO: usize = 1;
 const KNEE: usize = 2;
+/// Zeros of omega1 - omega2: extrema of the knee flexion (free phase), used only to find
+/// knee crossings that come in pairs inside one scan sub-interval.
+const KNEE_RATE: usize = 3;
+/// Zeros of omega1' (extrema of omega1), used only to find turning points that come in
+/// pairs inside one scan sub-interval (a small wiggle of the fast mode).
+const TURN_RATE: usize = 4;
 
 /// Runs `model` from the state `x0` = (theta_1..theta_N in rad, omega_1..omega_N in
 /// rad/s) at t = 0 to `t_end` (s), collecting the samples (if
@@ -580,11 +591,17 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
                             KneePolicy::Ignore => knee,
                             _ => knee.falling().terminal(),
                         });
+                        events.push(Event::difference(n, n + 1).named("omega1 - omega2 = 0"));
+                    } else {
+                        // Keep the indices: an event that never fires.
+                        events.push(Event::when(|_t, _x: &[f64]| 1.0).named("none"));
+                        events.push(Event::when(|_t, _x: &[f64]| 1.0).named("none"));
                     }
+                    events.push(Event::extremum_of(n).named("omega1' = 0"));
                     let detector = EventDetector::new(events)
                         .with_time_tolerance(tol)?
                         .with_scan(options.event_scan);
-                    let mut obs = PhaseObserver::new(&mut rec, model, detector, false);
+                    let mut obs = PhaseObserver::new(&mut rec, model, detector, false, options);
                     let out = integrate(
                         &FirstOrder(model),
                         options.method,
@@ -609,11 +626,13 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
                             .falling()
                             .terminal()
                             .named("knee moment = 0"),
+                        Event::when(|_t, _y: &[f64]| 1.0).named("none"),
+                        Event::extremum_of(1).named("omega' = 0 (locked)"),
                     ];
                     let detector = EventDetector::new(events)
                         .with_time_tolerance(tol)?
                         .with_scan(options.event_scan);
-                    let mut obs = PhaseObserver::new(&mut rec, model, detector, true);
+                    let mut obs = PhaseObserver::new(&mut rec, model, detector, true, options);
                     let out = integrate(&locked, options.method, t, y, t_end, &iopts, &mut obs);
                     let terminal = obs.terminal.take();
                     (out, terminal)
@@ -893,11 +912,23 @@ impl Recorder<'_> {
 
 /// The observer of one phase: events first (a terminal one cuts the step), then samples,
 /// energy and progress on the (cut) step.
+///
+/// The detector sees a sign change of g only between its scan points, so a function
+/// that crosses zero twice inside one scan sub-interval (a knee that grazes the stop, a
+/// thigh that barely passes the vertical or barely turns in a wiggle of the fast mode)
+/// would go unseen. So the zeros of each function's derivative are located too:
+/// theta1' = omega1 (the turning points themselves), (theta1 - theta2)' = omega1 -
+/// omega2, and omega1' (a rate event: one rhs evaluation per scan point). At each
+/// extremum of g whose sign differs from that of g at both ends of its sub-interval,
+/// the two crossings on either side are located on the dense output. What remains
+/// unseen is a function whose derivative also crosses zero twice in one sub-interval.
 struct PhaseObserver<'r, 'o, 'e, D: ?Sized> {
     rec: &'r mut Recorder<'o>,
     model: &'r D,
     detector: EventDetector<'e>,
     locked: bool,
+    scan: usize,
+    time_tolerance: f64,
     terminal: Option<EventHit>,
     /// The phase state at the end of the (cut) step.
     end: Vec<f64>,
@@ -911,15 +942,168 @@ impl<'r, 'o, 'e, D: Dynamics + ?Sized> PhaseObserver<'r, 'o, 'e, D> {
         model: &'r D,
         detector: EventDetector<'e>,
         locked: bool,
+        options: &SimulationOptions,
     ) -> Self {
         PhaseObserver {
             rec,
             model,
             detector,
             locked,
+            scan: options.event_scan.max(1),
+            time_tolerance: options.event_time_tolerance,
             terminal: None,
             end: Vec::new(),
             y: Vec::new(),
+        }
+    }
+
+    /// The function whose extrema the event `derivative` locates, if any: theta1 (or
+    /// theta, locked) for the turning points, the knee flexion for KNEE_RATE.
+    fn paired(&self, derivative: usize) -> Option<usize> {
+        match derivative {
+            TURN => Some(ZERO),
+            KNEE_RATE if !self.locked => Some(KNEE),
+            TURN_RATE => Some(TURN),
+            _ => None,
+        }
+    }
+
+    /// Crossings missed in pairs inside one scan sub-interval (see the type's notes),
+    /// as hits in time order.
+    fn missed_pairs(&mut self, step: &Step<'_>, hits: &[EventHit]) -> Vec<EventHit> {
+        // theta1, omega1 and the knee flexion from a free (q, w) or locked (theta, W) state.
+        let n = if self.locked { 1 } else { self.rec.n };
+        let value = move |f: usize, y: &[f64]| match f {
+            ZERO => y[0],
+            TURN => y[n],
+            _ => y[0] - y[1],
+        };
+        let mut out = Vec::new();
+        for h in hits {
+            let Some(f) = self.paired(h.event) else {
+                continue;
+            };
+            let gs = value(f, &h.x);
+            if gs == 0.0 || !gs.is_finite() {
+                continue;
+            }
+            // The detector's sub-interval [a, b] that holds the extremum.
+            let (m, hh) = (self.scan, step.h());
+            let k = (((h.t - step.t0) / hh * m as f64).floor().max(0.0) as usize).min(m - 1);
+            let a = if k == 0 {
+                step.t0
+            } else {
+                step.t0 + hh * (k as f64 / m as f64)
+            };
+            let b = if k + 1 == m {
+                step.t1
+            } else {
+                step.t0 + hh * ((k + 1) as f64 / m as f64)
+            };
+            let y = &mut self.y;
+            step.state_at(a, y);
+            let ga = value(f, y);
+            step.state_at(b, y);
+            let gb = value(f, y);
+            if !(ga * gb > 0.0 && ga * gs < 0.0) {
+                continue;
+            }
+            let mut g = |t: f64| {
+                step.state_at(t, y);
+                value(f, y)
+            };
+            let t1 = locate_crossing(&mut g, a, ga, h.t, gs, self.time_tolerance);
+            let t2 = locate_crossing(&mut g, h.t, gs, b, gb, self.time_tolerance);
+            for (t, falling) in [(t1, ga > 0.0), (t2, gs > 0.0)] {
+                // Under `stop` and `lock` the knee event is falling and terminal only.
+                let stop = f == KNEE && self.rec.policy != KneePolicy::Ignore;
+                if stop && !falling {
+                    continue;
+                }
+                let mut x = vec![0.0; step.dim()];
+                step.state_at(t, &mut x);
+                out.push(EventHit {
+                    event: f,
+                    t,
+                    x,
+                    direction: if falling {
+                        Direction::Falling
+                    } else {
+                        Direction::Rising
+                    },
+                    occurrence: 0,
+                    terminal: stop,
+                });
+            }
+        }
+        out
+    }
+
+    /// theta1 (ZERO), omega1 (TURN) or the knee flexion (KNEE) of a phase state: free
+    /// (q, w) or locked (theta, W).
+    fn value(&self, f: usize, y: &[f64]) -> f64 {
+        let n = if self.locked { 1 } else { self.rec.n };
+        match f {
+            ZERO => y[0],
+            TURN => y[n],
+            _ => y[0] - y[1],
+        }
+    }
+
+    /// A phase that ends at a terminal event at `te` loses the hits the detector located
+    /// after it in the same step, among them a crossing whose zero is at or before `te`
+    /// but whose located time (the end of its bracket, within the tolerance) is just
+    /// after: the knee unlocks exactly where the locked leg passes the vertical, since
+    /// its moment is proportional to sin(theta). The next phase starts past such a
+    /// crossing and would not see it either. So a change of sign of theta1 or omega1
+    /// over the step that the recorded hits (`last`: ZERO then TURN, count and time of
+    /// the last) do not account for is located on [last hit or t0, te] and recorded.
+    fn crossings_at_the_stop(&mut self, step: &Step<'_>, te: f64, last: [Option<(usize, f64)>; 2]) {
+        for (slot, f) in [(0, ZERO), (1, TURN)] {
+            let (g0, ge) = (self.value(f, step.x0), self.value(f, &self.end));
+            let changed = (g0 < 0.0 && ge >= 0.0) || (g0 > 0.0 && ge <= 0.0);
+            let (count, from) = last[slot].unwrap_or((0, step.t0));
+            if !changed || count % 2 == 1 {
+                continue;
+            }
+            let mut y = std::mem::take(&mut self.y);
+            step.state_at(from, &mut y);
+            let ga = self.value(f, &y);
+            if !((ga < 0.0 && ge >= 0.0) || (ga > 0.0 && ge <= 0.0)) {
+                self.y = y;
+                continue;
+            }
+            let n = if self.locked { 1 } else { self.rec.n };
+            let value = move |y: &[f64]| match f {
+                ZERO => y[0],
+                _ => y[n],
+            };
+            let t = locate_crossing(
+                |t: f64| {
+                    step.state_at(t, &mut y);
+                    value(&y)
+                },
+                from,
+                ga,
+                te,
+                ge,
+                self.time_tolerance,
+            );
+            let mut x = vec![0.0; step.dim()];
+            step.state_at(t, &mut x);
+            self.y = y;
+            self.record(EventHit {
+                event: f,
+                t,
+                x,
+                direction: if ga > 0.0 {
+                    Direction::Falling
+                } else {
+                    Direction::Rising
+                },
+                occurrence: 0,
+                terminal: false,
+            });
         }
     }
 
@@ -964,9 +1148,27 @@ impl<D: Dynamics + ?Sized> Observer for PhaseObserver<'_, '_, '_, D> {
     }
 
     fn observe(&mut self, step: &Step<'_>) -> Control {
-        let control = self.detector.observe(step);
-        for hit in self.detector.take_hits() {
+        let detected = self.detector.observe(step);
+        let mut hits = self.detector.take_hits();
+        let missed = self.missed_pairs(step, &hits);
+        if !missed.is_empty() {
+            hits.extend(missed);
+            hits.sort_by(|a, b| a.t.total_cmp(&b.t));
+        }
+        // Record in time order up to the first terminal event, which ends the phase.
+        let mut control = detected;
+        let mut last_hit = [None; 2]; // ZERO, TURN: (count, time of the last) this step
+        for hit in hits {
+            let (t, terminal) = (hit.t, hit.terminal);
+            if hit.event == ZERO || hit.event == TURN {
+                let slot = &mut last_hit[if hit.event == ZERO { 0 } else { 1 }];
+                *slot = Some((slot.map_or(0, |c: (usize, f64)| c.0) + 1, t));
+            }
             self.record(hit);
+            if terminal {
+                control = Control::StopAt(t);
+                break;
+            }
         }
         let (t1, cut) = match control {
             Control::StopAt(te) if te < step.t1 => (te.max(step.t0), true),
@@ -976,6 +1178,9 @@ impl<D: Dynamics + ?Sized> Observer for PhaseObserver<'_, '_, '_, D> {
             step.state_at(t1, &mut self.end);
         } else {
             self.end.copy_from_slice(step.x1);
+        }
+        if matches!(control, Control::StopAt(_)) {
+            self.crossings_at_the_stop(step, t1, last_hit);
         }
         let locked = self.locked;
         let rec = &mut *self.rec;

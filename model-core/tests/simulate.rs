@@ -320,7 +320,9 @@ fn gauss_legendre_energy_stays_bounded_over_1e4_s() {
 
 /// Re-runs the same integration (same method and options, so the same steps) and finds
 /// every sign change of omega1, theta1 and theta1 - theta2 on each step's dense output by
-/// plain bisection, on a 4x finer scan than the simulation's.
+/// plain bisection, on a scan of 256 points per step (the simulation checks signs at the
+/// step ends only and finds the pairs of crossings inside a step through the zeros of
+/// the derivatives).
 struct Bisection {
     scan: usize,
     /// (function index, time) of every crossing found.
@@ -336,34 +338,42 @@ fn g_of(i: usize, x: &[f64]) -> f64 {
 }
 
 impl Observer for Bisection {
+    #[allow(clippy::needless_range_loop)] // i picks both the function and its column
     fn observe(&mut self, step: &Step<'_>) -> Control {
+        let m = self.scan;
         let mut x = vec![0.0; 4];
-        let mut value = |t: f64, i: usize| {
-            step.state_at(t, &mut x);
-            g_of(i, &x)
-        };
-        for i in 0..3 {
-            for k in 0..self.scan {
-                let ta = step.t0 + step.h() * k as f64 / self.scan as f64;
-                let tb = if k + 1 == self.scan {
+        let times: Vec<f64> = (0..=m)
+            .map(|k| {
+                if k == m {
                     step.t1
                 } else {
-                    step.t0 + step.h() * (k + 1) as f64 / self.scan as f64
-                };
-                let (ga, gb) = (value(ta, i), value(tb, i));
+                    step.t0 + step.h() * k as f64 / m as f64
+                }
+            })
+            .collect();
+        let values: Vec<[f64; 3]> = times
+            .iter()
+            .map(|&t| {
+                step.state_at(t, &mut x);
+                [g_of(0, &x), g_of(1, &x), g_of(2, &x)]
+            })
+            .collect();
+        for i in 0..3 {
+            for k in 0..m {
+                let (ga, gb) = (values[k][i], values[k + 1][i]);
                 let changes = (ga < 0.0 && gb >= 0.0) || (ga > 0.0 && gb <= 0.0);
                 if !changes {
                     continue;
                 }
-                let (mut lo, mut hi) = (ta, tb);
-                let g_lo = ga;
+                let (mut lo, mut hi) = (times[k], times[k + 1]);
                 for _ in 0..200 {
                     let mid = 0.5 * (lo + hi);
                     if mid <= lo || mid >= hi {
                         break;
                     }
-                    let gm = value(mid, i);
-                    if (gm < 0.0) == (g_lo < 0.0) && gm != 0.0 {
+                    step.state_at(mid, &mut x);
+                    let gm = g_of(i, &x);
+                    if (gm < 0.0) == (ga < 0.0) && gm != 0.0 {
                         lo = mid;
                     } else {
                         hi = mid;
@@ -379,21 +389,22 @@ impl Observer for Bisection {
 #[test]
 fn event_times_agree_with_bisection_on_the_same_dense_output() {
     let leg = bulgarian();
-    for (x0, method) in [
-        (figure_state(5), dop853(1e-10)),
-        (
-            figure_state(4),
-            Method::Dopri5 {
-                rtol: 1e-8,
-                atol: 1e-8,
-            },
-        ),
-        (figure_state(5), Method::Gauss2 { step: 0.01 }),
+    // The last case, at a loose tolerance over 100 s, has pairs of knee crossings and
+    // of turning points inside single steps.
+    let dopri5 = Method::Dopri5 {
+        rtol: 1e-8,
+        atol: 1e-8,
+    };
+    for (x0, method, t_end) in [
+        (figure_state(5), dop853(1e-10), 20.0),
+        (figure_state(4), dopri5, 20.0),
+        (figure_state(5), Method::Gauss2 { step: 0.01 }, 20.0),
+        ([1.0, 0.0, 0.0, 1.0], dop853(1e-6), 100.0),
     ] {
         let opts = options(method);
-        let run = simulate(&leg, &x0, 20.0, &opts).unwrap();
+        let run = simulate(&leg, &x0, t_end, &opts).unwrap();
         let mut bis = Bisection {
-            scan: 4 * opts.event_scan,
+            scan: 256,
             found: Vec::new(),
         };
         integrate(
@@ -401,7 +412,7 @@ fn event_times_agree_with_bisection_on_the_same_dense_output() {
             method,
             0.0,
             &x0,
-            20.0,
+            t_end,
             &opts.integrator,
             &mut bis,
         )
@@ -455,6 +466,50 @@ fn event_times_agree_with_bisection_on_the_same_dense_output() {
     }
 }
 
+/// Between two consecutive samples each function (omega1, theta1, theta1 - theta2) has
+/// changed sign exactly when an odd number of its events were located in between: no
+/// crossing is lost or invented (pairs inside one sample interval are left to the
+/// bisection test).
+fn check_events_against_samples(run: &Simulation) {
+    let s = run.samples.as_ref().unwrap();
+    let events: [Vec<f64>; 3] = [
+        run.turning_points.iter().map(|tp| tp.t).collect(),
+        run.zero_crossings_s.clone(),
+        run.knee_crossings.iter().map(|c| c.t_s).collect(),
+    ];
+    let value = |i: usize, k: usize| match i {
+        0 => s.omega[0][k],
+        1 => s.theta[0][k],
+        _ => s.theta[0][k] - s.theta[1][k],
+    };
+    for (i, times) in events.iter().enumerate() {
+        if i == 2 && run.knee != KneePolicy::Ignore {
+            continue;
+        }
+        let mut next = 0;
+        for k in 0..s.len() - 1 {
+            let (a, b) = (s.t[k], s.t[k + 1]);
+            while next < times.len() && times[next] <= a {
+                next += 1;
+            }
+            let mut count = 0;
+            while next + count < times.len() && times[next + count] <= b {
+                count += 1;
+            }
+            let (ga, gb) = (value(i, k), value(i, k + 1));
+            if ga == 0.0 || gb == 0.0 {
+                continue;
+            }
+            let changed = (ga > 0.0) != (gb > 0.0);
+            assert_eq!(
+                changed,
+                count % 2 == 1,
+                "function {i} over [{a}, {b}]: sign {ga} -> {gb}, {count} events"
+            );
+        }
+    }
+}
+
 /// The exact hyperextended fraction (from located crossings) against the fraction of a
 /// finely sampled run with linear interpolation between samples.
 #[test]
@@ -462,11 +517,12 @@ fn hyperextended_fraction_is_exact() {
     let leg = bulgarian();
     for fig in [4, 5] {
         let x0 = figure_state(fig);
-        let run = simulate(&leg, &x0, 20.0, &options(dop853(1e-11)).sample_every(1e-3)).unwrap();
+        let opts = options(dop853(1e-11)).sample_every(1e-4);
+        let run = simulate(&leg, &x0, 20.0, &opts).unwrap();
         let s = run.samples.as_ref().unwrap();
         let sampled = hyperextension_fraction(&s.t, &s.theta[0], &s.theta[1]).unwrap();
         eprintln!(
-            "Figure {fig}: hyperextended {:.6} of the run (sampled every 1 ms: {sampled:.6}); {} crossings; hyperextended at start: {}",
+            "Figure {fig}: hyperextended {:.7} of the run (sampled every 0.1 ms: {sampled:.7}); {} crossings; hyperextended at start: {}",
             run.hyperextension_fraction,
             run.knee_crossings.len(),
             run.hyperextended_at_start
@@ -477,9 +533,19 @@ fn hyperextended_fraction_is_exact() {
             KneeDirection::Flexing,
             "starts hyperextending, so the first crossing ends it"
         );
-        assert!((run.hyperextension_fraction - sampled).abs() < 1e-5);
+        assert!((run.hyperextension_fraction - sampled).abs() < 1e-6);
         assert!(run.hyperextension_fraction > 0.0 && run.hyperextension_fraction < 1.0);
+        check_events_against_samples(&run);
     }
+    // Large swings at a loose tolerance: many knee grazings, all accounted for.
+    let run = simulate(
+        &leg,
+        &[1.0, 0.0, 0.0, 1.0],
+        100.0,
+        &options(dop853(1e-6)).sample_every(1e-3),
+    )
+    .unwrap();
+    check_events_against_samples(&run);
 }
 
 // ---------------------------------------------------------------------------------
@@ -598,6 +664,20 @@ fn knee_lock_conserves_hip_angular_momentum_and_loses_energy() {
         let s = run.samples.as_ref().unwrap();
         assert!((0..s.len()).all(|k| s.theta[0][k] - s.theta[1][k] >= -1e-10));
         check_locked_phases(&leg, &run);
+        check_events_against_samples(&run);
+        // The locked leg's knee moment is proportional to sin(theta) (see
+        // `the_locked_leg_is_the_rigid_compound_pendulum`): every located unlock is at
+        // the vertical, a zero crossing of theta1.
+        for u in run.unlocks.iter().filter(|u| !u.immediate) {
+            assert!(u.theta_rad.abs() < 1e-10, "{}", u.theta_rad);
+            assert!(
+                run.zero_crossings_s
+                    .iter()
+                    .any(|&z| (z - u.t_s).abs() < 1e-11),
+                "no zero crossing at the unlock at {} s",
+                u.t_s
+            );
+        }
     }
 }
 
