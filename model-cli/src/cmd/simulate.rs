@@ -129,34 +129,36 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             )));
         }
     }
-    let mut outcome: CliResult<(Simulation, Option<SampledTrajectory>)> =
-        Err(CliError::failure("not run"));
+    // None until the run has happened inside the writer.
+    let mut outcome: Option<CliResult<(Simulation, Option<SampledTrajectory>)>> = None;
     let mut write = |w: &mut dyn Write| -> std::io::Result<()> {
-        outcome = run_streaming(args, w, format);
-        match &outcome {
+        let result = run_streaming(args, w, format);
+        let io = match &result {
             Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
             Ok(_) => Ok(()),
             Err(e) => Err(std::io::Error::other(e.message.clone())),
-        }
+        };
+        outcome = Some(result);
+        io
     };
-    if args.out == "-" {
+    let written = if args.out == "-" {
         let stdout = std::io::stdout();
         let mut lock = std::io::BufWriter::new(stdout.lock());
-        let io = write(&mut lock).and_then(|_| lock.flush());
-        if let Err(e) = io {
-            if outcome.is_ok() {
-                return Err(CliError::failure(format!("cannot write to stdout: {e}")));
-            }
-        }
+        write(&mut lock)
+            .and_then(|_| lock.flush())
+            .map_err(|e| CliError::failure(format!("cannot write to stdout: {e}")))
     } else {
         // Validate everything before creating any file: a bad argument leaves nothing behind.
         args.run.setup()?;
-        let written = write_atomic_with(Path::new(&args.out), &mut write);
-        if outcome.is_ok() {
-            written?;
-        }
-    }
-    let (run, samples) = outcome?;
+        write_atomic_with(Path::new(&args.out), &mut write)
+    };
+    // The run's own error explains more than the I/O error it caused.
+    let (run, samples) = match (outcome, written) {
+        (Some(Err(e)), _) => return Err(e),
+        (_, Err(e)) => return Err(e),
+        (Some(Ok(result)), Ok(())) => result,
+        (None, Ok(())) => return Err(CliError::failure("the simulation did not run")),
+    };
     if let (Some(plot), Some(s)) = (&args.plot, &samples) {
         let title = format!(
             "{}: theta1(0) = {:.4} rad, theta2(0) = {:.4} rad, omega = ({:.3}, {:.3}) rad/s, {}",
