@@ -57,28 +57,40 @@ impl HandLeg {
         [(self.d * f1 - bc * f2) * inv, (self.a * f2 - bc * f1) * inv]
     }
 
-    /// The same formulas with sin and cos of theta1 - theta2 as two calls and every
-    /// term divided by the determinant, the way the generated straight-line program
-    /// evaluates them (4 sin/cos calls, 12 divisions): a diagnostic that tells which
-    /// part of any gap to the hand-written code comes from those two choices.
+    /// The same formulas in the shape of the generated straight-line program (printed
+    /// with `model_symbolic::codegen::build_program`): sin and cos of theta1 - theta2 as
+    /// two calls, the explicit accelerations expanded into 5 and 7 terms each divided by
+    /// the determinant (12 divisions), and like terms left apart (a coefficient such as
+    /// d k1 appears as two prelude constants, split here 1:3 so that the compiler cannot
+    /// merge them). A diagnostic: if it runs as fast as the generated code, the gap to
+    /// the hand-written code comes from the program's shape, not from how it is compiled.
     #[inline]
-    fn accelerations_generated_style(&self, q: &[f64; 2], w: &[f64; 2]) -> [f64; 2] {
+    fn accelerations_generated_shape(&self, q: &[f64; 2], w: &[f64; 2]) -> [f64; 2] {
+        let (a, b, d, k1, k2) = (self.a, self.b, self.d, self.k1, self.k2);
         let dq = q[0] - q[1];
         let c = dq.cos();
+        let det = a * d - b * b * (c * c);
+        let s1 = q[0].sin();
+        let t9 = (0.25 * d * k1 * s1) / det;
+        let t11 = (0.75 * d * k1 * s1) / det;
+        let s2 = q[1].sin();
+        let t15 = (b * k2 * c * s2) / det;
         let s = dq.sin();
-        let det = self.a * self.d - self.b * self.b * c * c;
-        let (s1, s2) = (q[0].sin(), q[1].sin());
-        let (w1, w2) = (w[0] * w[0], w[1] * w[1]);
-        let bc = self.b * c;
-        [
-            -(self.d * self.k1 * s1) / det + (bc * self.k2 * s2) / det
-                - (self.d * self.b * s * w2) / det
-                - (bc * self.b * s * w1) / det,
-            -(self.a * self.k2 * s2) / det
-                + (bc * self.k1 * s1) / det
-                + (self.a * self.b * s * w1) / det
-                + (bc * self.b * s * w2) / det,
-        ]
+        let w2 = w[1] * w[1];
+        let t21 = (d * b * s * w2) / det;
+        let w1 = w[0] * w[0];
+        let bcs = b * b * c * s;
+        let t27 = (bcs * w1) / det;
+        let acc1 = -t9 - t11 + t15 - t21 - t27;
+        let t34 = (0.25 * a * k2 * s2) / det;
+        let t36 = (0.75 * a * k2 * s2) / det;
+        let t39 = (0.25 * b * k1 * c * s1) / det;
+        let t42 = (0.75 * b * k1 * c * s1) / det;
+        let t45 = (0.25 * a * b * s * w1) / det;
+        let t48 = (0.75 * a * b * s * w1) / det;
+        let t50 = (bcs * w2) / det;
+        let acc2 = -t34 - t36 + t39 + t42 + t45 + t48 + t50;
+        [acc1, acc2]
     }
 }
 
@@ -120,6 +132,8 @@ fn rhs(c: &mut Criterion) {
         );
     }
 
+    paired_minimum(&leg, &hand, &q, &w);
+
     let mut group = c.benchmark_group("rhs");
     group.bench_function("generated_accelerations", |b| {
         b.iter(|| leg.accelerations_fixed(black_box(&q), black_box(&w)))
@@ -127,8 +141,8 @@ fn rhs(c: &mut Criterion) {
     group.bench_function("hand_written_accelerations", |b| {
         b.iter(|| hand.accelerations(black_box(&q), black_box(&w)))
     });
-    group.bench_function("hand_written_generated_style", |b| {
-        b.iter(|| hand.accelerations_generated_style(black_box(&q), black_box(&w)))
+    group.bench_function("hand_written_generated_shape", |b| {
+        b.iter(|| hand.accelerations_generated_shape(black_box(&q), black_box(&w)))
     });
     // As the integrators call them: x' = f(t, x) through slices.
     let x = [q[0], q[1], w[0], w[1]];
@@ -147,6 +161,39 @@ fn rhs(c: &mut Criterion) {
         })
     });
     group.finish();
+}
+
+/// A load-robust comparison for a shared machine: rounds of 10^5 calls of each
+/// function, alternating, keeping each one's fastest round (interference only ever adds
+/// time). Printed before criterion's own measurements.
+fn paired_minimum(leg: &PaperLeg, hand: &HandLeg, q: &[f64; 2], w: &[f64; 2]) {
+    const CALLS: u32 = 100_000;
+    let time = |f: &dyn Fn() -> f64| {
+        let start = std::time::Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..CALLS {
+            acc += f();
+        }
+        black_box(acc);
+        start.elapsed().as_secs_f64() * 1e9 / CALLS as f64
+    };
+    let generated = || leg.accelerations_fixed(black_box(q), black_box(w))[1];
+    let written = || hand.accelerations(black_box(q), black_box(w))[1];
+    let styled = || hand.accelerations_generated_shape(black_box(q), black_box(w))[1];
+    let mut best = [f64::INFINITY; 3];
+    for _ in 0..200 {
+        best[0] = best[0].min(time(&generated));
+        best[1] = best[1].min(time(&written));
+        best[2] = best[2].min(time(&styled));
+    }
+    println!(
+        "paired minimum over 200 alternating rounds: generated {:.2} ns, hand-written {:.2} ns \
+         (generated / hand-written = {:.3}), hand-written in the generated program's shape {:.2} ns",
+        best[0],
+        best[1],
+        best[0] / best[1],
+        best[2]
+    );
 }
 
 criterion_group! {
