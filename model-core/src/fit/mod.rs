@@ -1,10 +1,19 @@
 //! The numerical core of the inverse problem (design.md "Fitting"): find the initial
 //! state that produces a target gait.
 //!
-//! [`variational`]: the state equations augmented with the variational equations
-//! S' = J(x) S, S = d x(t) / d x0, from any [`Dynamics`](crate::Dynamics) and its exact
-//! Jacobian, integrated by the ordinary integrators.
+//! - [`variational`]: the state equations augmented with the variational equations
+//!   S' = J(x) S, S = d x(t) / d x0, from any [`Dynamics`](crate::Dynamics) and its exact
+//!   Jacobian, integrated by the ordinary integrators;
+//! - [`events`]: event-time sensitivities by the implicit-function theorem, and
+//!   [`gait_sensitivities`]: the gait numbers of the first N swings (by the same code as
+//!   `limb gait`) with their gradients with respect to x0.
 
+pub mod events;
 pub mod variational;
 
+pub use events::{
+    event_time_gradient, gait_sensitivities, state_gradient_at_event, EventSensitivity,
+    GaitDefinitions, GaitSensitivities, NotTransversal, SensitivityError, SensitivitySettings,
+    WithGradient,
+};
 pub use variational::{Flow, Variational, DEFAULT_METHOD};
