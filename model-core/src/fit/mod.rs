@@ -6,14 +6,22 @@
 //!   Jacobian, integrated by the ordinary integrators;
 //! - [`events`]: event-time sensitivities by the implicit-function theorem, and
 //!   [`gait_sensitivities`]: the gait numbers of the first N swings (by the same code as
-//!   `limb gait`) with their gradients with respect to x0.
+//!   `limb gait`) with their gradients with respect to x0;
+//! - [`qp`]: one trust-region Gauss-Newton step as a convex QP solved with Clarabel,
+//!   within box bounds, linear rows (the knee) and a box trust region, with a mask of
+//!   free unknowns, and Clarabel's failures as typed errors.
 
 pub mod events;
+pub mod qp;
 pub mod variational;
 
 pub use events::{
     event_time_gradient, gait_sensitivities, state_gradient_at_event, EventSensitivity,
     GaitDefinitions, GaitSensitivities, NotTransversal, SensitivityError, SensitivitySettings,
     WithGradient,
+};
+pub use qp::{
+    gauss_newton_step, project, ActiveBound, ActiveRow, ActiveSet, Constraints,
+    LinearConstraint, QpError, QpStep, Side, TrustRegion,
 };
 pub use variational::{Flow, Variational, DEFAULT_METHOD};
