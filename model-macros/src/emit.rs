@@ -23,96 +23,59 @@ fn value_ref(v: &Value) -> TokenStream {
     }
 }
 
+/// The right-hand side of one operation; the prelude reads parameters, bodies read
+/// the state.
+fn op_rhs(op: &Op) -> TokenStream {
+    let bin = |a: &Value, b: &Value, f: fn(TokenStream, TokenStream) -> TokenStream| {
+        f(value_ref(a), value_ref(b))
+    };
+    match op {
+        Op::Const(x) => {
+            let l = lit(*x);
+            quote!(#l)
+        }
+        Op::Param(name) => {
+            let id = format_ident!("{}", name);
+            quote!(p.#id)
+        }
+        Op::Input(Input::Coordinate(k)) => quote!(q[#k]),
+        Op::Input(Input::Velocity(k)) => quote!(w[#k]),
+        Op::Input(other) => unreachable!("generated functions take no {other:?}"),
+        Op::Add(a, b) => bin(a, b, |a, b| quote!(#a + #b)),
+        Op::Sub(a, b) => bin(a, b, |a, b| quote!(#a - #b)),
+        Op::Mul(a, b) => bin(a, b, |a, b| quote!(#a * #b)),
+        Op::Div(a, b) => bin(a, b, |a, b| quote!(#a / #b)),
+        Op::Neg(a) => {
+            let a = value_ref(a);
+            quote!(-#a)
+        }
+        Op::Sin(a) => {
+            let a = value_ref(a);
+            quote!(#a.sin())
+        }
+        Op::Cos(a) => {
+            let a = value_ref(a);
+            quote!(#a.cos())
+        }
+    }
+}
+
 /// The statements of a function body and the expressions of its outputs.
 fn body(f: &Function) -> (TokenStream, Vec<TokenStream>) {
     let mut stmts = TokenStream::new();
     for (i, op) in f.body.iter().enumerate() {
         let id = format_ident!("v{}", i);
-        let rhs = match op {
-            Op::Const(x) => {
-                let l = lit(*x);
-                quote!(#l)
-            }
-            Op::Param(_) => unreachable!("parameters live in the prelude"),
-            Op::Input(Input::Coordinate(k)) => quote!(q[#k]),
-            Op::Input(Input::Velocity(k)) => quote!(w[#k]),
-            Op::Input(other) => unreachable!("unexpected input {other:?}"),
-            Op::Add(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a + #b)
-            }
-            Op::Sub(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a - #b)
-            }
-            Op::Mul(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a * #b)
-            }
-            Op::Div(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a / #b)
-            }
-            Op::Neg(a) => {
-                let a = value_ref(a);
-                quote!(-#a)
-            }
-            Op::Sin(a) => {
-                let a = value_ref(a);
-                quote!(#a.sin())
-            }
-            Op::Cos(a) => {
-                let a = value_ref(a);
-                quote!(#a.cos())
-            }
-        };
+        let rhs = op_rhs(op);
         stmts.extend(quote!(let #id: f64 = #rhs;));
     }
     (stmts, f.outputs.iter().map(value_ref).collect())
 }
 
+/// The prelude: parameter-only values into the model's constant array `c`.
 fn prelude(program: &ModelProgram) -> TokenStream {
     let mut stmts = TokenStream::new();
     for (i, op) in program.prelude.iter().enumerate() {
-        let rhs = match op {
-            Op::Const(x) => {
-                let l = lit(*x);
-                quote!(#l)
-            }
-            Op::Param(name) => {
-                let id = format_ident!("{}", name);
-                quote!(p.#id)
-            }
-            Op::Add(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a + #b)
-            }
-            Op::Sub(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a - #b)
-            }
-            Op::Mul(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a * #b)
-            }
-            Op::Div(a, b) => {
-                let (a, b) = (value_ref(a), value_ref(b));
-                quote!(#a / #b)
-            }
-            Op::Neg(a) => {
-                let a = value_ref(a);
-                quote!(-#a)
-            }
-            Op::Sin(a) => {
-                let a = value_ref(a);
-                quote!(#a.sin())
-            }
-            Op::Cos(a) => {
-                let a = value_ref(a);
-                quote!(#a.cos())
-            }
-            Op::Input(_) => unreachable!("the prelude has no state inputs"),
-        };
+        let rhs = op_rhs(op);
         stmts.extend(quote!(c[#i] = #rhs;));
     }
     stmts

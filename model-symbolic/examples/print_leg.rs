@@ -1,27 +1,14 @@
-use model_symbolic::*;
-fn p(s: &str) -> Expr {
-    Expr::sym(Symbol::param(s))
-}
+//! Prints the derivation of an N-segment chain (default 2) with the time it takes:
+//! `cargo run -p model-symbolic --example print_leg [N]`.
+
+use model_symbolic::{codegen, derive, equations, ChainSpec};
+
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
-    let segs = (1..=n)
-        .map(|i| SegmentSpec {
-            name: format!("s{i}"),
-            length: p(&format!("L{i}")),
-            mass: p(&format!("m{i}")),
-            com: p(&format!("C{i}")),
-            inertia: p(&format!("I{i}")),
-            inertia_reference: InertiaReference::ProximalJoint,
-        })
-        .collect();
-    let spec = ChainSpec {
-        name: "Leg".into(),
-        gravity: p("g"),
-        segments: segs,
-    };
+    let spec = ChainSpec::generic(n);
     let t = std::time::Instant::now();
     let m = derive(&spec);
     let prog = codegen::build_program(&m);

@@ -125,6 +125,28 @@ pub struct Mechanics {
     pub linear_stiffness: Vec<Vec<Expr>>,
 }
 
+impl ChainSpec {
+    /// An N-segment chain with symbolic parameters g, L1..LN, m1..mN, C1..CN and
+    /// I1..IN (moments about the proximal joints), segments named `segment1`...
+    pub fn generic(n: usize) -> ChainSpec {
+        let p = |s: String| Expr::sym(Symbol::param(&s));
+        ChainSpec {
+            name: format!("Chain{n}"),
+            gravity: p("g".into()),
+            segments: (1..=n)
+                .map(|i| SegmentSpec {
+                    name: format!("segment{i}"),
+                    length: p(format!("L{i}")),
+                    mass: p(format!("m{i}")),
+                    com: p(format!("C{i}")),
+                    inertia: p(format!("I{i}")),
+                    inertia_reference: InertiaReference::ProximalJoint,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Derives the mechanics of a chain. N = spec.segments.len() must be >= 1.
 pub fn derive(spec: &ChainSpec) -> Mechanics {
     let n = spec.segments.len();

@@ -145,22 +145,7 @@ pub fn paper_leg_spec() -> model_symbolic::ChainSpec {
 
 /// An N-segment chain with parameters named g, L1.., m1.., C1.., I1.. (about the joint).
 pub fn chain_spec(n: usize) -> model_symbolic::ChainSpec {
-    use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec, Symbol};
-    let p = |s: String| Expr::sym(Symbol::param(&s));
-    ChainSpec {
-        name: format!("Chain{n}"),
-        gravity: p("g".into()),
-        segments: (1..=n)
-            .map(|i| SegmentSpec {
-                name: format!("segment{i}"),
-                length: p(format!("L{i}")),
-                mass: p(format!("m{i}")),
-                com: p(format!("C{i}")),
-                inertia: p(format!("I{i}")),
-                inertia_reference: InertiaReference::ProximalJoint,
-            })
-            .collect(),
-    }
+    model_symbolic::ChainSpec::generic(n)
 }
 
 limb_model! {

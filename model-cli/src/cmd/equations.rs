@@ -86,7 +86,7 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                     "--segments must be between 1 and 8, got {n}"
                 )));
             }
-            let spec = generic_chain(n);
+            let spec = model_symbolic::ChainSpec::generic(n);
             let mech = model_symbolic::derive(&spec);
             let eqs = model_symbolic::equations::printed_equations(&mech);
             let text = match args.format {
@@ -111,24 +111,5 @@ pub fn run(args: &EquationsArgs) -> CliResult {
             };
             print_stdout(&text)
         }
-    }
-}
-
-fn generic_chain(n: usize) -> model_symbolic::ChainSpec {
-    use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec, Symbol};
-    let p = |s: String| Expr::sym(Symbol::param(&s));
-    ChainSpec {
-        name: format!("Chain{n}"),
-        gravity: p("g".into()),
-        segments: (1..=n)
-            .map(|i| SegmentSpec {
-                name: format!("segment{i}"),
-                length: p(format!("L{i}")),
-                mass: p(format!("m{i}")),
-                com: p(format!("C{i}")),
-                inertia: p(format!("I{i}")),
-                inertia_reference: InertiaReference::ProximalJoint,
-            })
-            .collect(),
     }
 }
