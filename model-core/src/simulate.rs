@@ -19,6 +19,11 @@
 //!   and **unlocks** (the stop's moment falling through zero); see [`knee`] for the
 //!   mechanics.
 //!
+//! Signs are checked at the step ends; two crossings inside one step (a knee grazing the
+//! stop, a small wiggle of the thigh from the fast mode) are found through the zero of
+//! the function's derivative between them (omega1, omega1 - omega2, omega1'), so the
+//! lists do not depend on the step size or on [`SimulationOptions::event_scan`].
+//!
 //! # Energy drift
 //! H = K + V is conserved by the free equations (paper Eq. 23, 25) and by the locked
 //! leg. The run evaluates H at the end of every accepted step and at every sample and
@@ -563,6 +568,14 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
 
     if end == RunEnd::Completed {
         loop {
+            if t >= t_end {
+                // A knee event exactly at t_end: nothing is left to integrate.
+                final_state = match &phase {
+                    Phase::Free(x) => x.clone(),
+                    Phase::Locked(y) => to_full(true, y),
+                };
+                break;
+            }
             let used = stats.accepted_steps + stats.rejected_steps;
             let budget = (options.integrator.max_steps as u64).saturating_sub(used) as usize;
             if budget == 0 {
