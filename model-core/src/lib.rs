@@ -16,6 +16,7 @@ pub mod asymmetry;
 pub mod bsp;
 pub mod bilateral;
 pub mod c3d;
+pub mod chaos;
 pub mod fit;
 pub mod gait;
 pub mod integrate;
