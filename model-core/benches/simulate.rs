@@ -7,6 +7,7 @@
 //! evaluations of each case is printed before it is timed.
 
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use model_core::integrate::{integrate, Method, Options};
@@ -73,6 +74,40 @@ fn figure5(c: &mut Criterion) {
         locked.phases,
     );
 
+    let fastest = |f: &dyn Fn() -> usize| {
+        (0..300)
+            .map(|_| {
+                let start = Instant::now();
+                black_box(f());
+                start.elapsed().as_secs_f64() * 1e3
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    println!(
+        "fastest of 300 runs (robust to other load on the machine): bare integration {:.3} ms, \
+         simulation {:.3} ms, knee lock {:.3} ms",
+        fastest(&|| integrate(
+            &system,
+            METHOD,
+            0.0,
+            &FIGURE5,
+            T_END,
+            &Options::default(),
+            ()
+        )
+        .map_or(0, |o| o.stats.rhs_evaluations as usize)),
+        fastest(&|| simulate(&leg, &FIGURE5, T_END, &opts).map_or(0, |r| r.turning_points.len())),
+        fastest(&|| {
+            simulate(
+                &leg,
+                &FIGURE5,
+                T_END,
+                &opts.clone().with_knee(KneePolicy::Lock),
+            )
+            .map_or(0, |r| r.locks.len())
+        }),
+    );
+
     let mut group = c.benchmark_group("figure5_dop853_1e-10_20s");
     group.bench_function("bare_integration", |b| {
         b.iter(|| {
@@ -136,6 +171,32 @@ fn throughput(c: &mut Criterion) {
     println!(
         "throughput: {} trajectories of 20 s each, DOP853 1e-10, on {} rayon threads",
         starts.len(),
+        rayon::current_num_threads()
+    );
+    let batch = |parallel: bool| {
+        (0..5)
+            .map(|_| {
+                let start = Instant::now();
+                let run = |x0: &[f64; 4]| {
+                    simulate(&leg, x0, T_END, &opts).map_or(0, |r| r.stats.rhs_evaluations)
+                };
+                let total: u64 = if parallel {
+                    starts.par_iter().map(run).sum()
+                } else {
+                    starts.iter().map(run).sum()
+                };
+                black_box(total);
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (one, all) = (batch(false), batch(true));
+    println!(
+        "fastest of 5 batches: one core {:.0} trajectories/s, all cores {:.0} trajectories/s \
+         (speed-up {:.2} on {} threads)",
+        starts.len() as f64 / one,
+        starts.len() as f64 / all,
+        one / all,
         rayon::current_num_threads()
     );
     let mut group = c.benchmark_group("trajectories_20s");
