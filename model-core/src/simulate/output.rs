@@ -81,9 +81,9 @@ where
 pub struct SampledTrajectory {
     /// Times (s).
     pub t: Vec<f64>,
-    /// theta[i][k]: angle of segment i + 1 at sample k (rad).
+    /// `theta[i][k]`: angle of segment i + 1 at sample k (rad).
     pub theta: Vec<Vec<f64>>,
-    /// omega[i][k]: angular velocity of segment i + 1 at sample k (rad/s).
+    /// `omega[i][k]`: angular velocity of segment i + 1 at sample k (rad/s).
     pub omega: Vec<Vec<f64>>,
     /// Energy H at each sample (J).
     pub energy: Vec<f64>,
