@@ -79,9 +79,14 @@ fn print_full_sweep(leg: &PaperLeg) {
         .iter()
         .filter(|row| row.classification == Classification::Regular)
         .fold(0.0f64, |m, row| m.max(row.lyapunov_max_per_s));
+    let drift = r
+        .sweep
+        .iter()
+        .fold(0.0f64, |m, row| m.max(row.energy_drift));
     println!(
         "sweep of {} angles x {} s on {} threads ({:?}): {:.2?} wall, {} accepted steps; \
-         threshold {:.3e} /s; largest regular exponent {:.3e} /s; chaotic at {:?} deg",
+         threshold {:.3e} /s; largest regular exponent {:.3e} /s; chaotic at {:?} deg; \
+         largest energy drift {:.1e}",
         r.sweep.len(),
         r.t_end_s,
         rayon::current_num_threads(),
@@ -90,7 +95,8 @@ fn print_full_sweep(leg: &PaperLeg) {
         r.stats.accepted_steps,
         r.threshold_per_s,
         regular_max,
-        chaotic
+        chaotic,
+        drift
     );
 }
 

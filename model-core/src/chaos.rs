@@ -98,13 +98,16 @@ pub const DEFAULT_METHOD: Method = Method::Dop853 {
 };
 
 /// The integrator of each point of a sweep unless the caller picks another: DOP853 at
-/// rtol = atol = 1e-9. A sweep is a map: against 1e-10, the exponents of regular orbits
-/// agree to 4 significant digits and those of chaotic ones within their finite-time
-/// scatter (a few %), the energy drift stays below 1e-7 over 1000 s, and the run takes
-/// a quarter fewer steps.
+/// rtol = atol = 1e-8. A sweep is a map, and at this tolerance it takes 40 % fewer
+/// steps than at 1e-10 (what makes 100 angles x 1000 s fit in 10 s on 2 cores).
+/// Measured on the Bulgarian leg, 100 angles from 5 to 90 deg x 1000 s, against 1e-10:
+/// the same classification at every angle, the regular exponents equal to 4e-4
+/// (relative), the chaotic ones within 10 %, which is their finite-time scatter (1e-10
+/// against 1e-12 differ by as much); energy drift at most 1e-6. Single runs
+/// ([`DEFAULT_METHOD`]) stay at 1e-10.
 pub const SWEEP_METHOD: Method = Method::Dop853 {
-    rtol: 1e-9,
-    atol: 1e-9,
+    rtol: 1e-8,
+    atol: 1e-8,
 };
 
 /// Why a chaos computation could not run.
