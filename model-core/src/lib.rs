@@ -19,6 +19,7 @@ pub mod c3d;
 pub mod chaos;
 pub mod fit;
 pub mod gait;
+pub mod gait_fit;
 pub mod integrate;
 pub mod linalg;
 pub mod models;

@@ -1,0 +1,384 @@
+//! The inverse problem: the initial state of the swing that produces a target step
+//! length and cadence under the model (design.md "Fitting"), or the plain statement
+//! that the passive leg cannot, with the closest gait it reaches and what stops it.
+//!
+//! Unknowns: x0 = (theta1, theta2, omega1, omega2) (rad, rad/s), any subset free.
+//! Residuals: the relative errors of the step length and the cadence, both computed as
+//! `limb gait --swings N` computes them (the mean over the first N complete swings,
+//! [`crate::gait`]), with exact gradients from the variational equations and the
+//! implicit-function theorem at the events ([`crate::fit::gait_sensitivities`]). Each
+//! iteration is one convex QP solved by Clarabel ([`crate::fit::solve`]) within the
+//! bounds and the knee row. Several starts (a deterministic spread over the box plus the
+//! user's start) run in parallel; the best result is kept.
+//!
+//! Default bounds follow Table 2 of the paper: hip angle theta1 in [-20, 30] deg, knee
+//! flexion theta1 - theta2 in [0, 70] deg (never hyperextended at the start), angular
+//! velocities within +-5 rad/s; theta2's own box [-90, 30] deg is the one those imply.
+
+use crate::dynamics::Dynamics;
+use crate::fit::{gait_sensitivities, solve, ActiveSet, Constraints, FitError, GaitDefinitions, QpError, SensitivityError, SensitivitySettings, Side, Termination, TrustRegionOptions};
+use crate::gait::{GaitOptions, GaitReport};
+use crate::simulate::{simulate, KneePolicy, SimulationOptions};
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Names of the unknowns, in order.
+pub const UNKNOWNS: [&str; 4] = ["theta1", "theta2", "omega1", "omega2"];
+
+/// The gait to reach.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GaitTarget {
+    /// Step length (m), > 0, under the chosen step definition.
+    pub step_length_m: f64,
+    /// Cadence (steps/min), > 0.
+    pub cadence_steps_per_min: f64,
+}
+
+/// A closed interval [lower, upper] (unit of its quantity).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Interval {
+    /// Lower end.
+    pub lower: f64,
+    /// Upper end.
+    pub upper: f64,
+}
+
+/// Bounds of the unknowns (rad, rad/s) and of the knee flexion theta1 - theta2 (rad).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FitBounds {
+    /// theta1, theta2, omega1, omega2.
+    pub unknowns: [Interval; 4],
+    /// Knee flexion theta1 - theta2.
+    pub knee: Interval,
+}
+
+impl Default for FitBounds {
+    /// Table 2 of the paper (see the module documentation).
+    fn default() -> Self {
+        let deg = |d: f64| d.to_radians();
+        FitBounds {
+            unknowns: [
+                Interval { lower: deg(-20.0), upper: deg(30.0) },
+                Interval { lower: deg(-90.0), upper: deg(30.0) },
+                Interval { lower: -5.0, upper: 5.0 },
+                Interval { lower: -5.0, upper: 5.0 },
+            ],
+            knee: Interval { lower: 0.0, upper: deg(70.0) },
+        }
+    }
+}
+
+/// How to fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Swings averaged (first N complete swings after t = 0), >= 1.
+    pub swings: usize,
+    /// Definitions of T1/2 and of the step length.
+    pub definitions: GaitDefinitions,
+    /// Which unknowns move; the others keep the start's values.
+    pub free: [bool; 4],
+    /// Reached when both |relative residuals| <= tolerance.
+    pub tolerance: f64,
+    /// Starts: 1 uses the user's start only; more adds a deterministic spread.
+    pub starts: usize,
+    /// Iteration limit per start.
+    pub max_iterations: usize,
+    /// Knee policy of the check run of the fitted state (the fit itself differentiates
+    /// the free double pendulum, [`KneePolicy::Ignore`]).
+    pub knee: KneePolicy,
+    /// Warn when the swing durations spread by more than this fraction of T1/2.
+    pub spread_warning: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            swings: 4,
+            definitions: GaitDefinitions::default(),
+            free: [true; 4],
+            tolerance: 1e-6,
+            starts: 1,
+            max_iterations: 60,
+            knee: KneePolicy::Ignore,
+            spread_warning: 0.10,
+        }
+    }
+}
+
+/// Why a fit could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum GaitFitError {
+    /// A bad target, bound or option: names the field and the allowed range.
+    #[error("{field} = {value} is out of range: {allowed}")]
+    InvalidInput { field: String, value: f64, allowed: String },
+    /// The knee policy is not one the fit supports.
+    #[error("the fit differentiates the free double pendulum; --knee {0} is not supported by the fit (use ignore; the hyperextended time of the fitted motion is reported)")]
+    UnsupportedKnee(&'static str),
+    /// No start could even be evaluated.
+    #[error("no start point could be evaluated: {0}")]
+    NoStart(String),
+    /// The QP solver failed.
+    #[error("the QP solver failed at iteration {iteration}: {error}")]
+    Qp { iteration: usize, error: QpError },
+}
+
+/// Reached or not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitStatus {
+    /// Both residuals within the tolerance.
+    Reached,
+    /// The passive leg does not reach the target within the bounds.
+    Unreachable,
+}
+
+/// A bound or row that holds the fit back.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Blocking {
+    /// `theta1`, ..., or `knee` (the flexion theta1 - theta2).
+    pub name: String,
+    /// `lower` or `upper`.
+    pub side: &'static str,
+    /// The bound (rad or rad/s).
+    pub value: f64,
+    /// Rate of decrease of the cost if the bound were relaxed (>= 0).
+    pub multiplier: f64,
+}
+
+/// The result of a fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct FitOutcome {
+    /// Reached or unreachable.
+    pub status: FitStatus,
+    /// The fitted (or closest) initial state (rad, rad/s).
+    pub initial_state: [f64; 4],
+    /// The gait numbers it produces (as `limb gait --swings N`).
+    pub achieved: GaitReport,
+    /// (achieved - target)/target for the step length and the cadence.
+    pub residual_step_length: f64,
+    /// See `residual_step_length`.
+    pub residual_cadence: f64,
+    /// Why the best start's solver stopped.
+    pub termination: Termination,
+    /// Iterations of the best start.
+    pub iterations: usize,
+    /// Iterations summed over all starts.
+    pub total_iterations: usize,
+    /// Trajectory integrations (residual evaluations) over all starts.
+    pub integrations: usize,
+    /// Starts run.
+    pub starts: usize,
+    /// Starts that reached the target.
+    pub starts_reached: usize,
+    /// Wall time of the whole fit (ms).
+    pub solve_ms: f64,
+    /// What blocks the fit when it is unreachable.
+    pub blocking: Vec<Blocking>,
+    /// Fraction of the check run (N swings' time) with the knee hyperextended.
+    pub hyperextension_fraction: f64,
+    /// Warnings, e.g. a large spread of swing durations.
+    pub warnings: Vec<String>,
+}
+
+fn check_interval(name: &str, i: &Interval) -> Result<(), GaitFitError> {
+    if !(i.lower.is_finite() && i.upper.is_finite() && i.lower < i.upper) {
+        return Err(GaitFitError::InvalidInput { field: format!("bound {name}"), value: i.lower, allowed: format!("a finite, non-empty interval lower < upper (got {} .. {})", i.lower, i.upper) });
+    }
+    Ok(())
+}
+
+impl FitBounds {
+    fn constraints(&self) -> Constraints {
+        Constraints::boxed(self.unknowns.iter().map(|i| i.lower).collect(), self.unknowns.iter().map(|i| i.upper).collect()).with_row("knee", vec![1.0, -1.0, 0.0, 0.0], self.knee.lower, self.knee.upper)
+    }
+
+    /// A deterministic spread of `k` feasible points over the box (Halton sequence in
+    /// bases 2, 3, 5, 7 on the free unknowns, the fixed ones from `start`), each with
+    /// the knee flexion pulled into its range.
+    pub fn spread(&self, start: &[f64; 4], free: &[bool; 4], k: usize) -> Vec<[f64; 4]> {
+        let halton = |mut i: usize, base: usize| {
+            let (mut f, mut r) = (1.0, 0.0);
+            while i > 0 {
+                f /= base as f64;
+                r += f * (i % base) as f64;
+                i /= base;
+            }
+            r
+        };
+        (1..=k)
+            .map(|i| {
+                let mut x = *start;
+                for (j, b) in [2, 3, 5, 7].iter().enumerate() {
+                    if free[j] {
+                        let u = 0.1 + 0.8 * halton(i, *b);
+                        x[j] = self.unknowns[j].lower + u * (self.unknowns[j].upper - self.unknowns[j].lower);
+                    }
+                }
+                let flexion = (x[0] - x[1]).clamp(self.knee.lower, self.knee.upper);
+                if free[1] {
+                    x[1] = x[0] - flexion;
+                } else if free[0] {
+                    x[0] = x[1] + flexion;
+                }
+                x
+            })
+            .collect()
+    }
+}
+
+struct Evaluation {
+    residuals: DVector<f64>,
+    jacobian: DMatrix<f64>,
+}
+
+fn evaluate<D: Dynamics>(model: &D, x: &[f64], target: &GaitTarget, options: &FitOptions, settings: &SensitivitySettings) -> Result<Evaluation, SensitivityError> {
+    let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)?;
+    let cadence_target = target.cadence_steps_per_min / 60.0;
+    let r = DVector::from_vec(vec![(s.step_length_m.value - target.step_length_m) / target.step_length_m, (s.cadence_steps_per_s.value - cadence_target) / cadence_target]);
+    let mut j = DMatrix::zeros(2, 4);
+    for k in 0..4 {
+        j[(0, k)] = s.step_length_m.gradient[k] / target.step_length_m;
+        j[(1, k)] = s.cadence_steps_per_s.gradient[k] / cadence_target;
+    }
+    Ok(Evaluation { residuals: r, jacobian: j })
+}
+
+/// Fits the initial state of `model` (two segments) to `target` from `start`.
+pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64; 4], bounds: &FitBounds, options: &FitOptions) -> Result<FitOutcome, GaitFitError> {
+    let bad = |field: &str, value: f64, allowed: &str| Err(GaitFitError::InvalidInput { field: field.into(), value, allowed: allowed.into() });
+    if !(target.step_length_m.is_finite() && target.step_length_m > 0.0) {
+        return bad("step length (m)", target.step_length_m, "a positive length");
+    }
+    if !(target.cadence_steps_per_min.is_finite() && target.cadence_steps_per_min > 0.0) {
+        return bad("cadence (steps/min)", target.cadence_steps_per_min, "a positive rate");
+    }
+    if options.swings == 0 {
+        return bad("swings", 0.0, "at least 1");
+    }
+    if options.starts == 0 {
+        return bad("starts", 0.0, "at least 1");
+    }
+    if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
+        return bad("tol", options.tolerance, "a positive number");
+    }
+    if !options.free.iter().any(|f| *f) {
+        return bad("free", 0.0, "at least one of theta1, theta2, omega1, omega2");
+    }
+    if options.knee != KneePolicy::Ignore {
+        return Err(GaitFitError::UnsupportedKnee(options.knee.as_str()));
+    }
+    for (name, i) in UNKNOWNS.iter().zip(&bounds.unknowns) {
+        check_interval(name, i)?;
+    }
+    check_interval("knee", &bounds.knee)?;
+    for (j, name) in UNKNOWNS.iter().enumerate() {
+        if !options.free[j] && !(start[j] >= bounds.unknowns[j].lower && start[j] <= bounds.unknowns[j].upper) {
+            return bad(&format!("{name} (fixed)"), start[j], "a value inside its bound, since it does not move");
+        }
+    }
+
+    let started = std::time::Instant::now();
+    let constraints = bounds.constraints();
+    let settings = SensitivitySettings::default();
+    let tr = TrustRegionOptions { tolerance: options.tolerance, max_iterations: options.max_iterations, ..TrustRegionOptions::default() };
+    let mut starts = vec![*start];
+    starts.extend(bounds.spread(start, &options.free, options.starts - 1));
+
+    let runs: Vec<_> = starts
+        .par_iter()
+        .map(|x0| {
+            let mut residuals = crate::fit::residuals_fn(|x: &[f64]| evaluate(model, x, target, options, &settings).map(|e| (e.residuals, e.jacobian)));
+            solve(&mut residuals, x0, &constraints, &options.free, &tr)
+        })
+        .collect();
+
+    let mut integrations = 0;
+    let mut total_iterations = 0;
+    let mut best: Option<crate::fit::Solution<SensitivityError>> = None;
+    let mut first_error = None;
+    let mut reached = 0;
+    for run in runs {
+        match run {
+            Ok(sol) => {
+                integrations += sol.evaluations;
+                total_iterations += sol.iterations;
+                let ok = sol.residuals.iter().all(|r| r.abs() <= options.tolerance);
+                reached += ok as usize;
+                if best.as_ref().map_or(true, |b| sol.cost < b.cost) {
+                    best = Some(sol);
+                }
+            }
+            Err(FitError::Qp { iteration, error }) => return Err(GaitFitError::Qp { iteration, error }),
+            Err(e) => {
+                integrations += 1;
+                first_error.get_or_insert_with(|| match e {
+                    FitError::Residual(inner) => inner.to_string(),
+                    other => other.to_string(),
+                });
+            }
+        }
+    }
+    let Some(best) = best else {
+        return Err(GaitFitError::NoStart(first_error.unwrap_or_default()));
+    };
+    let x: [f64; 4] = [best.x[0], best.x[1], best.x[2], best.x[3]];
+    let status = if best.residuals.iter().all(|r| r.abs() <= options.tolerance) { FitStatus::Reached } else { FitStatus::Unreachable };
+
+    // The gait of the fitted state by the same code as `limb gait --swings N`.
+    let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings).map_err(|e| GaitFitError::NoStart(e.to_string()))?;
+    let achieved = s.report.clone();
+    let check = simulate(model, &x, s.t_end, &SimulationOptions::default().with_knee(options.knee)).ok();
+    let hyperextension_fraction = check.as_ref().map_or(f64::NAN, |c| c.hyperextension_fraction);
+    let mut warnings = Vec::new();
+    let spread = achieved.half_period_spread_s;
+    if spread.max - spread.min > options.spread_warning * achieved.half_period_s {
+        warnings.push(format!(
+            "the swing durations spread from {:.4} s to {:.4} s, more than {:.0} % of T1/2 = {:.4} s: the fitted numbers average unequal swings",
+            spread.min,
+            spread.max,
+            100.0 * options.spread_warning,
+            achieved.half_period_s
+        ));
+    }
+    let blocking = match (&status, &best.active) {
+        (FitStatus::Unreachable, Some(Ok(active))) => describe_active(active),
+        _ => Vec::new(),
+    };
+    let cadence_target = target.cadence_steps_per_min;
+    Ok(FitOutcome {
+        status,
+        initial_state: x,
+        residual_step_length: (achieved.step_length_m - target.step_length_m) / target.step_length_m,
+        residual_cadence: (achieved.cadence_steps_per_min - cadence_target) / cadence_target,
+        achieved,
+        termination: best.termination,
+        iterations: best.iterations,
+        total_iterations,
+        integrations,
+        starts: starts.len(),
+        starts_reached: reached,
+        solve_ms: started.elapsed().as_secs_f64() * 1e3,
+        blocking,
+        hyperextension_fraction,
+        warnings,
+    })
+}
+
+fn describe_active(active: &ActiveSet) -> Vec<Blocking> {
+    let side = |s: Side| match s {
+        Side::Lower => "lower",
+        Side::Upper => "upper",
+    };
+    active
+        .bounds
+        .iter()
+        .map(|b| Blocking { name: UNKNOWNS[b.index].to_string(), side: side(b.side), value: b.value, multiplier: b.multiplier })
+        .chain(active.rows.iter().map(|r| Blocking { name: r.name.clone(), side: side(r.side), value: r.value, multiplier: r.multiplier }))
+        .collect()
+}
+
+/// The gait options that match a fit's definitions and swings (for `limb gait`).
+pub fn gait_options(options: &FitOptions) -> GaitOptions {
+    GaitOptions { half_period: options.definitions.half_period, step: options.definitions.step, max_swings: Some(options.swings) }
+}
