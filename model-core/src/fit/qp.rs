@@ -760,8 +760,9 @@ fn norm_sq(v: &DVector<f64>) -> f64 {
 
 /// The point of the feasible set nearest to `x` in the scaled norm ||D (y - x)||_2,
 /// moving only free unknowns: a feasible start for [`super::solver::solve`] from any
-/// guess. `x` is first clipped into the box; if it then satisfies every row it is
-/// returned unchanged (without calling Clarabel).
+/// guess. The free unknowns are first clipped into the box (a fixed one outside its
+/// bounds is [`QpError::InvalidInput`]); if the point then satisfies every row (with the
+/// rows' margin) it is returned without calling Clarabel.
 pub fn project(
     x: &[f64],
     constraints: &Constraints,
@@ -770,6 +771,14 @@ pub fn project(
 ) -> Result<Vec<f64>, QpError> {
     let trust = TrustRegion { radius: 1.0, scale };
     check_common(x, constraints, free, &trust)?;
+    for j in 0..x.len() {
+        if !free[j] && !(constraints.lower[j]..=constraints.upper[j]).contains(&x[j]) {
+            return Err(QpError::InvalidInput(format!(
+                "fixed unknown {j} = {} lies outside its bounds [{}, {}]",
+                x[j], constraints.lower[j], constraints.upper[j]
+            )));
+        }
+    }
     let y = constraints.clamp(x);
     check_fixed_rows(&y, constraints, free)?;
     if constraints.rows.iter().all(|row| {
