@@ -61,10 +61,39 @@ fn op_rhs(op: &Op) -> TokenStream {
 }
 
 /// The statements of a function body and the expressions of its outputs.
+///
+/// A sine and a cosine of the same argument are computed by one `sin_cos` call, at the
+/// first of the two.
 fn body(f: &Function) -> (TokenStream, Vec<TokenStream>) {
     let mut stmts = TokenStream::new();
+    let partner = |i: usize, want_cos: bool, arg: &Value| {
+        f.body
+            .iter()
+            .enumerate()
+            .skip(i + 1)
+            .find_map(|(j, op)| match op {
+                Op::Cos(a) if want_cos && a == arg => Some(j),
+                Op::Sin(a) if !want_cos && a == arg => Some(j),
+                _ => None,
+            })
+    };
+    let mut fused: Vec<usize> = Vec::new();
     for (i, op) in f.body.iter().enumerate() {
+        if fused.contains(&i) {
+            continue;
+        }
         let id = format_ident!("v{}", i);
+        let pair = match op {
+            Op::Sin(a) => partner(i, true, a).map(|j| (a, id.clone(), format_ident!("v{}", j), j)),
+            Op::Cos(a) => partner(i, false, a).map(|j| (a, format_ident!("v{}", j), id.clone(), j)),
+            _ => None,
+        };
+        if let Some((arg, sin_id, cos_id, j)) = pair {
+            let a = value_ref(arg);
+            stmts.extend(quote!(let (#sin_id, #cos_id): (f64, f64) = #a.sin_cos();));
+            fused.push(j);
+            continue;
+        }
         let rhs = op_rhs(op);
         stmts.extend(quote!(let #id: f64 = #rhs;));
     }

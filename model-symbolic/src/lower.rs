@@ -8,7 +8,7 @@
 //! a program into Rust code; [`ModelProgram::eval`] interprets it at runtime.
 
 use crate::expr::{Expr, Node, Symbol, SymbolKind};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// A value: computed in the prelude, or in the current function's body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -293,84 +293,146 @@ impl FunctionBuilder<'_> {
                 self.push(Op::Cos(a))
             }
             Node::Add(c, terms) => {
-                // Parameter-only terms first, so that their partial sum lands in the prelude.
-                let mut parts: Vec<(bool, Value, f64)> = terms
-                    .iter()
-                    .map(|(t, k)| (t.depends_on_state(), self.lower(t), k.to_f64()))
-                    .collect();
-                parts.sort_by_key(|(state, _, _)| *state);
-                let mut acc: Option<Value> = if c.is_zero() {
-                    None
-                } else {
-                    Some(self.constant(c.to_f64()))
-                };
-                for (_, v, k) in parts {
-                    let magnitude = if k.abs() == 1.0 {
-                        v
-                    } else {
-                        let kv = self.constant(k.abs());
-                        self.push(Op::Mul(kv, v))
-                    };
-                    acc = Some(match acc {
-                        None if k < 0.0 => self.push(Op::Neg(magnitude)),
-                        None => magnitude,
-                        Some(a) if k < 0.0 => self.push(Op::Sub(a, magnitude)),
-                        Some(a) => self.push(Op::Add(a, magnitude)),
-                    });
+                // Collect the terms by their state-dependent part: the parameter
+                // coefficients of equal state parts are summed once, in the prelude, and
+                // a state factor common to every group (a denominator such as 1/Delta0)
+                // is multiplied in once.
+                let mut groups: BTreeMap<Vec<(Value, i32)>, Vec<Value>> = BTreeMap::new();
+                if !c.is_zero() {
+                    let cv = self.constant(c.to_f64());
+                    groups.entry(Vec::new()).or_default().push(cv);
                 }
-                acc.expect("a sum has terms")
+                for (t, k) in terms {
+                    let (coeff, factors) = match t.node() {
+                        Node::Mul(m, f) => (m.mul(*k).to_f64(), f.clone()),
+                        _ => (k.to_f64(), vec![(t.clone(), 1)]),
+                    };
+                    let (p, key) = self.split_term(coeff, &factors);
+                    groups.entry(key).or_default().push(p);
+                }
+                let groups: Vec<(Vec<(Value, i32)>, Value)> = groups
+                    .into_iter()
+                    .map(|(key, ps)| {
+                        let sum = ps
+                            .into_iter()
+                            .reduce(|a, b| self.push(Op::Add(a, b)))
+                            .expect("a group has a term");
+                        (key, sum)
+                    })
+                    .collect();
+                let common = common_factors(groups.iter().map(|(k, _)| k.as_slice()));
+                let common = if groups.len() > 1 { common } else { Vec::new() };
+                let reduced: Vec<(Vec<(Value, i32)>, Value)> = groups
+                    .into_iter()
+                    .map(|(k, p)| (divide_key(&k, &common), p))
+                    .collect();
+                let mut acc: Option<Value> = None;
+                for (key, p) in reduced {
+                    let local = self.local_product(&key);
+                    acc = Some(self.accumulate(acc, p, local));
+                }
+                let sum = acc.expect("a sum has terms");
+                match self.local_product(&common) {
+                    Some(f) => self.push(Op::Mul(sum, f)),
+                    None => sum,
+                }
             }
             Node::Mul(c, factors) => {
-                let mut numer: Vec<(bool, Value)> = Vec::new();
-                let mut denom: Vec<(bool, Value)> = Vec::new();
-                for (b, k) in factors {
-                    let state = b.depends_on_state();
-                    let bv = self.lower(b);
-                    let pv = self.power(bv, k.unsigned_abs());
-                    if *k > 0 {
-                        numer.push((state, pv));
-                    } else {
-                        denom.push((state, pv));
-                    }
-                }
-                numer.sort_by_key(|(s, _)| *s);
-                denom.sort_by_key(|(s, _)| *s);
-                let coeff = c.to_f64();
-                let mut acc: Option<Value> = if coeff.abs() == 1.0 {
-                    None
-                } else {
-                    Some(self.constant(coeff.abs()))
-                };
-                for (_, v) in numer {
-                    acc = Some(match acc {
-                        None => v,
-                        Some(a) => self.push(Op::Mul(a, v)),
-                    });
-                }
-                let mut den: Option<Value> = None;
-                for (_, v) in denom {
-                    den = Some(match den {
-                        None => v,
-                        Some(a) => self.push(Op::Mul(a, v)),
-                    });
-                }
-                let mut value = match (acc, den) {
-                    (Some(a), Some(d)) => self.push(Op::Div(a, d)),
-                    (Some(a), None) => a,
-                    (None, Some(d)) => {
-                        let one = self.constant(1.0);
-                        self.push(Op::Div(one, d))
-                    }
-                    (None, None) => self.constant(1.0),
-                };
-                if coeff < 0.0 {
-                    value = self.push(Op::Neg(value));
-                }
-                value
+                let (p, key) = self.split_term(c.to_f64(), factors);
+                let local = self.local_product(&key);
+                self.combine(p, local)
             }
         };
         self.memo.insert(e.clone(), v);
         v
+    }
+
+    /// Splits c * prod(base^k) into a prelude coefficient (c times the parameter-only
+    /// factors) and the state-dependent factors as sorted (value, exponent) pairs.
+    fn split_term(&mut self, coeff: f64, factors: &[(Expr, i32)]) -> (Value, Vec<(Value, i32)>) {
+        let mut p = self.constant(coeff);
+        let mut key: Vec<(Value, i32)> = Vec::new();
+        for (b, k) in factors {
+            let bv = self.lower(b);
+            match bv {
+                Value::Pre(_) => {
+                    let pw = self.power(bv, k.unsigned_abs());
+                    p = if *k > 0 {
+                        self.mul_pre(p, pw)
+                    } else {
+                        self.push(Op::Div(p, pw))
+                    };
+                }
+                Value::Local(_) => key.push((bv, *k)),
+            }
+        }
+        key.sort();
+        (p, key)
+    }
+
+    /// p * q in the prelude, skipping a factor of one.
+    fn mul_pre(&mut self, p: Value, q: Value) -> Value {
+        match (self.const_value(p), self.const_value(q)) {
+            (Some(a), _) if a == 1.0 => q,
+            (_, Some(b)) if b == 1.0 => p,
+            _ => self.push(Op::Mul(p, q)),
+        }
+    }
+
+    fn const_value(&self, v: Value) -> Option<f64> {
+        match v {
+            Value::Pre(i) => match self.program.prelude[i] {
+                Op::Const(x) => Some(x),
+                _ => None,
+            },
+            Value::Local(_) => None,
+        }
+    }
+
+    /// The product of state factors; a negative power multiplies by the reciprocal,
+    /// computed once per base.
+    fn local_product(&mut self, key: &[(Value, i32)]) -> Option<Value> {
+        let mut acc: Option<Value> = None;
+        for &(b, k) in key {
+            let base = if k > 0 {
+                b
+            } else {
+                let one = self.constant(1.0);
+                self.push(Op::Div(one, b))
+            };
+            let pw = self.power(base, k.unsigned_abs());
+            acc = Some(match acc {
+                None => pw,
+                Some(a) => self.push(Op::Mul(a, pw)),
+            });
+        }
+        acc
+    }
+
+    /// p * local (p a prelude coefficient).
+    fn combine(&mut self, p: Value, local: Option<Value>) -> Value {
+        match (local, self.const_value(p)) {
+            (None, _) => p,
+            (Some(l), Some(x)) if x == 1.0 => l,
+            (Some(l), Some(x)) if x == -1.0 => self.push(Op::Neg(l)),
+            (Some(l), _) => self.push(Op::Mul(p, l)),
+        }
+    }
+
+    /// acc + p * local, with a negative constant coefficient as a subtraction.
+    fn accumulate(&mut self, acc: Option<Value>, p: Value, local: Option<Value>) -> Value {
+        let Some(a) = acc else {
+            return self.combine(p, local);
+        };
+        if let (Some(l), Some(x)) = (local, self.const_value(p)) {
+            if x < 0.0 {
+                let m = self.constant(-x);
+                let term = self.combine(m, Some(l));
+                return self.push(Op::Sub(a, term));
+            }
+        }
+        let term = self.combine(p, local);
+        self.push(Op::Add(a, term))
     }
 
     /// base^k by repeated squaring, each power numbered once.
@@ -398,4 +460,37 @@ impl FunctionBuilder<'_> {
     pub fn finish(self) {
         self.program.functions.push(self.function);
     }
+}
+
+/// Factors common to every key with the smallest exponent of equal sign.
+fn common_factors<'a>(mut keys: impl Iterator<Item = &'a [(Value, i32)]>) -> Vec<(Value, i32)> {
+    let Some(first) = keys.next() else {
+        return Vec::new();
+    };
+    let mut common: Vec<(Value, i32)> = first.to_vec();
+    for key in keys {
+        common = common
+            .into_iter()
+            .filter_map(|(b, k)| {
+                key.iter().find(|(b2, _)| *b2 == b).and_then(|&(_, k2)| {
+                    (k.signum() == k2.signum())
+                        .then(|| (b, if k > 0 { k.min(k2) } else { k.max(k2) }))
+                })
+            })
+            .collect();
+    }
+    common
+}
+
+/// key / common (exponents subtracted, zeros dropped).
+fn divide_key(key: &[(Value, i32)], common: &[(Value, i32)]) -> Vec<(Value, i32)> {
+    key.iter()
+        .filter_map(|&(b, k)| {
+            let k = k - common
+                .iter()
+                .find(|(c, _)| *c == b)
+                .map_or(0, |(_, kc)| *kc);
+            (k != 0).then_some((b, k))
+        })
+        .collect()
 }
