@@ -34,6 +34,8 @@ enum Command {
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Left/right phase differences and step-length asymmetry (Section 7.2), model or measured.
     Asymmetry(cmd::asymmetry::AsymmetryArgs),
+    /// Maximal Lyapunov exponent, spectrum and Poincare section: is a run regular or chaotic (Section 5.2)?
+    Chaos(cmd::chaos::ChaosArgs),
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
@@ -44,6 +46,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Gait(args) => cmd::gait::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
         Command::Asymmetry(args) => cmd::asymmetry::run(&args),
+        Command::Chaos(args) => cmd::chaos::run(&args),
     }
 }
 

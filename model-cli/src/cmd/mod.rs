@@ -1,6 +1,7 @@
 //! One module per subcommand; each parses nothing itself and does the work of one command.
 
 pub mod asymmetry;
+pub mod chaos;
 pub mod equations;
 pub mod gait;
 pub mod modes;

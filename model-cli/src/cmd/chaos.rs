@@ -1,0 +1,661 @@
+//! `limb chaos`: the test the paper's Section 5.2 does not make (NOTES.md item 5). Phase
+//! curves that do not close are also what a quasi-periodic motion draws; what separates
+//! chaos from it is a positive maximal Lyapunov exponent, and the scatter of a Poincare
+//! section over an area instead of closed curves. This command computes both for one
+//! run of the free leg (`model_core::chaos`: Benettin's method on the variational
+//! equations of the generated Jacobian), optionally the whole spectrum with the
+//! Hamiltonian pair sums as a check, or maps the exponent against the initial angle.
+//!
+//! The classification always comes with the threshold and the integration time it rests
+//! on: a finite run cannot tell a small positive exponent from the ln(t)/t decay of a
+//! regular orbit, and the threshold says how small is too small for this run.
+
+use crate::cmd::run::{KneeName, RunArgs, RunSetup};
+use crate::error::{CliError, CliResult};
+use crate::output::{json_text, print_stdout, write_atomic};
+use crate::plot::{line_plot, Series};
+use clap::builder::ArgPredicate;
+use clap::Args;
+use model_core::chaos::{
+    lyapunov_max, lyapunov_spectrum, lyapunov_sweep, poincare_section, ChaosError, LyapunovOptions,
+    LyapunovReport, PoincareOptions, PoincareSection, SpectrumReport, SweepOptions, SweepReport,
+};
+use model_core::integrate::Method;
+use model_core::models::PaperLeg;
+use model_core::units;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Help of --t-end in this command (the run options' own says 20 s).
+const T_END_HELP: &str = "Integration time the exponent and its classification rest on, with unit. The threshold falls with it (about ln(t)/t): 1000s resolves exponents above 0.069 /s, 100s only above 0.46 /s";
+
+/// Arguments of `limb chaos`.
+#[derive(Args, Debug)]
+#[command(
+    mut_arg("t_end", |a| a.default_value("1000s").help(T_END_HELP)),
+    mut_arg("rtol", |a| a
+        .default_value("1e-10")
+        .default_value_if("sweep", ArgPredicate::IsPresent, Some("1e-8"))
+        .help("Relative tolerance of the adaptive methods (dopri5, dop853); it controls the tangent vectors too. Default 1e-10, with --sweep 1e-8 (measured to give the same classification at every angle, in 40 % fewer steps)")),
+    mut_arg("atol", |a| a
+        .default_value("1e-10")
+        .default_value_if("sweep", ArgPredicate::IsPresent, Some("1e-8"))
+        .help("Absolute tolerance (rad, rad/s, and the same for the tangent components). Default 1e-10, with --sweep 1e-8")),
+    mut_arg("theta1", |a| a.conflicts_with("sweep")),
+    mut_arg("theta2", |a| a.conflicts_with("sweep")),
+    mut_arg("omega2", |a| a.conflicts_with("sweep")),
+    mut_arg("knee", |a| a.help("The knee constraint: only `ignore` (the free double pendulum, as in the paper) is analysed; a knee stop makes the flow non-smooth and its variational equations are not those of the Jacobian")),
+)]
+pub struct ChaosArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Renormalisation interval of the tangent vectors, with unit (e.g. 1s, 500ms).
+    #[arg(long, default_value = "1s", allow_hyphen_values = true)]
+    pub tau: String,
+    /// Also the full Lyapunov spectrum (4 tangent vectors, Gram-Schmidt), with the sums
+    /// of its +/- pairs, which vanish for this Hamiltonian system: a check of the run.
+    #[arg(long, conflicts_with = "sweep")]
+    pub spectrum: bool,
+    /// Draw the Poincare section theta1 = 0, omega1 > 0 (theta2 against omega2) of the
+    /// run to this SVG file.
+    #[arg(long, value_name = "FILE.svg", conflicts_with = "sweep")]
+    pub poincare: Option<PathBuf>,
+    /// Draw the running estimate lambda(t) against t (with --sweep: lambda_max against
+    /// the initial angle) to this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Map lambda_max against the initial angle, theta=FROM..TO with units (e.g.
+    /// theta=5deg..90deg): theta1(0) = theta2(0) = theta as in the paper, and
+    /// omega1(0) = omega2(0) = --omega1. One run of --t-end per angle, in parallel.
+    #[arg(long, value_name = "theta=FROM..TO", allow_hyphen_values = true)]
+    pub sweep: Option<String>,
+    /// Number of angles of --sweep, equally spaced, both ends included (default 18).
+    #[arg(long, value_name = "N", requires = "sweep", allow_hyphen_values = true)]
+    pub steps: Option<usize>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Angles of a sweep when --steps is not given (every 5 deg from 5 to 90 deg).
+const DEFAULT_STEPS: usize = 18;
+
+/// Parses `theta=FROM..TO` (angles with units) into (from, to) in rad.
+pub fn parse_sweep(spec: &str) -> CliResult<(f64, f64)> {
+    let malformed = |why: &str| {
+        CliError::input(format!(
+            "--sweep {spec}: {why}; expected theta=FROM..TO with units, e.g. theta=5deg..90deg"
+        ))
+    };
+    let (name, range) = spec.split_once('=').ok_or_else(|| malformed("no `=`"))?;
+    if name.trim() != "theta" {
+        return Err(malformed(&format!(
+            "the swept quantity is `{}`, only `theta` (theta1(0) = theta2(0)) can be swept",
+            name.trim()
+        )));
+    }
+    let (from, to) = range
+        .split_once("..")
+        .ok_or_else(|| malformed("no `..` between the two angles"))?;
+    let angle = |s: &str| {
+        units::parse_angle(s).map_err(|e| CliError::input(format!("--sweep {spec}: {e}")))
+    };
+    Ok((angle(from)?, angle(to)?))
+}
+
+/// The validated inputs of either mode.
+struct Inputs {
+    setup: RunSetup,
+    method: Method,
+    tau: f64,
+    label: String,
+}
+
+fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
+    if args.run.knee != KneeName::Ignore {
+        return Err(CliError::input(
+            "`limb chaos` analyses the free double pendulum (--knee ignore): with a knee stop the flow is not smooth, and the variational equations of its Jacobian do not give its exponent",
+        ));
+    }
+    for (flag, path) in [("--plot", &args.plot), ("--poincare", &args.poincare)] {
+        if let Some(p) = path {
+            if !is_svg(p) {
+                return Err(CliError::input(format!(
+                    "{flag} {} must name an .svg file",
+                    p.display()
+                )));
+            }
+            // Refuse a path that cannot be written before a long computation, not after.
+            let dir = match p.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            if !dir.is_dir() {
+                return Err(CliError::input(format!(
+                    "{flag} {}: the directory {} does not exist",
+                    p.display(),
+                    dir.display()
+                )));
+            }
+        }
+    }
+    let setup = args.run.setup()?;
+    let tau = units::parse_time(&args.tau).map_err(|e| CliError::input(format!("--tau: {e}")))?;
+    if !(tau > 0.0 && tau.is_finite()) {
+        return Err(CliError::input(format!(
+            "--tau must be a positive time, got {}",
+            args.tau
+        )));
+    }
+    if tau > setup.t_end {
+        return Err(CliError::input(format!(
+            "--tau {} is longer than --t-end {}: the tangent vectors must be renormalised at least once before the end",
+            args.tau, args.run.t_end
+        )));
+    }
+    let label = match (
+        &args.run.data.height,
+        &args.run.data.mass,
+        &args.run.data.sex,
+    ) {
+        (Some(h), Some(m), Some(s)) => format!("individual {h} {m} {s} ({})", args.run.data.bsp),
+        _ => args.run.population.clone(),
+    };
+    Ok(Inputs {
+        method: setup.options.method,
+        setup,
+        tau,
+        label,
+    })
+}
+
+fn chaos_error(context: &str, e: ChaosError) -> CliError {
+    match e {
+        ChaosError::InvalidOption { .. } | ChaosError::DimensionMismatch { .. } => {
+            CliError::input(format!("{context}: {e}"))
+        }
+        _ => CliError::failure(format!("{context}: {e}")),
+    }
+}
+
+/// The tolerances or step of a method, for the table.
+fn method_text(m: &Method) -> String {
+    match m {
+        Method::Dopri5 { rtol, atol } | Method::Dop853 { rtol, atol } => {
+            format!("{} at rtol {rtol:e}, atol {atol:e}", m.name())
+        }
+        Method::Rk4 { step }
+        | Method::Gauss2 { step }
+        | Method::Gauss3 { step }
+        | Method::Dopri5Fixed { step }
+        | Method::Dop853Fixed { step } => format!("{} with step {step} s", m.name()),
+    }
+}
+
+/// The JSON of a single run: the contract's fields (`lyapunov_max_per_s`,
+/// `classification`, `t_end_s`, ...) from the report, then the leg and the extras.
+#[derive(Serialize)]
+struct RunJson<'a> {
+    #[serde(flatten)]
+    report: &'a LyapunovReport,
+    leg: &'a str,
+    inertia: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spectrum: Option<&'a SpectrumReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    poincare: Option<&'a PoincareSection>,
+}
+
+/// The JSON of a sweep: `{"sweep": [{"theta_rad", "lyapunov_max_per_s",
+/// "classification", ...}], ...}` and the leg.
+#[derive(Serialize)]
+struct SweepJson<'a> {
+    #[serde(flatten)]
+    report: &'a SweepReport,
+    leg: &'a str,
+    inertia: &'a str,
+}
+
+/// Runs the command.
+pub fn run(args: &ChaosArgs) -> CliResult {
+    let inputs = inputs(args)?;
+    match &args.sweep {
+        Some(spec) => run_sweep(args, &inputs, spec),
+        None => run_single(args, &inputs),
+    }
+}
+
+fn options(inputs: &Inputs) -> LyapunovOptions {
+    LyapunovOptions::default()
+        .until(inputs.setup.t_end)
+        .renormalise_every(inputs.tau)
+        .with_method(inputs.method)
+}
+
+/// The result of a scoped thread, its panic passed on.
+fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|p| std::panic::resume_unwind(p))
+}
+
+fn run_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult {
+    let leg = &inputs.setup.leg;
+    let x0 = inputs.setup.x0;
+    let opts = options(inputs);
+    let started = Instant::now();
+    // The three integrations are independent: run them side by side.
+    let (report, spectrum, section) = std::thread::scope(|s| {
+        let spectrum = args
+            .spectrum
+            .then(|| s.spawn(|| lyapunov_spectrum(leg, &x0, &opts)));
+        let section = args.poincare.as_ref().map(|_| {
+            s.spawn(|| {
+                let popts = PoincareOptions {
+                    t_end_s: inputs.setup.t_end,
+                    method: inputs.method,
+                    ..PoincareOptions::default()
+                };
+                poincare_section(leg, &x0, &popts)
+            })
+        });
+        let report = lyapunov_max(leg, &x0, &opts);
+        (report, spectrum.map(join), section.map(join))
+    });
+    let report = report.map_err(|e| chaos_error("the Lyapunov exponent", e))?;
+    let spectrum = spectrum
+        .transpose()
+        .map_err(|e| chaos_error("the Lyapunov spectrum", e))?;
+    let section = section
+        .transpose()
+        .map_err(|e| chaos_error("the Poincare section", e))?;
+    let wall = started.elapsed().as_secs_f64();
+
+    if let Some(path) = &args.plot {
+        write_atomic(path, running_plot(&inputs.label, &report)?.as_bytes())?;
+    }
+    if let (Some(path), Some(section)) = (&args.poincare, &section) {
+        write_atomic(
+            path,
+            poincare_plot(&format!("{}: ", inputs.label), section)?.as_bytes(),
+        )?;
+    }
+    let inertia = args.run.data.inertia.as_str();
+    if args.json {
+        return print_stdout(&json_text(&RunJson {
+            report: &report,
+            leg: &inputs.label,
+            inertia,
+            spectrum: spectrum.as_ref(),
+            poincare: section.as_ref(),
+        })?);
+    }
+    let mut out = render(&inputs.label, inertia, &report);
+    if let Some(sp) = &spectrum {
+        out.push_str(&render_spectrum(sp));
+    }
+    if let (Some(path), Some(section)) = (&args.poincare, &section) {
+        let _ = writeln!(
+            out,
+            "\nPoincare section {}: {} crossings in {} s, drawn to {} (closed curves: regular; points scattered over an area: chaotic).",
+            section.section,
+            section.points.len(),
+            section.t_end_s,
+            path.display()
+        );
+        if section.points.len() < 10 {
+            let _ = writeln!(
+                out,
+                "Few crossings: the section needs the thigh to pass theta1 = 0 moving forward, and angles are not wrapped, so a thigh rotating over the top crosses it at most once; lengthen --t-end for more points."
+            );
+        }
+    }
+    if let Some(path) = &args.plot {
+        let _ = writeln!(
+            out,
+            "Running estimate lambda(t) drawn to {}.",
+            path.display()
+        );
+    }
+    let _ = writeln!(out, "\n({wall:.2} s wall time)");
+    print_stdout(&out)
+}
+
+/// The human-readable report of one run.
+pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
+    let x = &r.initial_state;
+    let c = &r.convergence;
+    let v = &r.criterion;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Maximal Lyapunov exponent: {label}, inertia {inertia}, free knee\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n",
+        x[0],
+        x[0].to_degrees(),
+        x[1],
+        x[1].to_degrees(),
+        x[2],
+        x[3],
+        r.t_end_s,
+        method_text(&r.method),
+        r.renormalisation_interval_s
+    );
+    let line = |s: &mut String, label: &str, value: String| {
+        let _ = writeln!(s, "  {label:<30} {value}");
+    };
+    line(
+        &mut s,
+        "lambda_max(t_end)",
+        format!("{:.6e} 1/s", r.lyapunov_max_per_s),
+    );
+    line(
+        &mut s,
+        "classification",
+        format!(
+            "{}: lambda_max {} the threshold {:.4e} 1/s = {} * ln(1 + {} s / {} s) / {} s",
+            r.classification,
+            if r.lyapunov_max_per_s > r.threshold_per_s {
+                "above"
+            } else {
+                "at or below"
+            },
+            r.threshold_per_s,
+            v.factor,
+            v.t_end_s,
+            v.reference_time_s,
+            v.t_end_s
+        ),
+    );
+    line(&mut s, "rule", v.rule.clone());
+    line(
+        &mut s,
+        "ratio to the threshold",
+        format!("{:.3}", r.lyapunov_max_per_s / r.threshold_per_s),
+    );
+    line(
+        &mut s,
+        "convergence (last 20 %)",
+        format!(
+            "lambda in [{:.4e}, {:.4e}] 1/s for t >= {} s: spread {:.3e} 1/s ({:.3} of lambda_max)",
+            c.min_per_s, c.max_per_s, c.window_start_s, c.spread_per_s, c.relative_spread
+        ),
+    );
+    line(
+        &mut s,
+        "lambda(t_end)/lambda(t_end/2)",
+        format!(
+            "{:.3} (about 1 if converged to a positive exponent, near 1/2 on a regular orbit)",
+            c.half_time_ratio
+        ),
+    );
+    line(
+        &mut s,
+        "log growth ln|v(t)|/|v(0)|",
+        format!(
+            "{:.3} (bounded by about ln t on a regular orbit, linear in t if chaotic)",
+            c.log_growth
+        ),
+    );
+    line(
+        &mut s,
+        "energy drift",
+        format!(
+            "{:.2e} (max |H - H0| / (H0 - V(0)) at the renormalisations)",
+            r.energy_drift
+        ),
+    );
+    line(
+        &mut s,
+        "work",
+        format!(
+            "{} steps ({} rejected), {} right-hand-side evaluations",
+            r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_evaluations
+        ),
+    );
+    s
+}
+
+fn render_spectrum(sp: &SpectrumReport) -> String {
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:+.4e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nLyapunov spectrum ({} tangent vectors, Gram-Schmidt every {} s, {} s):",
+        sp.exponents_per_s.len(),
+        sp.renormalisation_interval_s,
+        sp.t_end_s
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {} 1/s",
+        "lambda_1..lambda_4",
+        list(&sp.exponents_per_s)
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {} 1/s (zero for a Hamiltonian system; max |sum| / |lambda_1| = {:.2e})",
+        "pair sums l1+l4, l2+l3",
+        list(&sp.pair_sums_per_s),
+        sp.max_relative_pair_sum
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {:+.4e} 1/s (O(1/t) in (theta, omega) coordinates)",
+        "sum of all", sp.sum_per_s
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {} (lambda_1 against the threshold {:.4e} 1/s)",
+        "classification", sp.criterion.classification, sp.criterion.threshold_per_s
+    );
+    s
+}
+
+/// lambda(t) and the threshold at each t, against t.
+fn running_plot(label: &str, r: &LyapunovReport) -> CliResult<String> {
+    let t: Vec<f64> = r.running.iter().map(|e| e.t_s).collect();
+    let lambda: Vec<f64> = r.running.iter().map(|e| e.lyapunov_per_s).collect();
+    let c = &r.criterion;
+    let threshold: Vec<f64> = t
+        .iter()
+        .map(|&t| c.factor * (t / c.reference_time_s).ln_1p() / t)
+        .collect();
+    // The threshold is huge at small t; start its curve where it is within view.
+    let top = lambda.iter().fold(0.0f64, |m, &l| m.max(l.abs())) * 1.5;
+    let first = threshold
+        .iter()
+        .position(|&th| th <= top.max(r.threshold_per_s * 1.5))
+        .unwrap_or(0);
+    line_plot(
+        &format!(
+            "{label}: lambda(t), {} at t_end = {} s",
+            r.classification, r.t_end_s
+        ),
+        "t [s]",
+        "lambda [1/s]",
+        &[
+            Series {
+                label: "lambda(t)",
+                x: &t,
+                y: &lambda,
+            },
+            Series {
+                label: "threshold 10 ln(1 + t / 1 s) / t",
+                x: &t[first..],
+                y: &threshold[first..],
+            },
+        ],
+        false,
+    )
+}
+
+/// The Poincare section as points, theta2 against omega2. `prefix` starts the title.
+pub fn poincare_plot(prefix: &str, section: &PoincareSection) -> CliResult<String> {
+    let theta2: Vec<f64> = section.points.iter().map(|p| p.theta2_rad).collect();
+    let omega2: Vec<f64> = section.points.iter().map(|p| p.omega2_rad_per_s).collect();
+    let x = &section.initial_state;
+    line_plot(
+        &format!(
+            "{prefix}Poincare section theta1 = 0, omega1 > 0 ({} s, {} points)",
+            section.t_end_s,
+            section.points.len()
+        ),
+        "theta2 [rad]",
+        "omega2 [rad/s]",
+        &[Series {
+            label: &format!(
+                "from theta = ({:.4}, {:.4}) rad, omega = ({}, {}) rad/s",
+                x[0], x[1], x[2], x[3]
+            ),
+            x: &theta2,
+            y: &omega2,
+        }],
+        true,
+    )
+}
+
+/// A progress bar on stderr, only when stderr is a terminal.
+fn sweep_progress() -> Option<impl Fn(usize, usize) + Sync> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let started = Instant::now();
+    Some(move |done: usize, total: usize| {
+        const WIDTH: usize = 30;
+        let filled = WIDTH * done / total.max(1);
+        let bar = format!("{}{}", "#".repeat(filled), ".".repeat(WIDTH - filled));
+        let end = if done == total { "\n" } else { "" };
+        eprint!(
+            "\rsweep [{bar}] {done}/{total} angles, {:.1} s{end}",
+            started.elapsed().as_secs_f64()
+        );
+    })
+}
+
+fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
+    let (from, to) = parse_sweep(spec)?;
+    let steps = args.steps.unwrap_or(DEFAULT_STEPS);
+    if steps == 0 {
+        return Err(CliError::input("--steps must be at least 1"));
+    }
+    let sweep = SweepOptions {
+        theta_start_rad: from,
+        theta_end_rad: to,
+        steps,
+        omega_rad_per_s: inputs.setup.x0[2],
+        lyapunov: options(inputs),
+    };
+    let leg: &PaperLeg = &inputs.setup.leg;
+    let started = Instant::now();
+    let report = match sweep_progress() {
+        Some(p) => lyapunov_sweep(leg, &sweep, p),
+        None => lyapunov_sweep(leg, &sweep, |_, _| {}),
+    }
+    .map_err(|e| chaos_error("the sweep", e))?;
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(path) = &args.plot {
+        write_atomic(path, sweep_plot(&inputs.label, &report)?.as_bytes())?;
+    }
+    let inertia = args.run.data.inertia.as_str();
+    if args.json {
+        return print_stdout(&json_text(&SweepJson {
+            report: &report,
+            leg: &inputs.label,
+            inertia,
+        })?);
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Maximal Lyapunov exponent against the initial angle: {}, inertia {inertia}, free knee\ntheta1(0) = theta2(0) = theta, omega1(0) = omega2(0) = {} rad/s; {} s per angle, {}, renormalised every {} s\nclassification: {} (threshold {:.4e} 1/s at t_end = {} s)\n",
+        inputs.label,
+        report.omega_rad_per_s,
+        report.t_end_s,
+        method_text(&report.method),
+        report.renormalisation_interval_s,
+        report.rule,
+        report.threshold_per_s,
+        report.t_end_s
+    );
+    let _ = writeln!(
+        s,
+        "  {:>10} {:>10} {:>16} {:>10} {:>14} {:>12}",
+        "theta[deg]", "theta[rad]", "lambda_max[1/s]", "class", "spread[1/s]", "energy drift"
+    );
+    for row in &report.sweep {
+        let _ = writeln!(
+            s,
+            "  {:>10.3} {:>10.6} {:>16.6e} {:>10} {:>14.3e} {:>12.2e}",
+            row.theta_rad.to_degrees(),
+            row.theta_rad,
+            row.lyapunov_max_per_s,
+            row.classification.as_str(),
+            row.spread_per_s,
+            row.energy_drift
+        );
+    }
+    let chaotic = report
+        .sweep
+        .iter()
+        .filter(|r| r.classification == model_core::chaos::Classification::Chaotic)
+        .count();
+    let _ = writeln!(
+        s,
+        "\n{chaotic} of {} angles chaotic; spread = max - min of lambda(t) over the last 20 % of each run.",
+        report.sweep.len()
+    );
+    if let Some(path) = &args.plot {
+        let _ = writeln!(s, "lambda_max against theta drawn to {}.", path.display());
+    }
+    let _ = writeln!(
+        s,
+        "({:.2} s wall time, {} right-hand-side evaluations)",
+        wall, report.stats.rhs_evaluations
+    );
+    print_stdout(&s)
+}
+
+/// lambda_max against theta in degrees, with the threshold.
+fn sweep_plot(label: &str, r: &SweepReport) -> CliResult<String> {
+    let theta: Vec<f64> = r
+        .sweep
+        .iter()
+        .map(|row| row.theta_rad.to_degrees())
+        .collect();
+    let lambda: Vec<f64> = r.sweep.iter().map(|row| row.lyapunov_max_per_s).collect();
+    let threshold = vec![r.threshold_per_s; theta.len()];
+    line_plot(
+        &format!(
+            "{label}: lambda_max against the initial angle ({} s per angle)",
+            r.t_end_s
+        ),
+        "theta [deg]",
+        "lambda_max [1/s]",
+        &[
+            Series {
+                label: "lambda_max(t_end)",
+                x: &theta,
+                y: &lambda,
+            },
+            Series {
+                label: &format!("threshold at t_end ({:.4} 1/s)", r.threshold_per_s),
+                x: &theta,
+                y: &threshold,
+            },
+        ],
+        r.sweep.len() < 2,
+    )
+}
+
+/// True if `path` has the .svg extension.
+fn is_svg(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()) == Some("svg")
+}
