@@ -34,26 +34,31 @@ enum Command {
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Left/right phase differences and step-length asymmetry (Section 7.2), model or measured.
     Asymmetry(cmd::asymmetry::AsymmetryArgs),
+    /// Initial state for a target step length and cadence (Clarabel); exit 3 if unreachable.
+    Fit(cmd::fit::FitArgs),
     /// Maximal Lyapunov exponent, spectrum and Poincare section: is a run regular or chaotic (Section 5.2)?
     Chaos(cmd::chaos::ChaosArgs),
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+/// Runs the command; Ok holds the exit code (non-zero only for an unreachable fit).
+fn run(cli: Cli) -> Result<i32, CliError> {
+    let done = |r: Result<(), CliError>| r.map(|()| EXIT_OK);
     match cli.command {
-        Command::Equations(args) => cmd::equations::run(&args),
-        Command::Modes(args) => cmd::modes::run(&args),
-        Command::Simulate(args) => cmd::simulate::run(&args),
-        Command::Gait(args) => cmd::gait::run(&args),
-        Command::Reproduce(args) => cmd::reproduce::run(&args),
-        Command::Asymmetry(args) => cmd::asymmetry::run(&args),
-        Command::Chaos(args) => cmd::chaos::run(&args),
+        Command::Equations(args) => done(cmd::equations::run(&args)),
+        Command::Modes(args) => done(cmd::modes::run(&args)),
+        Command::Simulate(args) => done(cmd::simulate::run(&args)),
+        Command::Gait(args) => done(cmd::gait::run(&args)),
+        Command::Reproduce(args) => done(cmd::reproduce::run(&args)),
+        Command::Asymmetry(args) => done(cmd::asymmetry::run(&args)),
+        Command::Chaos(args) => done(cmd::chaos::run(&args)),
+        Command::Fit(args) => cmd::fit::run(&args),
     }
 }
 
 fn main() {
     let cli = Cli::parse();
     let code = match run(cli) {
-        Ok(()) => EXIT_OK,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("limb: error: {e}");
             e.code

@@ -3,6 +3,7 @@
 pub mod asymmetry;
 pub mod chaos;
 pub mod equations;
+pub mod fit;
 pub mod gait;
 pub mod modes;
 pub mod reproduce;

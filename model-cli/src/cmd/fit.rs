@@ -1,0 +1,368 @@
+//! `limb fit`: the initial state of the swing that produces a target step length and
+//! cadence (paper Section 6's gait numbers, `limb gait --swings N`'s definitions), with
+//! Clarabel, or the statement that the passive leg cannot reach it and what stops it.
+
+use crate::cmd::gait::{HalfPeriodName, StepName};
+use crate::data::DataArgs;
+use crate::error::{CliError, CliResult, EXIT_UNREACHABLE};
+use crate::output::{json_text, print_stdout};
+use clap::Args;
+use model_core::fit::GaitDefinitions;
+use model_core::gait::{HalfPeriodDefinition, StepDefinition};
+use model_core::gait_fit::{
+    fit_gait, FitBounds, FitOptions, FitOutcome, FitStatus, GaitTarget, Interval, UNKNOWNS,
+};
+use model_core::simulate::KneePolicy;
+use model_core::units;
+use serde::Serialize;
+
+/// Arguments of `limb fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Target step length, with unit (e.g. 0.30m, 30cm).
+    #[arg(long)]
+    pub step_length: String,
+    /// Target cadence, with unit (e.g. 84/min, 5040/h).
+    #[arg(long)]
+    pub cadence: String,
+    /// Population of Table 1 (or of --data).
+    #[arg(long, default_value = "bulgarian")]
+    pub population: String,
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// Start (and, for unknowns not in --free, the fixed value) of theta1, with unit.
+    #[arg(long, default_value = "15deg", allow_hyphen_values = true)]
+    pub theta1: String,
+    /// Start of theta2 (absolute angle of the shank), with unit.
+    #[arg(long, default_value = "10deg", allow_hyphen_values = true)]
+    pub theta2: String,
+    /// Start of omega1, with unit.
+    #[arg(long, default_value = "0rad/s", allow_hyphen_values = true)]
+    pub omega1: String,
+    /// Start of omega2, with unit.
+    #[arg(long, default_value = "0rad/s", allow_hyphen_values = true)]
+    pub omega2: String,
+    /// Override a bound: NAME=LOW..HIGH with units, NAME one of theta1, theta2, omega1,
+    /// omega2, knee (the flexion theta1 - theta2). Repeatable. Defaults (Table 2):
+    /// theta1 -20deg..30deg, theta2 -90deg..30deg, omega -5rad/s..5rad/s, knee 0deg..70deg.
+    #[arg(long, value_name = "NAME=LOW..HIGH", allow_hyphen_values = true)]
+    pub bound: Vec<String>,
+    /// Unknowns to fit, comma-separated (default all four); the others keep their start values.
+    #[arg(long, value_delimiter = ',')]
+    pub free: Option<Vec<String>>,
+    /// Reached when both relative residuals are below this.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Average the gait numbers over the first N complete swings.
+    #[arg(long, default_value_t = 4)]
+    pub swings: usize,
+    /// Number of starts: the given start plus a deterministic spread over the box, run on all cores.
+    #[arg(long, default_value_t = 8)]
+    pub starts: usize,
+    /// Knee policy (the fit differentiates the free double pendulum: only `ignore`).
+    #[arg(long, value_enum, default_value = "ignore")]
+    pub knee: crate::cmd::run::KneeName,
+    /// Step-length definition.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub step_definition: StepName,
+    /// Definition of T1/2.
+    #[arg(long, value_enum, default_value = "swings")]
+    pub half_period: HalfPeriodName,
+    /// Print JSON instead of a report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_bound(spec: &str, bounds: &mut FitBounds) -> CliResult {
+    let (name, range) = spec.split_once('=').ok_or_else(|| {
+        CliError::input(format!(
+            "--bound {spec}: expected NAME=LOW..HIGH, e.g. theta1=-10deg..25deg"
+        ))
+    })?;
+    let (lo, hi) = range.split_once("..").ok_or_else(|| {
+        CliError::input(format!(
+            "--bound {spec}: expected LOW..HIGH, e.g. -10deg..25deg"
+        ))
+    })?;
+    let parse = |s: &str| -> CliResult<f64> {
+        match name {
+            "omega1" | "omega2" => units::parse_angular_velocity(s),
+            _ => units::parse_angle(s),
+        }
+        .map_err(|e| CliError::input(format!("--bound {spec}: {e}")))
+    };
+    let interval = Interval {
+        lower: parse(lo)?,
+        upper: parse(hi)?,
+    };
+    if !(interval.lower < interval.upper) {
+        return Err(CliError::input(format!(
+            "--bound {spec}: the range is empty or inverted (LOW must be below HIGH)"
+        )));
+    }
+    match name {
+        "knee" => bounds.knee = interval,
+        _ => match UNKNOWNS.iter().position(|u| *u == name) {
+            Some(i) => bounds.unknowns[i] = interval,
+            None => return Err(CliError::input(format!("--bound {spec}: unknown name `{name}`; allowed: theta1, theta2, omega1, omega2, knee"))),
+        },
+    }
+    Ok(())
+}
+
+/// The JSON of `limb fit --json`: the contract's fields, then the rest.
+#[derive(Serialize)]
+struct FitJson<'a> {
+    status: FitStatus,
+    initial_state: State,
+    achieved: Achieved,
+    residuals: Residuals,
+    iterations: usize,
+    solve_ms: f64,
+    target: &'a GaitTarget,
+    trajectory_integrations: usize,
+    total_iterations: usize,
+    starts: usize,
+    starts_reached: usize,
+    termination: String,
+    blocking: &'a [model_core::gait_fit::Blocking],
+    hyperextension_fraction: f64,
+    warnings: &'a [String],
+    population: &'a str,
+    inertia: &'a str,
+    swings: usize,
+}
+
+#[derive(Serialize)]
+struct State {
+    theta1_rad: f64,
+    theta2_rad: f64,
+    omega1_rad_s: f64,
+    omega2_rad_s: f64,
+}
+
+#[derive(Serialize)]
+struct Achieved {
+    step_length_m: f64,
+    cadence_steps_per_min: f64,
+    half_period_s: f64,
+    speed_m_s: f64,
+}
+
+#[derive(Serialize)]
+struct Residuals {
+    step_length: f64,
+    cadence: f64,
+}
+
+/// Runs the command; returns the exit code (0 reached, 3 unreachable).
+pub fn run(args: &FitArgs) -> CliResult<i32> {
+    let step = units::parse_length(&args.step_length)
+        .map_err(|e| CliError::input(format!("--step-length: {e}")))?;
+    let cadence = units::parse_cadence(&args.cadence)
+        .map_err(|e| CliError::input(format!("--cadence: {e}")))?
+        * 60.0;
+    if !(step > 0.0) {
+        return Err(CliError::input(format!(
+            "--step-length must be positive, got {}",
+            args.step_length
+        )));
+    }
+    if !(cadence > 0.0) {
+        return Err(CliError::input(format!(
+            "--cadence must be positive, got {}",
+            args.cadence
+        )));
+    }
+    let target = GaitTarget {
+        step_length_m: step,
+        cadence_steps_per_min: cadence,
+    };
+    let mut bounds = FitBounds::default();
+    for b in &args.bound {
+        parse_bound(b, &mut bounds)?;
+    }
+    let mut free = [true; 4];
+    if let Some(names) = &args.free {
+        free = [false; 4];
+        for n in names {
+            let i = UNKNOWNS.iter().position(|u| u == n).ok_or_else(|| {
+                CliError::input(format!(
+                    "--free: unknown name `{n}`; allowed: theta1, theta2, omega1, omega2"
+                ))
+            })?;
+            free[i] = true;
+        }
+    }
+    if args.swings == 0 {
+        return Err(CliError::input("--swings must be at least 1"));
+    }
+    if args.starts == 0 {
+        return Err(CliError::input("--starts must be at least 1"));
+    }
+    if !(args.tol > 0.0 && args.tol.is_finite()) {
+        return Err(CliError::input(format!(
+            "--tol must be a positive number, got {}",
+            args.tol
+        )));
+    }
+    let angle = |f: &str, s: &str| {
+        units::parse_angle(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
+    };
+    let rate = |f: &str, s: &str| {
+        units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
+    };
+    let start = [
+        angle("theta1", &args.theta1)?,
+        angle("theta2", &args.theta2)?,
+        rate("omega1", &args.omega1)?,
+        rate("omega2", &args.omega2)?,
+    ];
+    let knee = match args.knee {
+        crate::cmd::run::KneeName::Ignore => KneePolicy::Ignore,
+        crate::cmd::run::KneeName::Stop => KneePolicy::Stop,
+        crate::cmd::run::KneeName::Lock => KneePolicy::Lock,
+    };
+    let options = FitOptions {
+        swings: args.swings,
+        definitions: GaitDefinitions {
+            half_period: match args.half_period {
+                HalfPeriodName::Swings => HalfPeriodDefinition::Swings,
+                HalfPeriodName::ZeroCrossings => HalfPeriodDefinition::ZeroCrossings,
+            },
+            step: match args.step_definition {
+                StepName::Paper => StepDefinition::Paper,
+                StepName::Chord => StepDefinition::Chord,
+                StepName::Ankle => StepDefinition::Ankle,
+            },
+        },
+        free,
+        tolerance: args.tol,
+        starts: args.starts,
+        knee,
+        ..FitOptions::default()
+    };
+    let leg = args.data.leg_for(&args.population)?;
+    let outcome = fit_gait(&leg, &target, &start, &bounds, &options).map_err(|e| match e {
+        model_core::gait_fit::GaitFitError::InvalidInput { .. }
+        | model_core::gait_fit::GaitFitError::UnsupportedKnee(_) => CliError::input(e.to_string()),
+        other => CliError::failure(other.to_string()),
+    })?;
+    let population = if args.data.height.is_some() {
+        "individual"
+    } else {
+        args.population.as_str()
+    };
+    if args.json {
+        let x = outcome.initial_state;
+        let json = FitJson {
+            status: outcome.status,
+            initial_state: State {
+                theta1_rad: x[0],
+                theta2_rad: x[1],
+                omega1_rad_s: x[2],
+                omega2_rad_s: x[3],
+            },
+            achieved: Achieved {
+                step_length_m: outcome.achieved.step_length_m,
+                cadence_steps_per_min: outcome.achieved.cadence_steps_per_min,
+                half_period_s: outcome.achieved.half_period_s,
+                speed_m_s: outcome.achieved.speed_m_s,
+            },
+            residuals: Residuals {
+                step_length: outcome.residual_step_length,
+                cadence: outcome.residual_cadence,
+            },
+            iterations: outcome.iterations,
+            solve_ms: outcome.solve_ms,
+            target: &target,
+            trajectory_integrations: outcome.integrations,
+            total_iterations: outcome.total_iterations,
+            starts: outcome.starts,
+            starts_reached: outcome.starts_reached,
+            termination: format!("{:?}", outcome.termination),
+            blocking: &outcome.blocking,
+            hyperextension_fraction: outcome.hyperextension_fraction,
+            warnings: &outcome.warnings,
+            population,
+            inertia: args.data.inertia.as_str(),
+            swings: args.swings,
+        };
+        print_stdout(&json_text(&json)?)?;
+    } else {
+        print_stdout(&render(
+            population,
+            args.data.inertia.as_str(),
+            &target,
+            &options,
+            &outcome,
+        ))?;
+    }
+    Ok(match outcome.status {
+        FitStatus::Reached => 0,
+        FitStatus::Unreachable => EXIT_UNREACHABLE,
+    })
+}
+
+fn render(
+    population: &str,
+    inertia: &str,
+    target: &GaitTarget,
+    options: &FitOptions,
+    o: &FitOutcome,
+) -> String {
+    let x = o.initial_state;
+    let a = &o.achieved;
+    let mut s = format!(
+        "Fit of the swing's initial state: {population}, inertia {inertia}, gait over the first {} swings\ntarget: step length {:.4} m, cadence {:.3} steps/min ({:.0} steps/h)\n\n",
+        options.swings, target.step_length_m, target.cadence_steps_per_min, target.cadence_steps_per_min * 60.0
+    );
+    match o.status {
+        FitStatus::Reached => s.push_str(&format!("status: reached (both relative residuals below {:e})\n", options.tolerance)),
+        FitStatus::Unreachable => s.push_str(&format!("status: unreachable: the passive leg does not make this gait within the bounds; the closest gait found is below ({:?})\n", o.termination)),
+    }
+    s.push_str(&format!(
+        "initial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {:.6} rad/s, omega2 = {:.6} rad/s\n",
+        x[0],
+        x[0].to_degrees(),
+        x[1],
+        x[1].to_degrees(),
+        x[2],
+        x[3]
+    ));
+    s.push_str(&format!(
+        "achieved: step length {:.6} m (relative residual {:+.2e}), cadence {:.4} steps/min (relative residual {:+.2e}), T1/2 {:.5} s, speed {:.4} m/s ({:.3} km/h)\n",
+        a.step_length_m, o.residual_step_length, a.cadence_steps_per_min, o.residual_cadence, a.half_period_s, a.speed_m_s, a.speed_km_h
+    ));
+    if o.status == FitStatus::Unreachable {
+        if o.blocking.is_empty() {
+            s.push_str("blocked by: no bound or knee row is active; the fit stops at a local minimum of the mismatch (or a jump of the gait numbers where swings merge differently)\n");
+        } else {
+            for b in &o.blocking {
+                let (v, unit) = if b.name.starts_with("omega") {
+                    (b.value, "rad/s")
+                } else {
+                    (b.value.to_degrees(), "deg")
+                };
+                s.push_str(&format!(
+                    "blocked by: {} at its {} bound {:.3} {unit} (multiplier {:.2e})\n",
+                    b.name, b.side, v, b.multiplier
+                ));
+            }
+        }
+    }
+    s.push_str(&format!(
+        "work: {} iterations (best start), {} over {} starts ({} reached), {} trajectory integrations, {:.1} ms\nknee hyperextended (theta2 > theta1) {:.1} % of the fitted motion\n",
+        o.iterations,
+        o.total_iterations,
+        o.starts,
+        o.starts_reached,
+        o.integrations,
+        o.solve_ms,
+        100.0 * o.hyperextension_fraction
+    ));
+    for w in &o.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
+    s
+}
