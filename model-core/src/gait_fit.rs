@@ -16,12 +16,16 @@
 //! velocities within +-5 rad/s; theta2's own box [-90, 30] deg is the one those imply.
 
 use crate::dynamics::Dynamics;
-use crate::fit::{gait_sensitivities, solve, ActiveSet, Constraints, FitError, GaitDefinitions, QpError, SensitivityError, SensitivitySettings, Side, Termination, TrustRegionOptions};
+use crate::fit::{
+    gait_sensitivities, solve, ActiveSet, Constraints, FitError, GaitDefinitions, QpError,
+    SensitivityError, SensitivitySettings, Side, Termination, TrustRegionOptions,
+};
 use crate::gait::{GaitOptions, GaitReport};
 use crate::simulate::{simulate, KneePolicy, SimulationOptions};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Names of the unknowns, in order.
 pub const UNKNOWNS: [&str; 4] = ["theta1", "theta2", "omega1", "omega2"];
@@ -59,12 +63,27 @@ impl Default for FitBounds {
         let deg = |d: f64| d.to_radians();
         FitBounds {
             unknowns: [
-                Interval { lower: deg(-20.0), upper: deg(30.0) },
-                Interval { lower: deg(-90.0), upper: deg(30.0) },
-                Interval { lower: -5.0, upper: 5.0 },
-                Interval { lower: -5.0, upper: 5.0 },
+                Interval {
+                    lower: deg(-20.0),
+                    upper: deg(30.0),
+                },
+                Interval {
+                    lower: deg(-90.0),
+                    upper: deg(30.0),
+                },
+                Interval {
+                    lower: -5.0,
+                    upper: 5.0,
+                },
+                Interval {
+                    lower: -5.0,
+                    upper: 5.0,
+                },
             ],
-            knee: Interval { lower: 0.0, upper: deg(70.0) },
+            knee: Interval {
+                lower: 0.0,
+                upper: deg(70.0),
+            },
         }
     }
 }
@@ -111,7 +130,11 @@ impl Default for FitOptions {
 pub enum GaitFitError {
     /// A bad target, bound or option: names the field and the allowed range.
     #[error("{field} = {value} is out of range: {allowed}")]
-    InvalidInput { field: String, value: f64, allowed: String },
+    InvalidInput {
+        field: String,
+        value: f64,
+        allowed: String,
+    },
     /// The knee policy is not one the fit supports.
     #[error("the fit differentiates the free double pendulum; --knee {0} is not supported by the fit (use ignore; the hyperextended time of the fitted motion is reported)")]
     UnsupportedKnee(&'static str),
@@ -183,14 +206,30 @@ pub struct FitOutcome {
 
 fn check_interval(name: &str, i: &Interval) -> Result<(), GaitFitError> {
     if !(i.lower.is_finite() && i.upper.is_finite() && i.lower < i.upper) {
-        return Err(GaitFitError::InvalidInput { field: format!("bound {name}"), value: i.lower, allowed: format!("a finite, non-empty interval lower < upper (got {} .. {})", i.lower, i.upper) });
+        return Err(GaitFitError::InvalidInput {
+            field: format!("bound {name}"),
+            value: i.lower,
+            allowed: format!(
+                "a finite, non-empty interval lower < upper (got {} .. {})",
+                i.lower, i.upper
+            ),
+        });
     }
     Ok(())
 }
 
 impl FitBounds {
     fn constraints(&self) -> Constraints {
-        Constraints::boxed(self.unknowns.iter().map(|i| i.lower).collect(), self.unknowns.iter().map(|i| i.upper).collect()).with_row("knee", vec![1.0, -1.0, 0.0, 0.0], self.knee.lower, self.knee.upper)
+        Constraints::boxed(
+            self.unknowns.iter().map(|i| i.lower).collect(),
+            self.unknowns.iter().map(|i| i.upper).collect(),
+        )
+        .with_row(
+            "knee",
+            vec![1.0, -1.0, 0.0, 0.0],
+            self.knee.lower,
+            self.knee.upper,
+        )
     }
 
     /// A deterministic spread of `k` feasible points over the box (Halton sequence in
@@ -212,7 +251,8 @@ impl FitBounds {
                 for (j, b) in [2, 3, 5, 7].iter().enumerate() {
                     if free[j] {
                         let u = 0.1 + 0.8 * halton(i, *b);
-                        x[j] = self.unknowns[j].lower + u * (self.unknowns[j].upper - self.unknowns[j].lower);
+                        x[j] = self.unknowns[j].lower
+                            + u * (self.unknowns[j].upper - self.unknowns[j].lower);
                     }
                 }
                 let flexion = (x[0] - x[1]).clamp(self.knee.lower, self.knee.upper);
@@ -227,31 +267,92 @@ impl FitBounds {
     }
 }
 
+/// Why a residual evaluation gave no value.
+#[derive(Debug)]
+enum Evaluate {
+    /// The gait numbers or their gradients could not be computed.
+    Failed(SensitivityError),
+    /// An earlier start reached the target; this one stops.
+    Cancelled,
+}
+
+impl std::fmt::Display for Evaluate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Evaluate::Failed(e) => write!(f, "{e}"),
+            Evaluate::Cancelled => f.write_str("cancelled: an earlier start reached the target"),
+        }
+    }
+}
+
+trait CancelledCount {
+    fn cancelled_evaluations(&self) -> usize;
+}
+
+impl CancelledCount for crate::fit::Solution<Evaluate> {
+    /// Trial evaluations that were cancellations, not integrations (an upper bound: the
+    /// solver keeps the last failure only, so all failures count once it is a cancel).
+    fn cancelled_evaluations(&self) -> usize {
+        match self.last_failure {
+            Some(Evaluate::Cancelled) => self.failed_evaluations,
+            _ => 0,
+        }
+    }
+}
+
 struct Evaluation {
     residuals: DVector<f64>,
     jacobian: DMatrix<f64>,
 }
 
-fn evaluate<D: Dynamics>(model: &D, x: &[f64], target: &GaitTarget, options: &FitOptions, settings: &SensitivitySettings) -> Result<Evaluation, SensitivityError> {
+fn evaluate<D: Dynamics>(
+    model: &D,
+    x: &[f64],
+    target: &GaitTarget,
+    options: &FitOptions,
+    settings: &SensitivitySettings,
+) -> Result<Evaluation, SensitivityError> {
     let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)?;
     let cadence_target = target.cadence_steps_per_min / 60.0;
-    let r = DVector::from_vec(vec![(s.step_length_m.value - target.step_length_m) / target.step_length_m, (s.cadence_steps_per_s.value - cadence_target) / cadence_target]);
+    let r = DVector::from_vec(vec![
+        (s.step_length_m.value - target.step_length_m) / target.step_length_m,
+        (s.cadence_steps_per_s.value - cadence_target) / cadence_target,
+    ]);
     let mut j = DMatrix::zeros(2, 4);
     for k in 0..4 {
         j[(0, k)] = s.step_length_m.gradient[k] / target.step_length_m;
         j[(1, k)] = s.cadence_steps_per_s.gradient[k] / cadence_target;
     }
-    Ok(Evaluation { residuals: r, jacobian: j })
+    Ok(Evaluation {
+        residuals: r,
+        jacobian: j,
+    })
 }
 
 /// Fits the initial state of `model` (two segments) to `target` from `start`.
-pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64; 4], bounds: &FitBounds, options: &FitOptions) -> Result<FitOutcome, GaitFitError> {
-    let bad = |field: &str, value: f64, allowed: &str| Err(GaitFitError::InvalidInput { field: field.into(), value, allowed: allowed.into() });
+pub fn fit_gait<D: Dynamics + Sync>(
+    model: &D,
+    target: &GaitTarget,
+    start: &[f64; 4],
+    bounds: &FitBounds,
+    options: &FitOptions,
+) -> Result<FitOutcome, GaitFitError> {
+    let bad = |field: &str, value: f64, allowed: &str| {
+        Err(GaitFitError::InvalidInput {
+            field: field.into(),
+            value,
+            allowed: allowed.into(),
+        })
+    };
     if !(target.step_length_m.is_finite() && target.step_length_m > 0.0) {
         return bad("step length (m)", target.step_length_m, "a positive length");
     }
     if !(target.cadence_steps_per_min.is_finite() && target.cadence_steps_per_min > 0.0) {
-        return bad("cadence (steps/min)", target.cadence_steps_per_min, "a positive rate");
+        return bad(
+            "cadence (steps/min)",
+            target.cadence_steps_per_min,
+            "a positive rate",
+        );
     }
     if options.swings == 0 {
         return bad("swings", 0.0, "at least 1");
@@ -263,7 +364,11 @@ pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64
         return bad("tol", options.tolerance, "a positive number");
     }
     if !options.free.iter().any(|f| *f) {
-        return bad("free", 0.0, "at least one of theta1, theta2, omega1, omega2");
+        return bad(
+            "free",
+            0.0,
+            "at least one of theta1, theta2, omega1, omega2",
+        );
     }
     if options.knee != KneePolicy::Ignore {
         return Err(GaitFitError::UnsupportedKnee(options.knee.as_str()));
@@ -273,43 +378,83 @@ pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64
     }
     check_interval("knee", &bounds.knee)?;
     for (j, name) in UNKNOWNS.iter().enumerate() {
-        if !options.free[j] && !(start[j] >= bounds.unknowns[j].lower && start[j] <= bounds.unknowns[j].upper) {
-            return bad(&format!("{name} (fixed)"), start[j], "a value inside its bound, since it does not move");
+        if !options.free[j]
+            && !(start[j] >= bounds.unknowns[j].lower && start[j] <= bounds.unknowns[j].upper)
+        {
+            return bad(
+                &format!("{name} (fixed)"),
+                start[j],
+                "a value inside its bound, since it does not move",
+            );
         }
     }
 
     let started = std::time::Instant::now();
     let constraints = bounds.constraints();
     let settings = SensitivitySettings::default();
-    let tr = TrustRegionOptions { tolerance: options.tolerance, max_iterations: options.max_iterations, ..TrustRegionOptions::default() };
+    let tr = TrustRegionOptions {
+        tolerance: options.tolerance,
+        max_iterations: options.max_iterations,
+        ..TrustRegionOptions::default()
+    };
     let mut starts = vec![*start];
     starts.extend(bounds.spread(start, &options.free, options.starts - 1));
 
+    // A start that reaches the target cancels the starts after it (not those before),
+    // so the lowest-index start that reaches always runs to the end: the result does
+    // not depend on the number of cores or on timing.
+    let lowest_reached = AtomicUsize::new(usize::MAX);
     let runs: Vec<_> = starts
         .par_iter()
-        .map(|x0| {
-            let mut residuals = crate::fit::residuals_fn(|x: &[f64]| evaluate(model, x, target, options, &settings).map(|e| (e.residuals, e.jacobian)));
-            solve(&mut residuals, x0, &constraints, &options.free, &tr)
+        .enumerate()
+        .map(|(i, x0)| {
+            let mut residuals = crate::fit::residuals_fn(|x: &[f64]| {
+                if lowest_reached.load(Ordering::Relaxed) < i {
+                    return Err(Evaluate::Cancelled);
+                }
+                evaluate(model, x, target, options, &settings)
+                    .map(|e| (e.residuals, e.jacobian))
+                    .map_err(Evaluate::Failed)
+            });
+            let run = solve(&mut residuals, x0, &constraints, &options.free, &tr);
+            if let Ok(sol) = &run {
+                if sol.residuals.iter().all(|r| r.abs() <= options.tolerance) {
+                    lowest_reached.fetch_min(i, Ordering::Relaxed);
+                }
+            }
+            run
         })
         .collect();
 
     let mut integrations = 0;
     let mut total_iterations = 0;
-    let mut best: Option<crate::fit::Solution<SensitivityError>> = None;
+    // The best: the first start that reached the target, else the lowest cost.
+    let mut best: Option<crate::fit::Solution<Evaluate>> = None;
+    let mut best_reached = false;
     let mut first_error = None;
     let mut reached = 0;
     for run in runs {
         match run {
             Ok(sol) => {
-                integrations += sol.evaluations;
+                integrations += sol.evaluations - sol.cancelled_evaluations();
                 total_iterations += sol.iterations;
                 let ok = sol.residuals.iter().all(|r| r.abs() <= options.tolerance);
                 reached += ok as usize;
-                if best.as_ref().map_or(true, |b| sol.cost < b.cost) {
+                let better = match &best {
+                    None => true,
+                    Some(b) => {
+                        (ok && !best_reached) || (ok == best_reached && !ok && sol.cost < b.cost)
+                    }
+                };
+                if better {
+                    best_reached = ok;
                     best = Some(sol);
                 }
             }
-            Err(FitError::Qp { iteration, error }) => return Err(GaitFitError::Qp { iteration, error }),
+            Err(FitError::Qp { iteration, error }) => {
+                return Err(GaitFitError::Qp { iteration, error })
+            }
+            Err(FitError::Residual(Evaluate::Cancelled)) => {}
             Err(e) => {
                 integrations += 1;
                 first_error.get_or_insert_with(|| match e {
@@ -323,13 +468,26 @@ pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64
         return Err(GaitFitError::NoStart(first_error.unwrap_or_default()));
     };
     let x: [f64; 4] = [best.x[0], best.x[1], best.x[2], best.x[3]];
-    let status = if best.residuals.iter().all(|r| r.abs() <= options.tolerance) { FitStatus::Reached } else { FitStatus::Unreachable };
+    let status = if best.residuals.iter().all(|r| r.abs() <= options.tolerance) {
+        FitStatus::Reached
+    } else {
+        FitStatus::Unreachable
+    };
 
     // The gait of the fitted state by the same code as `limb gait --swings N`.
-    let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings).map_err(|e| GaitFitError::NoStart(e.to_string()))?;
+    let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings)
+        .map_err(|e| GaitFitError::NoStart(e.to_string()))?;
     let achieved = s.report.clone();
-    let check = simulate(model, &x, s.t_end, &SimulationOptions::default().with_knee(options.knee)).ok();
-    let hyperextension_fraction = check.as_ref().map_or(f64::NAN, |c| c.hyperextension_fraction);
+    let check = simulate(
+        model,
+        &x,
+        s.t_end,
+        &SimulationOptions::default().with_knee(options.knee),
+    )
+    .ok();
+    let hyperextension_fraction = check
+        .as_ref()
+        .map_or(f64::NAN, |c| c.hyperextension_fraction);
     let mut warnings = Vec::new();
     let spread = achieved.half_period_spread_s;
     if spread.max - spread.min > options.spread_warning * achieved.half_period_s {
@@ -349,7 +507,8 @@ pub fn fit_gait<D: Dynamics + Sync>(model: &D, target: &GaitTarget, start: &[f64
     Ok(FitOutcome {
         status,
         initial_state: x,
-        residual_step_length: (achieved.step_length_m - target.step_length_m) / target.step_length_m,
+        residual_step_length: (achieved.step_length_m - target.step_length_m)
+            / target.step_length_m,
         residual_cadence: (achieved.cadence_steps_per_min - cadence_target) / cadence_target,
         achieved,
         termination: best.termination,
@@ -373,12 +532,26 @@ fn describe_active(active: &ActiveSet) -> Vec<Blocking> {
     active
         .bounds
         .iter()
-        .map(|b| Blocking { name: UNKNOWNS[b.index].to_string(), side: side(b.side), value: b.value, multiplier: b.multiplier })
-        .chain(active.rows.iter().map(|r| Blocking { name: r.name.clone(), side: side(r.side), value: r.value, multiplier: r.multiplier }))
+        .map(|b| Blocking {
+            name: UNKNOWNS[b.index].to_string(),
+            side: side(b.side),
+            value: b.value,
+            multiplier: b.multiplier,
+        })
+        .chain(active.rows.iter().map(|r| Blocking {
+            name: r.name.clone(),
+            side: side(r.side),
+            value: r.value,
+            multiplier: r.multiplier,
+        }))
         .collect()
 }
 
 /// The gait options that match a fit's definitions and swings (for `limb gait`).
 pub fn gait_options(options: &FitOptions) -> GaitOptions {
-    GaitOptions { half_period: options.definitions.half_period, step: options.definitions.step, max_swings: Some(options.swings) }
+    GaitOptions {
+        half_period: options.definitions.half_period,
+        step: options.definitions.step,
+        max_swings: Some(options.swings),
+    }
 }
