@@ -9,6 +9,12 @@ use model_core::simulate::{simulate, SimulationOptions};
 use model_core::Dynamics;
 use std::process::Command;
 
+/// The report's numbers and the library's agree to rounding (the binary and this test
+/// are compiled separately, so the last bit may differ).
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
+}
+
 #[test]
 fn reproduce_writes_a_report_matching_the_library() {
     let dir = std::env::temp_dir().join(format!("limb-reproduce-test-{}", std::process::id()));
@@ -59,8 +65,18 @@ fn reproduce_writes_a_report_matching_the_library() {
                 .iter()
                 .find(|r| r["population"] == name && r["inertia"] == conv.as_str())
                 .expect("modes row");
-            assert_eq!(row["slow_omega_rad_s"].as_f64().unwrap(), modes[0].omega);
-            assert_eq!(row["fast_omega_rad_s"].as_f64().unwrap(), modes[1].omega);
+            assert!(
+                same(row["slow_omega_rad_s"].as_f64().unwrap(), modes[0].omega),
+                "{} vs {}",
+                row["slow_omega_rad_s"].as_f64().unwrap(),
+                modes[0].omega
+            );
+            assert!(
+                same(row["fast_omega_rad_s"].as_f64().unwrap(), modes[1].omega),
+                "{} vs {}",
+                row["fast_omega_rad_s"].as_f64().unwrap(),
+                modes[1].omega
+            );
         }
     }
     // The Figure 5 run's gait numbers, recomputed through the library.
@@ -92,12 +108,22 @@ fn reproduce_writes_a_report_matching_the_library() {
                 && r["knee"] == "ignore"
         })
         .expect("figure 5 row");
-    assert_eq!(
+    assert!(same(
         row["half_period_swings_s"].as_f64().unwrap(),
         gait.half_period_s
+    ));
+    assert!(
+        same(row["step_length_m"].as_f64().unwrap(), gait.step_length_m),
+        "{} vs {}",
+        row["step_length_m"].as_f64().unwrap(),
+        gait.step_length_m
     );
-    assert_eq!(row["step_length_m"].as_f64().unwrap(), gait.step_length_m);
-    assert_eq!(row["speed_km_h"].as_f64().unwrap(), gait.speed_km_h);
+    assert!(
+        same(row["speed_km_h"].as_f64().unwrap(), gait.speed_km_h),
+        "{} vs {}",
+        row["speed_km_h"].as_f64().unwrap(),
+        gait.speed_km_h
+    );
     assert!(md.contains(&format!("{:.4} s by swings", gait.half_period_s)));
     std::fs::remove_dir_all(&dir).unwrap();
 }
