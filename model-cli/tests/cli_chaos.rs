@@ -333,3 +333,85 @@ fn bad_input_is_refused_with_exit_code_2() {
     assert!(files_in(&dir).is_empty(), "{:?}", files_in(&dir));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn reproduce_states_the_verdict_on_figures_4_and_5() {
+    use model_core::chaos::{lyapunov_max, LyapunovOptions};
+    use model_core::models::PaperLeg;
+    use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+
+    let dir = scratch("reproduce");
+    let (code, _, stderr) = limb(&["reproduce", "--out-dir", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let chaos = md
+        .find("## 6. Chaos: the claim of Section 5.2 tested")
+        .expect("the chaos section");
+    let notes = md.find("## 7. Notes").expect("the renumbered notes");
+    assert!(chaos < notes);
+    let section = &md[chaos..notes];
+    assert!(section.contains("**Verdict: the claim"), "{section}");
+    assert!(section.contains("threshold is 0.0691 1/s"), "{section}");
+
+    // The numbers in report.json are the library's, for the paper's printed states.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let c = &json["chaos"];
+    let table = PopulationTable::embedded().unwrap();
+    let leg = PaperLeg::from_chain(
+        &table
+            .get("bulgarian")
+            .unwrap()
+            .chain_parameters(InertiaConvention::Paper),
+    )
+    .unwrap();
+    let printed = PaperResults::embedded().unwrap();
+    let mut classes = Vec::new();
+    for (name, fig) in [("figure4", &printed.figure4), ("figure5", &printed.figure5)] {
+        let x0 = [
+            fig.theta1_0.si,
+            fig.theta2_0.si,
+            fig.omega1_0.si,
+            fig.omega2_0.si,
+        ];
+        let r = lyapunov_max(&leg, &x0, &LyapunovOptions::default().until(1000.0)).unwrap();
+        let row = c["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|row| row["run"] == name)
+            .unwrap_or_else(|| panic!("{name} row"));
+        // To rounding only: the binary and this test instantiate the generic code
+        // separately, so the last bits may differ (and grow only slowly: regular runs).
+        let lambda = f(row, "lyapunov_max_per_s");
+        assert!(
+            (lambda - r.lyapunov_max_per_s).abs() <= 1e-6 * r.lyapunov_max_per_s.abs(),
+            "{name}: {lambda} vs {}",
+            r.lyapunov_max_per_s
+        );
+        assert!((f(row, "threshold_per_s") - r.threshold_per_s).abs() <= 1e-12 * r.threshold_per_s);
+        assert_eq!(f(row, "t_end_s"), 1000.0);
+        assert_eq!(row["classification"], r.classification.as_str());
+        assert!(section.contains(&format!("{lambda:.4e}")), "{section}");
+        classes.push(r.classification.as_str());
+    }
+    let verdict = match (classes[0], classes[1]) {
+        ("regular", "regular") => "not supported",
+        ("chaotic", "chaotic") => "supported",
+        _ => "mixed",
+    };
+    assert_eq!(c["verdict"], verdict);
+    // The positive control is chaotic, so the test can see chaos in this leg.
+    let control = c["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|row| row["run"] == "control")
+        .expect("control row");
+    assert_eq!(control["classification"], "chaotic");
+    let svg =
+        std::fs::read_to_string(dir.join(c["poincare_figure5_file"].as_str().unwrap())).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("theta2 [rad]"));
+    assert!(c["poincare_figure5_crossings"].as_u64().unwrap() > 500);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

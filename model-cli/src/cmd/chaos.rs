@@ -182,7 +182,7 @@ fn chaos_error(context: &str, e: ChaosError) -> CliError {
 }
 
 /// The tolerances or step of a method, for the table.
-fn method_text(m: &Method) -> String {
+pub fn method_text(m: &Method) -> String {
     match m {
         Method::Dopri5 { rtol, atol } | Method::Dop853 { rtol, atol } => {
             format!("{} at rtol {rtol:e}, atol {atol:e}", m.name())
@@ -280,7 +280,7 @@ fn run_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult {
     if let (Some(path), Some(section)) = (&args.poincare, &section) {
         write_atomic(
             path,
-            poincare_plot(&format!("{}: ", inputs.label), section)?.as_bytes(),
+            poincare_plot(&title_prefix(&inputs.label), section)?.as_bytes(),
         )?;
     }
     let inertia = args.run.data.inertia.as_str();
@@ -476,8 +476,10 @@ fn running_plot(label: &str, r: &LyapunovReport) -> CliResult<String> {
         .unwrap_or(0);
     line_plot(
         &format!(
-            "{label}: lambda(t), {} at t_end = {} s",
-            r.classification, r.t_end_s
+            "{}lambda(t), {} at t_end = {} s",
+            title_prefix(label),
+            r.classification,
+            r.t_end_s
         ),
         "t [s]",
         "lambda [1/s]",
@@ -495,6 +497,15 @@ fn running_plot(label: &str, r: &LyapunovReport) -> CliResult<String> {
         ],
         false,
     )
+}
+
+/// `label: ` if the label is short enough to leave the rest of a title readable.
+fn title_prefix(label: &str) -> String {
+    if label.len() <= 16 {
+        format!("{label}: ")
+    } else {
+        String::new()
+    }
 }
 
 /// The Poincare section as points, theta2 against omega2. `prefix` starts the title.
@@ -634,7 +645,8 @@ fn sweep_plot(label: &str, r: &SweepReport) -> CliResult<String> {
     let threshold = vec![r.threshold_per_s; theta.len()];
     line_plot(
         &format!(
-            "{label}: lambda_max against the initial angle ({} s per angle)",
+            "{}lambda_max against the initial angle ({} s per angle)",
+            title_prefix(label),
             r.t_end_s
         ),
         "theta [deg]",

@@ -3,10 +3,15 @@
 //! file of every number in it. The computed numbers stand next to the values the paper
 //! printed, each difference stated; nothing is tuned to match (paper/NOTES.md).
 
+use crate::cmd::chaos::{method_text, poincare_plot};
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, percent, write_atomic};
 use crate::plot::trajectory_figure;
 use clap::Args;
+use model_core::chaos::{
+    lyapunov_max, poincare_section, Classification, LyapunovOptions, LyapunovReport,
+    PoincareOptions, PoincareSection,
+};
 use model_core::gait::{GaitOptions, GaitReport, HalfPeriodDefinition};
 use model_core::models::PaperLeg;
 use model_core::modes::PaperComparison;
@@ -76,11 +81,59 @@ pub struct ModesRow {
     pub printed_ratio: Option<f64>,
 }
 
+/// Integration time of the chaos test (s): the threshold there is 0.069 /s.
+const CHAOS_T_END: f64 = 1000.0;
+
+/// Release angle (rad) of the chaos test's positive control: the same leg from rest
+/// at 150 deg, far above the paper's states, where the motion is known to be chaotic.
+const CHAOS_CONTROL_ANGLE: f64 = 150.0 * std::f64::consts::PI / 180.0;
+
+/// lambda_max of one run of the chaos test (Section 5.2, NOTES item 5).
+#[derive(Serialize, Clone)]
+pub struct ChaosRow {
+    /// `figure4`, `figure5`, or `control` (the positive control).
+    pub run: &'static str,
+    /// (theta1, theta2, omega1, omega2) at t = 0 (rad, rad/s).
+    pub initial_state: [f64; 4],
+    pub t_end_s: f64,
+    pub renormalisation_interval_s: f64,
+    pub lyapunov_max_per_s: f64,
+    /// The threshold lambda_max was compared with, at t_end (1/s).
+    pub threshold_per_s: f64,
+    /// `regular` or `chaotic`.
+    pub classification: &'static str,
+    /// lambda(t_end) / lambda(t_end / 2): about 1 if converged, near 1/2 if regular.
+    pub half_time_ratio: f64,
+    /// ln |v(t_end)| / |v(0)|.
+    pub log_growth: f64,
+    /// max - min of lambda(t) over the last 20 % (1/s).
+    pub spread_per_s: f64,
+    pub energy_drift: f64,
+    pub rhs_evaluations: u64,
+}
+
+/// The chaos test of the paper's claim for its Figures 4 and 5.
+#[derive(Serialize)]
+pub struct ChaosData {
+    pub population: &'static str,
+    pub inertia: &'static str,
+    pub method: String,
+    /// The classification rule in words.
+    pub rule: String,
+    pub runs: Vec<ChaosRow>,
+    /// The Poincare section of the Figure 5 run: its SVG and number of crossings.
+    pub poincare_figure5_file: String,
+    pub poincare_figure5_crossings: usize,
+    /// `not supported` (both regular), `supported` (both chaotic) or `mixed`.
+    pub verdict: &'static str,
+}
+
 /// Everything the report states, as numbers.
 #[derive(Serialize)]
 pub struct ReportData {
     pub modes: Vec<ModesRow>,
     pub runs: Vec<FigureRun>,
+    pub chaos: Option<ChaosData>,
 }
 
 fn run_figure(
@@ -170,6 +223,7 @@ pub fn build() -> CliResult<(String, ReportData, Vec<(String, String)>)> {
     let mut data = ReportData {
         modes: Vec::new(),
         runs: Vec::new(),
+        chaos: None,
     };
 
     let _ = writeln!(md, "# Reproduction of Dantchev, Nikolov & Nikolova, *Mathematical Model of Human Walking* (Biomechanics 2026, 6(2), 42)\n");
@@ -453,7 +507,8 @@ pub fn build() -> CliResult<(String, ReportData, Vec<(String, String)>)> {
         percent(rel(fig5.speed_km_h, c.max_speed.value)),
         verdict(fig5.speed_km_h, c.max_speed.value)
     );
-    let _ = writeln!(md, "## 6. Notes\n\n- Gait numbers follow design.md: a swing runs between turning points of the thigh (zeros of omega1) on opposite sides of the vertical, same-side wiggles merged; T1/2 is the mean swing duration; the step length is the paper's (L1 + L2) sin(2 theta1,max); speed = step length / T1/2; cadence = 1/T1/2.\n- The `lock` rows put an inelastic knee stop on the leg (theta2 <= theta1, after Eq. 29), which the paper states but does not impose.\n- `report.json` holds every number in this report.");
+    chaos_section(&mut md, &mut data, &mut figures, &printed, &table)?;
+    let _ = writeln!(md, "## 7. Notes\n\n- Gait numbers follow design.md: a swing runs between turning points of the thigh (zeros of omega1) on opposite sides of the vertical, same-side wiggles merged; T1/2 is the mean swing duration; the step length is the paper's (L1 + L2) sin(2 theta1,max); speed = step length / T1/2; cadence = 1/T1/2.\n- The `lock` rows put an inelastic knee stop on the leg (theta2 <= theta1, after Eq. 29), which the paper states but does not impose.\n- `report.json` holds every number in this report.");
     Ok((md, data, figures))
 }
 
@@ -480,5 +535,161 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         figures.len(),
         started.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+fn chaos_row(run: &'static str, r: &LyapunovReport) -> ChaosRow {
+    let mut x0 = [0.0; 4];
+    x0.copy_from_slice(&r.initial_state);
+    ChaosRow {
+        run,
+        initial_state: x0,
+        t_end_s: r.t_end_s,
+        renormalisation_interval_s: r.renormalisation_interval_s,
+        lyapunov_max_per_s: r.lyapunov_max_per_s,
+        threshold_per_s: r.threshold_per_s,
+        classification: r.classification.as_str(),
+        half_time_ratio: r.convergence.half_time_ratio,
+        log_growth: r.convergence.log_growth,
+        spread_per_s: r.convergence.spread_per_s,
+        energy_drift: r.energy_drift,
+        rhs_evaluations: r.stats.rhs_evaluations,
+    }
+}
+
+/// Section 6: lambda_max over 1000 s for the Figure 4 and 5 states (and a positive
+/// control), the verdict that follows, and the Poincare section of Figure 5.
+fn chaos_section(
+    md: &mut String,
+    data: &mut ReportData,
+    figures: &mut Vec<(String, String)>,
+    printed: &PaperResults,
+    table: &PopulationTable,
+) -> CliResult {
+    let convention = InertiaConvention::Paper;
+    let leg = PaperLeg::from_chain(&table.get("bulgarian")?.chain_parameters(convention))?;
+    let options = LyapunovOptions::default().until(CHAOS_T_END);
+    let fig4 = figure_state(&printed.figure4);
+    let fig5 = figure_state(&printed.figure5);
+    let a = CHAOS_CONTROL_ANGLE;
+    let control = [a, a, 0.0, 0.0];
+    let poincare_options = PoincareOptions {
+        t_end_s: CHAOS_T_END,
+        method: options.method,
+        ..PoincareOptions::default()
+    };
+    // Four independent integrations: side by side.
+    let (runs, section) = std::thread::scope(|s| {
+        let handles: Vec<_> = [("figure4", fig4), ("figure5", fig5), ("control", control)]
+            .into_iter()
+            .map(|(name, x0)| {
+                let (leg, options) = (&leg, &options);
+                s.spawn(move || (name, lyapunov_max(leg, &x0, options)))
+            })
+            .collect();
+        let section = poincare_section(&leg, &fig5, &poincare_options);
+        let runs: Vec<_> = handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect();
+        (runs, section)
+    });
+    let mut reports: Vec<(&'static str, LyapunovReport)> = Vec::new();
+    for (name, r) in runs {
+        let r = r.map_err(|e| CliError::failure(format!("chaos test, {name}: {e}")))?;
+        reports.push((name, r));
+    }
+    let section: PoincareSection =
+        section.map_err(|e| CliError::failure(format!("chaos test, Poincare section: {e}")))?;
+    let criterion = &reports[0].1.criterion;
+    let threshold = criterion.threshold_per_s;
+
+    let _ = writeln!(md, "## 6. Chaos: the claim of Section 5.2 tested\n");
+    let _ = writeln!(md, "Section 5.2 takes the phase curves of Figures 4 and 5, which do not close, as an element of chaos. A quasi-periodic motion, two modes of incommensurate frequencies superposed, does not close either (NOTES item 5). The test that tells them apart is the maximal Lyapunov exponent lambda_max, the mean exponential rate at which neighbouring trajectories separate: `limb chaos` (Benettin's method on the variational equations of the exact Jacobian, one tangent vector renormalised every {} s) over {} s with {}, Bulgarian data, inertia `paper`, free knee. The rule: {}; at t_end = {} s the threshold is {:.4} 1/s, and exponents below it cannot be told from a regular orbit's ln(t)/t decay in that time. As a positive control the same leg is released from rest at {:.0} deg.\n",
+        options.renormalisation_interval_s, CHAOS_T_END, method_text(&options.method), criterion.rule, CHAOS_T_END, threshold, CHAOS_CONTROL_ANGLE.to_degrees());
+    let _ = writeln!(md, "| run | theta1(0) = theta2(0) | omega1(0) = omega2(0) [rad/s] | lambda_max({} s) [1/s] | threshold [1/s] | lambda_max / threshold | lambda(t_end) / lambda(t_end/2) | ln growth | spread, last 20 % [1/s] | energy drift | classification |", CHAOS_T_END);
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    for (name, r) in &reports {
+        let x = &r.initial_state;
+        let label = match *name {
+            "figure4" => "Figure 4",
+            "figure5" => "Figure 5",
+            _ => "control",
+        };
+        let _ = writeln!(
+            md,
+            "| {label} | {:.4} rad ({:.0} deg) | {} | {:.4e} | {:.4e} | {:.3} | {:.3} | {:.2} | {:.3e} | {:.1e} | **{}** |",
+            x[0],
+            x[0].to_degrees(),
+            x[2],
+            r.lyapunov_max_per_s,
+            r.threshold_per_s,
+            r.lyapunov_max_per_s / r.threshold_per_s,
+            r.convergence.half_time_ratio,
+            r.convergence.log_growth,
+            r.convergence.spread_per_s,
+            r.energy_drift,
+            r.classification
+        );
+    }
+    let paper: Vec<&LyapunovReport> = reports[..2].iter().map(|(_, r)| r).collect();
+    let chaotic = paper
+        .iter()
+        .filter(|r| r.classification == Classification::Chaotic)
+        .count();
+    let control = &reports[2].1;
+    let control_text = format!(
+        "The control from {:.0} deg gives lambda_max = {:.3} 1/s, {:.1} times the threshold, with lambda(t_end)/lambda(t_end/2) = {:.2}: {}.",
+        CHAOS_CONTROL_ANGLE.to_degrees(),
+        control.lyapunov_max_per_s,
+        control.lyapunov_max_per_s / control.threshold_per_s,
+        control.convergence.half_time_ratio,
+        if control.classification == Classification::Chaotic {
+            "the test detects chaos in this leg where there is chaos"
+        } else {
+            "the test did not detect chaos even there, so its negative verdicts above carry less weight"
+        }
+    );
+    let verdict = match chaotic {
+        0 => {
+            let _ = writeln!(md, "\n**Verdict: the claim is not supported.** Over {} s both motions are regular: lambda_max is {:.3} (Figure 4) and {:.3} (Figure 5) times the threshold, and it still falls like ln(t)/t (lambda(t_end)/lambda(t_end/2) = {:.2} and {:.2}, against about 1 for a converged positive exponent); the total log growth ln|v(t_end)|/|v(0)| of {:.1} and {:.1} means neighbouring trajectories separate about linearly in time, not exponentially. The phase curves do not close because the motion is quasi-periodic, not because it is chaotic. A finite run cannot exclude an exponent below {:.3} 1/s; it shows that nothing distinguishes these motions from regular ones over {} s. {control_text} The paper's two states lie in the leg's regular region.\n",
+                CHAOS_T_END,
+                paper[0].lyapunov_max_per_s / paper[0].threshold_per_s,
+                paper[1].lyapunov_max_per_s / paper[1].threshold_per_s,
+                paper[0].convergence.half_time_ratio,
+                paper[1].convergence.half_time_ratio,
+                paper[0].convergence.log_growth,
+                paper[1].convergence.log_growth,
+                threshold,
+                CHAOS_T_END);
+            "not supported"
+        }
+        2 => {
+            let _ = writeln!(md, "\n**Verdict: the claim is supported.** Over {} s both motions are chaotic: lambda_max = {:.4} 1/s (Figure 4) and {:.4} 1/s (Figure 5), above the threshold {:.4} 1/s. {control_text}\n",
+                CHAOS_T_END, paper[0].lyapunov_max_per_s, paper[1].lyapunov_max_per_s, threshold);
+            "supported"
+        }
+        _ => {
+            let _ = writeln!(md, "\n**Verdict: the claim holds for one figure only.** Over {} s Figure 4 is {} (lambda_max = {:.4} 1/s) and Figure 5 is {} (lambda_max = {:.4} 1/s), against the threshold {:.4} 1/s. {control_text}\n",
+                CHAOS_T_END, paper[0].classification, paper[0].lyapunov_max_per_s, paper[1].classification, paper[1].lyapunov_max_per_s, threshold);
+            "mixed"
+        }
+    };
+
+    let file = "figures/poincare_figure5_bulgarian_paper.svg".to_string();
+    figures.push((file.clone(), poincare_plot("Figure 5: ", &section)?));
+    let _ = writeln!(md, "### Poincare section of the Figure 5 run\n\nThe crossings of theta1 = 0 with omega1 > 0 over {} s ({} points), theta2 against omega2. A regular (quasi-periodic) orbit draws a closed curve here, a chaotic one scatters its points over an area. Reproduce any of this, or map lambda_max against the initial angle: `limb chaos --theta1 25deg --theta2 25deg --poincare section.svg`, `limb chaos --sweep theta=5deg..90deg --steps 18 --plot sweep.svg`.\n\n![Poincare section, Figure 5]({file})\n",
+        section.t_end_s, section.points.len());
+
+    data.chaos = Some(ChaosData {
+        population: "bulgarian",
+        inertia: convention.as_str(),
+        method: method_text(&options.method),
+        rule: criterion.rule.clone(),
+        runs: reports.iter().map(|(n, r)| chaos_row(n, r)).collect(),
+        poincare_figure5_file: file,
+        poincare_figure5_crossings: section.points.len(),
+        verdict,
+    });
     Ok(())
 }
