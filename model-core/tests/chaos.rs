@@ -186,9 +186,13 @@ fn spectrum_comes_in_pairs_summing_to_zero() {
     assert_eq!(l.len(), 4);
     assert!(l[0] > 0.5);
     assert!(l.windows(2).all(|w| w[0] >= w[1]), "ordered: {l:?}");
-    assert!((l[0] + l[3]).abs() < 1e-3 * l[0]);
-    assert!((l[1] + l[2]).abs() < 1e-3 * l[0]);
-    assert!(r.max_relative_pair_sum < 1e-3);
+    // Finite-time exponents carry an O(1/t) bias (the tangent vectors live in (theta,
+    // omega), not canonical coordinates, and the Gram-Schmidt transient decays as 1/t):
+    // the pairs sum to zero within a few units of 1/t, here 1/1000 s.
+    let bias = 5.0 / r.t_end_s;
+    assert!((l[0] + l[3]).abs() < bias, "pair sum {} /s", l[0] + l[3]);
+    assert!((l[1] + l[2]).abs() < bias, "pair sum {} /s", l[1] + l[2]);
+    assert!(r.max_relative_pair_sum < bias / l[0]);
     // The two middle exponents (along the flow, across the energy surface) vanish.
     assert!(l[1].abs() < 0.01 * l[0] && l[2].abs() < 0.01 * l[0]);
     // Its largest exponent agrees with the one-vector estimate.
