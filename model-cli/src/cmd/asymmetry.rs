@@ -46,7 +46,7 @@ pub struct AsymmetryArgs {
     #[arg(long)]
     pub right: Option<String>,
     /// Model walk: scale all lengths of the right leg by this factor (masses kept).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub right_scale: f64,
     /// Population file for the right leg (default: the --data file or Table 1).
     #[arg(long, value_name = "FILE")]

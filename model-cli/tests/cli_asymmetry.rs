@@ -1,0 +1,80 @@
+//! `limb asymmetry` as a user runs it: the JSON contract on the real treadmill trial
+//! (healthy gait: PD near 0.5 for hip and knee by every measure) and on model legs.
+
+use std::process::Command;
+
+fn limb(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args(args)
+        .output()
+        .expect("limb runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn trial() -> String {
+    format!(
+        "{}/../fixtures/treadmill_walking.c3d",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn measured_c3d_json_follows_the_contract() {
+    let (code, stdout, stderr) = limb(&["asymmetry", "--measured", &trial(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["strides"], 10);
+    let pd_hs = v["pd_heel_strike"]["mean"].as_f64().unwrap();
+    assert!((pd_hs - 0.5).abs() < 0.02, "heel-strike PD {pd_hs}");
+    assert!(v["pd_heel_strike"]["sd"].is_f64());
+    for joint in ["hip", "knee"] {
+        let pd = v[joint]["pd_xcorr"]["mean"].as_f64().unwrap();
+        assert!((pd - 0.5).abs() < 0.02, "{joint} PD {pd}");
+        assert!(v[joint]["pd_xcorr"]["sd"].is_f64());
+        let dphi = v[joint]["delta_phi"].as_array().unwrap();
+        assert_eq!(dphi[0]["k"], 1);
+        let d1 = dphi[0]["mean_rad"].as_f64().unwrap();
+        assert!(
+            (0.0..2.0 * std::f64::consts::PI).contains(&d1)
+                && (d1 - std::f64::consts::PI).abs() < 0.2,
+            "{joint} delta phi1 {d1}"
+        );
+        assert!(dphi[0]["sd_rad"].is_f64());
+    }
+    assert!(
+        v["step_length_m"]["left"].is_null(),
+        "a C3D of joint angles carries no leg lengths"
+    );
+}
+
+#[test]
+fn model_legs_report_step_length_asymmetry() {
+    let (code, stdout, stderr) = limb(&["asymmetry", "--right-scale", "1.04", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let (l, r) = (
+        v["step_length_m"]["left"].as_f64().unwrap(),
+        v["step_length_m"]["right"].as_f64().unwrap(),
+    );
+    assert!(
+        r > l,
+        "a longer right leg takes the longer step: {l} vs {r}"
+    );
+    assert!(v["strides"].as_u64().unwrap() >= 5);
+}
+
+#[test]
+fn bad_input_is_refused() {
+    let (code, _, stderr) = limb(&["asymmetry", "--measured", "/nonexistent/trial.c3d"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (code, _, stderr) = limb(&["asymmetry", "--measured", "trial.txt"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains(".c3d or .csv"), "{stderr}");
+    let (code, _, stderr) = limb(&["asymmetry", "--right-scale", "-1"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--right-scale"), "{stderr}");
+}
