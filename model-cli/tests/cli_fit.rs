@@ -5,13 +5,29 @@
 use std::process::Command;
 
 fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb")).args(args).output().expect("limb runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args(args)
+        .output()
+        .expect("limb runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
 fn a_reachable_target_is_reached_and_checks_out_with_limb_gait() {
-    let (code, stdout, stderr) = limb(&["fit", "--step-length", "30cm", "--cadence", "5040/h", "--json", "--starts", "4"]);
+    let (code, stdout, stderr) = limb(&[
+        "fit",
+        "--step-length",
+        "30cm",
+        "--cadence",
+        "5040/h",
+        "--json",
+        "--starts",
+        "4",
+    ]);
     assert_eq!(code, 0, "{stderr}\n{stdout}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["status"], "reached");
@@ -27,37 +43,137 @@ fn a_reachable_target_is_reached_and_checks_out_with_limb_gait() {
     // The fitted state, run through `limb gait --swings 4`, gives the target gait.
     let s = &v["initial_state"];
     let arg = |k: &str, unit: &str| format!("{}{unit}", s[k].as_f64().unwrap());
-    let (t1, t2, w1, w2) = (arg("theta1_rad", "rad"), arg("theta2_rad", "rad"), arg("omega1_rad_s", "rad/s"), arg("omega2_rad_s", "rad/s"));
-    let (code, gait, stderr) = limb(&["gait", "--swings", "4", "--json", "--theta1", &t1, "--theta2", &t2, "--omega1", &w1, "--omega2", &w2, "--t-end", "30s"]);
+    let (t1, t2, w1, w2) = (
+        arg("theta1_rad", "rad"),
+        arg("theta2_rad", "rad"),
+        arg("omega1_rad_s", "rad/s"),
+        arg("omega2_rad_s", "rad/s"),
+    );
+    let (code, gait, stderr) = limb(&[
+        "gait", "--swings", "4", "--json", "--theta1", &t1, "--theta2", &t2, "--omega1", &w1,
+        "--omega2", &w2, "--t-end", "30s",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     let g: serde_json::Value = serde_json::from_str(&gait).unwrap();
-    assert!((g["step_length_m"].as_f64().unwrap() / 0.30 - 1.0).abs() < 1e-6, "{}", g["step_length_m"]);
-    assert!((g["cadence_steps_per_min"].as_f64().unwrap() / 84.0 - 1.0).abs() < 1e-6, "{}", g["cadence_steps_per_min"]);
+    assert!(
+        (g["step_length_m"].as_f64().unwrap() / 0.30 - 1.0).abs() < 1e-6,
+        "{}",
+        g["step_length_m"]
+    );
+    assert!(
+        (g["cadence_steps_per_min"].as_f64().unwrap() / 84.0 - 1.0).abs() < 1e-6,
+        "{}",
+        g["cadence_steps_per_min"]
+    );
 }
 
 #[test]
 fn a_target_too_slow_is_unreachable_with_its_own_exit_code() {
-    let (code, stdout, _) = limb(&["fit", "--step-length", "0.3m", "--cadence", "40/min", "--json", "--starts", "2"]);
+    let (code, stdout, _) = limb(&[
+        "fit",
+        "--step-length",
+        "0.3m",
+        "--cadence",
+        "40/min",
+        "--json",
+        "--starts",
+        "2",
+    ]);
     assert_eq!(code, 3);
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["status"], "unreachable");
     assert!(v["achieved"]["cadence_steps_per_min"].as_f64().unwrap() > 50.0);
-    let (code, text, _) = limb(&["fit", "--step-length", "0.3m", "--cadence", "40/min", "--starts", "1"]);
+    let (code, text, _) = limb(&[
+        "fit",
+        "--step-length",
+        "0.3m",
+        "--cadence",
+        "40/min",
+        "--starts",
+        "1",
+    ]);
     assert_eq!(code, 3);
-    assert!(text.contains("unreachable") && text.contains("blocked by"), "{text}");
+    assert!(
+        text.contains("unreachable") && text.contains("blocked by"),
+        "{text}"
+    );
 }
 
 #[test]
 fn bad_input_is_refused() {
     for (args, needle) in [
-        (vec!["fit", "--step-length", "-0.3m", "--cadence", "84/min"], "step"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "0/min"], "cadence"),
-        (vec!["fit", "--step-length", "0.3", "--cadence", "84/min"], "unit"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "84/min", "--bound", "theta1=25deg..-10deg"], "inverted"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "84/min", "--bound", "theta1=5deg..5deg"], "empty"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "84/min", "--bound", "hip=0deg..5deg"], "hip"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "84/min", "--free", "theta1,ankle"], "ankle"),
-        (vec!["fit", "--step-length", "0.3m", "--cadence", "84/min", "--knee", "lock"], "lock"),
+        (
+            vec!["fit", "--step-length", "-0.3m", "--cadence", "84/min"],
+            "step",
+        ),
+        (
+            vec!["fit", "--step-length", "0.3m", "--cadence", "0/min"],
+            "cadence",
+        ),
+        (
+            vec!["fit", "--step-length", "0.3", "--cadence", "84/min"],
+            "unit",
+        ),
+        (
+            vec![
+                "fit",
+                "--step-length",
+                "0.3m",
+                "--cadence",
+                "84/min",
+                "--bound",
+                "theta1=25deg..-10deg",
+            ],
+            "inverted",
+        ),
+        (
+            vec![
+                "fit",
+                "--step-length",
+                "0.3m",
+                "--cadence",
+                "84/min",
+                "--bound",
+                "theta1=5deg..5deg",
+            ],
+            "empty",
+        ),
+        (
+            vec![
+                "fit",
+                "--step-length",
+                "0.3m",
+                "--cadence",
+                "84/min",
+                "--bound",
+                "hip=0deg..5deg",
+            ],
+            "hip",
+        ),
+        (
+            vec![
+                "fit",
+                "--step-length",
+                "0.3m",
+                "--cadence",
+                "84/min",
+                "--free",
+                "theta1,ankle",
+            ],
+            "ankle",
+        ),
+        (
+            vec![
+                "fit",
+                "--step-length",
+                "0.3m",
+                "--cadence",
+                "84/min",
+                "--knee",
+                "lock",
+            ],
+            "lock",
+        ),
     ] {
         let (code, _, stderr) = limb(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");

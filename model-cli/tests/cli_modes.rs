@@ -105,19 +105,29 @@ fn equations_in_three_formats() {
 
 #[test]
 fn modes_of_an_individual_follow_the_contract() {
-    let (code, stdout, stderr) = limb(&["modes", "--height", "180cm", "--mass", "78kg", "--sex", "male", "--bsp", "de-leva", "--json"]);
+    let (code, stdout, stderr) = limb(&[
+        "modes", "--height", "180cm", "--mass", "78kg", "--sex", "male", "--bsp", "de-leva",
+        "--json",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let pops = v["populations"].as_array().unwrap();
     assert_eq!(pops.len(), 1);
     assert_eq!(pops[0]["name"], "individual");
     assert!(pops[0]["modes"][0]["omega_rad_s"].as_f64().unwrap() > 3.0);
-    assert!(v["individual"]["sagittal_swing_radius"].as_str().unwrap().contains("TRANSVERSE"));
+    assert!(v["individual"]["sagittal_swing_radius"]
+        .as_str()
+        .unwrap()
+        .contains("TRANSVERSE"));
     // Winter's table has no longitudinal moment, which the paper's convention needs.
-    let (code, _, stderr) = limb(&["modes", "--height", "180cm", "--mass", "78kg", "--sex", "male", "--bsp", "winter"]);
+    let (code, _, stderr) = limb(&[
+        "modes", "--height", "180cm", "--mass", "78kg", "--sex", "male", "--bsp", "winter",
+    ]);
     assert_eq!(code, 2);
     assert!(stderr.contains("rigid"), "{stderr}");
-    let (code, _, stderr) = limb(&["modes", "--height", "180", "--mass", "78kg", "--sex", "male"]);
+    let (code, _, stderr) = limb(&[
+        "modes", "--height", "180", "--mass", "78kg", "--sex", "male",
+    ]);
     assert_eq!(code, 2);
     assert!(stderr.contains("unit"), "{stderr}");
 }

@@ -122,7 +122,13 @@ impl ChainParameters {
             segments: self
                 .segments
                 .iter()
-                .map(|s| SegmentParameters { name: s.name.clone(), length: s.length * k, mass: s.mass, com: s.com * k, inertia: s.inertia * k * k })
+                .map(|s| SegmentParameters {
+                    name: s.name.clone(),
+                    length: s.length * k,
+                    mass: s.mass,
+                    com: s.com * k,
+                    inertia: s.inertia * k * k,
+                })
                 .collect(),
         }
     }

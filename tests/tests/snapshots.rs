@@ -11,22 +11,47 @@ fn paper_leg_equations() {
 
 #[test]
 fn paper_leg_equations_latex() {
-    insta::assert_snapshot!("paper_leg_equations_latex", PaperLeg::equations().to_latex());
+    insta::assert_snapshot!(
+        "paper_leg_equations_latex",
+        PaperLeg::equations().to_latex()
+    );
 }
 
 #[test]
 fn three_segment_chain_equations() {
-    insta::assert_snapshot!("three_segment_chain_equations", ThreeChain::equations().to_text());
+    insta::assert_snapshot!(
+        "three_segment_chain_equations",
+        ThreeChain::equations().to_text()
+    );
 }
 
 #[test]
 fn every_group_is_present() {
     for set in [PaperLeg::equations(), ThreeChain::equations()] {
-        for group in ["energy", "momenta", "euler_lagrange", "mass_matrix", "forces", "accelerations", "forces_split", "jacobian", "linearisation"] {
-            assert!(set.group(group).next().is_some(), "{} lacks group {group}", set.model);
+        for group in [
+            "energy",
+            "momenta",
+            "euler_lagrange",
+            "mass_matrix",
+            "forces",
+            "accelerations",
+            "forces_split",
+            "jacobian",
+            "linearisation",
+        ] {
+            assert!(
+                set.group(group).next().is_some(),
+                "{} lacks group {group}",
+                set.model
+            );
         }
     }
-    for name in ["K", "V", "L", "H", "Delta0", "a1", "a2", "a3", "a4", "a5", "a6", "theta1''", "theta2''"] {
-        assert!(PaperLeg::equations().get(name).is_some(), "PaperLeg lacks {name}");
+    for name in [
+        "K", "V", "L", "H", "Delta0", "a1", "a2", "a3", "a4", "a5", "a6", "theta1''", "theta2''",
+    ] {
+        assert!(
+            PaperLeg::equations().get(name).is_some(),
+            "PaperLeg lacks {name}"
+        );
     }
 }
