@@ -1,19 +1,8 @@
 //! `limb asymmetry` as a user runs it: the JSON contract on the real treadmill trial
 //! (healthy gait: PD near 0.5 for hip and knee by every measure) and on model legs.
 
-use std::process::Command;
-
-fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(args)
-        .output()
-        .expect("limb runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::limb;
 
 fn trial() -> String {
     format!(

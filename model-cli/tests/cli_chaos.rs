@@ -4,32 +4,15 @@
 //! SVG figures, and bad input refused with exit code 2 and no file left behind.
 //! Runs are kept short (tens of seconds of motion) so the debug build stays quick.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
+use common::{limb, scratch};
 
-fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(args)
-        .output()
-        .expect("limb runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::Path;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let (code, stdout, stderr) = limb(args);
     assert_eq!(code, 0, "limb {args:?}: {stderr}");
     serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("JSON of {args:?}: {e}\n{stdout}"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("limb-chaos-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn files_in(dir: &Path) -> Vec<String> {

@@ -2,19 +2,8 @@
 //! unreachable target, the fitted state checked with `limb gait --swings N`, and bad
 //! input refused with exit code 2.
 
-use std::process::Command;
-
-fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(args)
-        .output()
-        .expect("limb runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::limb;
 
 #[test]
 fn a_reachable_target_is_reached_and_checks_out_with_limb_gait() {

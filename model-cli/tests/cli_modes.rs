@@ -1,19 +1,8 @@
 //! `limb equations` and `limb modes` as a user runs them: the JSON contract, the table,
 //! the paper's Bulgarian values, and clear errors with the bad-input exit code.
 
-use std::process::Command;
-
-fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(args)
-        .output()
-        .expect("limb runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::limb;
 
 #[test]
 fn modes_json_follows_the_contract() {

@@ -2,27 +2,8 @@
 //! header with units, the figure, and bad input refused with a clear message, a
 //! non-zero exit and no file left behind.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn limb(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(args)
-        .output()
-        .expect("limb runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("limb-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{limb, scratch};
 
 #[test]
 fn simulate_json_follows_the_contract() {
