@@ -367,3 +367,39 @@ fn interpreted_program_agrees_with_generated_code() {
     }
     let _ = ThreeChain::DOF;
 }
+
+#[test]
+fn exact_modes_solve_the_generated_linearisation() {
+    // K v = omega^2 M v with the generated M(0) and K, for every population and both
+    // inertia conventions, and for the three-segment chain.
+    use model_core::modes::normal_modes;
+    use model_core::population::{InertiaConvention, PopulationTable};
+    let check = |lin: &model_core::Linearisation| {
+        let n = lin.dof;
+        for mode in normal_modes(lin).unwrap() {
+            for i in 0..n {
+                let kv: f64 = (0..n)
+                    .map(|j| lin.stiffness[i * n + j] * mode.shape[j])
+                    .sum();
+                let mv: f64 = (0..n).map(|j| lin.mass[i * n + j] * mode.shape[j]).sum();
+                assert!(
+                    (kv - mode.omega_squared * mv).abs()
+                        <= 1e-12 * (kv.abs() + (mode.omega_squared * mv).abs()),
+                    "row {i}: K v = {kv}, omega^2 M v = {}",
+                    mode.omega_squared * mv
+                );
+            }
+        }
+    };
+    let table = PopulationTable::embedded().unwrap();
+    for name in table.names() {
+        for conv in [InertiaConvention::Paper, InertiaConvention::Rigid] {
+            let leg = model_core::models::PaperLeg::from_chain(
+                &table.get(name).unwrap().chain_parameters(conv),
+            )
+            .unwrap();
+            check(&leg.linearisation());
+        }
+    }
+    check(&random_three_chain(&mut Rng::new(8)).linearisation());
+}
