@@ -151,21 +151,56 @@ fn bad_input_is_refused() {
             ],
             "ankle",
         ),
-        (
-            vec![
-                "fit",
-                "--step-length",
-                "0.3m",
-                "--cadence",
-                "84/min",
-                "--knee",
-                "lock",
-            ],
-            "lock",
-        ),
     ] {
         let (code, _, stderr) = limb(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn a_knee_lock_fit_reaches_a_gait_the_locked_leg_makes() {
+    // Target: the gait of a known state under the knee lock, by `limb gait --knee lock`.
+    let (code, gait, stderr) = limb(&[
+        "gait",
+        "--knee",
+        "lock",
+        "--swings",
+        "4",
+        "--json",
+        "--theta1",
+        "20deg",
+        "--theta2",
+        "12deg",
+        "--omega1",
+        "0.4rad/s",
+        "--omega2",
+        "-0.2rad/s",
+        "--t-end",
+        "30s",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let g: serde_json::Value = serde_json::from_str(&gait).unwrap();
+    let step = format!("{}m", g["step_length_m"].as_f64().unwrap());
+    let cadence = format!("{}/min", g["cadence_steps_per_min"].as_f64().unwrap());
+    let (code, stdout, stderr) = limb(&[
+        "fit",
+        "--knee",
+        "lock",
+        "--step-length",
+        &step,
+        "--cadence",
+        &cadence,
+        "--starts",
+        "4",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}\n{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["status"], "reached");
+    assert_eq!(
+        v["hyperextension_fraction"].as_f64().unwrap(),
+        0.0,
+        "a locked knee never hyperextends"
+    );
 }

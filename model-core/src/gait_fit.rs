@@ -103,8 +103,9 @@ pub struct FitOptions {
     pub starts: usize,
     /// Iteration limit per start.
     pub max_iterations: usize,
-    /// Knee policy of the check run of the fitted state (the fit itself differentiates
-    /// the free double pendulum, [`KneePolicy::Ignore`]).
+    /// Knee policy of the motion (as `limb simulate --knee`). `Ignore` (the paper's
+    /// free double pendulum) has exact gradients; `Stop` and `Lock` are fitted with
+    /// central-difference gradients of the simulated gait numbers.
     pub knee: KneePolicy,
     /// Warn when the swing durations spread by more than this fraction of T1/2.
     pub spread_warning: f64,
@@ -135,9 +136,6 @@ pub enum GaitFitError {
         value: f64,
         allowed: String,
     },
-    /// The knee policy is not one the fit supports.
-    #[error("the fit differentiates the free double pendulum; --knee {0} is not supported by the fit (use ignore; the hyperextended time of the fitted motion is reported)")]
-    UnsupportedKnee(&'static str),
     /// No start could even be evaluated.
     #[error("no start point could be evaluated: {0}")]
     NoStart(String),
@@ -271,7 +269,7 @@ impl FitBounds {
 #[derive(Debug)]
 enum Evaluate {
     /// The gait numbers or their gradients could not be computed.
-    Failed(SensitivityError),
+    Failed(GaitFailure),
     /// An earlier start reached the target; this one stops.
     Cancelled,
 }
@@ -305,14 +303,91 @@ struct Evaluation {
     jacobian: DMatrix<f64>,
 }
 
+/// Why the gait numbers of a trial state could not be formed.
+#[derive(Debug)]
+enum GaitFailure {
+    /// From the variational equations (free knee).
+    Sensitivity(SensitivityError),
+    /// From a simulation with a knee stop or lock.
+    Simulation(String),
+}
+
+impl std::fmt::Display for GaitFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GaitFailure::Sensitivity(e) => write!(f, "{e}"),
+            GaitFailure::Simulation(e) => f.write_str(e),
+        }
+    }
+}
+
+/// The gait of the first N swings from x under a knee stop or lock, by the same code as
+/// `limb gait --knee ... --swings N` (a run of `t_max` seconds).
+fn simulated_gait<D: Dynamics>(
+    model: &D,
+    x: &[f64],
+    options: &FitOptions,
+    t_max: f64,
+) -> Result<(GaitReport, f64), GaitFailure> {
+    let run = simulate(
+        model,
+        x,
+        t_max,
+        &SimulationOptions::default().with_knee(options.knee),
+    )
+    .map_err(|e| GaitFailure::Simulation(e.to_string()))?;
+    let report = run
+        .gait_numbers(&gait_options(options))
+        .map_err(|e| GaitFailure::Simulation(e.to_string()))?;
+    Ok((report, run.hyperextension_fraction))
+}
+
+fn residuals_of(step_length_m: f64, cadence_steps_per_min: f64, target: &GaitTarget) -> [f64; 2] {
+    [
+        (step_length_m - target.step_length_m) / target.step_length_m,
+        (cadence_steps_per_min - target.cadence_steps_per_min) / target.cadence_steps_per_min,
+    ]
+}
+
+/// Residuals and Jacobian at x. With the free knee the Jacobian is exact (variational
+/// equations and event-time sensitivities); with a knee stop or lock the motion has
+/// impacts that the variational equations do not cross, and the Jacobian comes from
+/// central differences of the simulated gait numbers (step 1e-6 of each unknown's
+/// scale; the integrator's 1e-10 tolerance keeps their error near 1e-4 relative, ample
+/// for Gauss-Newton steps, while the residuals themselves are exact).
 fn evaluate<D: Dynamics>(
     model: &D,
     x: &[f64],
     target: &GaitTarget,
     options: &FitOptions,
     settings: &SensitivitySettings,
-) -> Result<Evaluation, SensitivityError> {
-    let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)?;
+) -> Result<Evaluation, GaitFailure> {
+    if options.knee != KneePolicy::Ignore {
+        let (g, _) = simulated_gait(model, x, options, settings.t_max)?;
+        let r = residuals_of(g.step_length_m, g.cadence_steps_per_min, target);
+        let mut j = DMatrix::zeros(2, 4);
+        for k in 0..4 {
+            let h = 1e-6 * x[k].abs().max(1.0);
+            let mut xp = x.to_vec();
+            let mut xm = x.to_vec();
+            xp[k] += h;
+            xm[k] -= h;
+            let (gp, _) = simulated_gait(model, &xp, options, settings.t_max)?;
+            let (gm, _) = simulated_gait(model, &xm, options, settings.t_max)?;
+            let (rp, rm) = (
+                residuals_of(gp.step_length_m, gp.cadence_steps_per_min, target),
+                residuals_of(gm.step_length_m, gm.cadence_steps_per_min, target),
+            );
+            j[(0, k)] = (rp[0] - rm[0]) / (2.0 * h);
+            j[(1, k)] = (rp[1] - rm[1]) / (2.0 * h);
+        }
+        return Ok(Evaluation {
+            residuals: DVector::from_vec(r.to_vec()),
+            jacobian: j,
+        });
+    }
+    let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
+        .map_err(GaitFailure::Sensitivity)?;
     let cadence_target = target.cadence_steps_per_min / 60.0;
     let r = DVector::from_vec(vec![
         (s.step_length_m.value - target.step_length_m) / target.step_length_m,
@@ -369,9 +444,6 @@ pub fn fit_gait<D: Dynamics + Sync>(
             0.0,
             "at least one of theta1, theta2, omega1, omega2",
         );
-    }
-    if options.knee != KneePolicy::Ignore {
-        return Err(GaitFitError::UnsupportedKnee(options.knee.as_str()));
     }
     for (name, i) in UNKNOWNS.iter().zip(&bounds.unknowns) {
         check_interval(name, i)?;
@@ -474,20 +546,22 @@ pub fn fit_gait<D: Dynamics + Sync>(
         FitStatus::Unreachable
     };
 
-    // The gait of the fitted state by the same code as `limb gait --swings N`.
-    let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings)
-        .map_err(|e| GaitFitError::NoStart(e.to_string()))?;
-    let achieved = s.report.clone();
-    let check = simulate(
-        model,
-        &x,
-        s.t_end,
-        &SimulationOptions::default().with_knee(options.knee),
-    )
-    .ok();
-    let hyperextension_fraction = check
-        .as_ref()
-        .map_or(f64::NAN, |c| c.hyperextension_fraction);
+    // The gait of the fitted state by the same code as `limb gait --swings N`, and the
+    // hyperextended time of that motion (of N swings' duration).
+    let (achieved, hyperextension_fraction) = if options.knee == KneePolicy::Ignore {
+        let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings)
+            .map_err(|e| GaitFitError::NoStart(e.to_string()))?;
+        let check = simulate(model, &x, s.t_end, &SimulationOptions::default()).ok();
+        (
+            s.report,
+            check
+                .as_ref()
+                .map_or(f64::NAN, |c| c.hyperextension_fraction),
+        )
+    } else {
+        simulated_gait(model, &x, options, settings.t_max)
+            .map_err(|e| GaitFitError::NoStart(e.to_string()))?
+    };
     let mut warnings = Vec::new();
     let spread = achieved.half_period_spread_s;
     if spread.max - spread.min > options.spread_warning * achieved.half_period_s {

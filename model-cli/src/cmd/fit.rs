@@ -59,7 +59,8 @@ pub struct FitArgs {
     /// Number of starts: the given start plus a deterministic spread over the box, run on all cores.
     #[arg(long, default_value_t = 8)]
     pub starts: usize,
-    /// Knee policy (the fit differentiates the free double pendulum: only `ignore`).
+    /// Knee policy of the motion, as in `limb simulate` (`ignore` has exact gradients;
+    /// `stop` and `lock` use central differences of the simulated gait numbers).
     #[arg(long, value_enum, default_value = "ignore")]
     pub knee: crate::cmd::run::KneeName,
     /// Step-length definition.
@@ -244,8 +245,7 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
     };
     let leg = args.data.leg_for(&args.population)?;
     let outcome = fit_gait(&leg, &target, &start, &bounds, &options).map_err(|e| match e {
-        model_core::gait_fit::GaitFitError::InvalidInput { .. }
-        | model_core::gait_fit::GaitFitError::UnsupportedKnee(_) => CliError::input(e.to_string()),
+        model_core::gait_fit::GaitFitError::InvalidInput { .. } => CliError::input(e.to_string()),
         other => CliError::failure(other.to_string()),
     })?;
     let population = if args.data.height.is_some() {
