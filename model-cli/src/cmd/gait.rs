@@ -209,7 +209,12 @@ pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport)
     s.push_str(&line(
         "cadence",
         format!("{:.2} steps/min", r.cadence_steps_per_min),
-        format!("{:.0} steps/h", r.cadence_steps_per_h),
+        format!(
+            "{:.0} steps/h; SD {:.2} steps/min (n = {})",
+            r.cadence_steps_per_h,
+            r.cadence_spread_steps_per_min.sd,
+            r.cadence_spread_steps_per_min.count
+        ),
     ));
     s.push_str(&line(
         "step length",
@@ -222,7 +227,10 @@ pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport)
     s.push_str(&line(
         "speed",
         format!("{:.4} m/s", r.speed_m_s),
-        format!("{:.3} km/h", r.speed_km_h),
+        format!(
+            "{:.3} km/h; SD {:.4} m/s (n = {})",
+            r.speed_km_h, r.speed_spread_m_s.sd, r.speed_spread_m_s.count
+        ),
     ));
     s.push_str(&format!(
         "\n  knee hyperextended (theta2 > theta1): {:.1} % of the run\n  max relative energy drift |H - H0| / (H0 - V_min): {:.2e}\n  right-hand-side evaluations: {}\n",
