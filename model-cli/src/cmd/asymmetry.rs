@@ -98,18 +98,7 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
         .with_lengths_scaled(args.right_scale);
     let left = PaperLeg::from_chain(&left_chain)?;
     let right = PaperLeg::from_chain(&right_chain)?;
-    let angle = |f: &str, s: &str| {
-        units::parse_angle(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
-    };
-    let rate = |f: &str, s: &str| {
-        units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
-    };
-    let x0 = [
-        angle("theta1", &args.theta1)?,
-        angle("theta2", &args.theta2)?,
-        rate("omega1", &args.omega1)?,
-        rate("omega2", &args.omega2)?,
-    ];
+    let x0 = crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
     let t_end =
         units::parse_time(&args.t_end).map_err(|e| CliError::input(format!("--t-end: {e}")))?;
     if !(t_end > 0.0) {

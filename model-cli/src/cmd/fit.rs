@@ -12,7 +12,6 @@ use model_core::gait::{HalfPeriodDefinition, StepDefinition};
 use model_core::gait_fit::{
     fit_gait, FitBounds, FitOptions, FitOutcome, FitStatus, GaitTarget, Interval, UNKNOWNS,
 };
-use model_core::simulate::KneePolicy;
 use model_core::units;
 use serde::Serialize;
 
@@ -207,23 +206,9 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
             args.tol
         )));
     }
-    let angle = |f: &str, s: &str| {
-        units::parse_angle(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
-    };
-    let rate = |f: &str, s: &str| {
-        units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{f}: {e}")))
-    };
-    let start = [
-        angle("theta1", &args.theta1)?,
-        angle("theta2", &args.theta2)?,
-        rate("omega1", &args.omega1)?,
-        rate("omega2", &args.omega2)?,
-    ];
-    let knee = match args.knee {
-        crate::cmd::run::KneeName::Ignore => KneePolicy::Ignore,
-        crate::cmd::run::KneeName::Stop => KneePolicy::Stop,
-        crate::cmd::run::KneeName::Lock => KneePolicy::Lock,
-    };
+    let start =
+        crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
+    let knee = args.knee.policy();
     let options = FitOptions {
         swings: args.swings,
         definitions: GaitDefinitions {

@@ -37,6 +37,34 @@ pub enum KneeName {
     Lock,
 }
 
+impl KneeName {
+    /// The library's policy of this name.
+    pub fn policy(self) -> KneePolicy {
+        match self {
+            KneeName::Ignore => KneePolicy::Ignore,
+            KneeName::Stop => KneePolicy::Stop,
+            KneeName::Lock => KneePolicy::Lock,
+        }
+    }
+}
+
+/// (theta1, theta2, omega1, omega2) in rad and rad/s from the values of the flags
+/// `--theta1 --theta2 --omega1 --omega2` (each with its unit); errors name the flag.
+pub fn parse_state(theta1: &str, theta2: &str, omega1: &str, omega2: &str) -> CliResult<[f64; 4]> {
+    let angle = |flag: &str, s: &str| {
+        units::parse_angle(s).map_err(|e| CliError::input(format!("--{flag}: {e}")))
+    };
+    let rate = |flag: &str, s: &str| {
+        units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{flag}: {e}")))
+    };
+    Ok([
+        angle("theta1", theta1)?,
+        angle("theta2", theta2)?,
+        rate("omega1", omega1)?,
+        rate("omega2", omega2)?,
+    ])
+}
+
 /// Options of a run of the leg.
 #[derive(Args, Clone, Debug)]
 pub struct RunArgs {
@@ -137,27 +165,12 @@ impl RunArgs {
 
     /// The knee policy.
     pub fn knee_policy(&self) -> KneePolicy {
-        match self.knee {
-            KneeName::Ignore => KneePolicy::Ignore,
-            KneeName::Stop => KneePolicy::Stop,
-            KneeName::Lock => KneePolicy::Lock,
-        }
+        self.knee.policy()
     }
 
     /// The initial state (rad, rad/s) from the flags.
     pub fn initial_state(&self) -> CliResult<[f64; 4]> {
-        let angle = |flag: &str, s: &str| {
-            units::parse_angle(s).map_err(|e| CliError::input(format!("--{flag}: {e}")))
-        };
-        let rate = |flag: &str, s: &str| {
-            units::parse_angular_velocity(s).map_err(|e| CliError::input(format!("--{flag}: {e}")))
-        };
-        Ok([
-            angle("theta1", &self.theta1)?,
-            angle("theta2", &self.theta2)?,
-            rate("omega1", &self.omega1)?,
-            rate("omega2", &self.omega2)?,
-        ])
+        parse_state(&self.theta1, &self.theta2, &self.omega1, &self.omega2)
     }
 
     /// The duration (s), > 0.
