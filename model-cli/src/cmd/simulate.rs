@@ -2,7 +2,7 @@
 //! omega1, omega2, energy) as CSV or JSON, sampled from the dense output, and optionally
 //! the paper's kind of figure.
 
-use crate::cmd::run::{terminal_progress, RunArgs};
+use crate::cmd::run::{terminal_progress, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::output::write_atomic_with;
 use crate::plot::trajectory_figure;
@@ -74,18 +74,11 @@ fn write_json(w: &mut dyn Write, s: &SampledTrajectory) -> std::io::Result<()> {
 /// plot or JSON is wanted, the samples kept.
 fn run_streaming(
     args: &SimulateArgs,
+    setup: &RunSetup,
+    dt: f64,
     w: &mut dyn Write,
     format: TrajectoryFormat,
 ) -> CliResult<(Simulation, Option<SampledTrajectory>)> {
-    let setup = args.run.setup()?;
-    let dt =
-        units::parse_time(&args.sample).map_err(|e| CliError::input(format!("--sample: {e}")))?;
-    if !(dt > 0.0 && dt.is_finite()) {
-        return Err(CliError::input(format!(
-            "--sample must be positive, got {}",
-            args.sample
-        )));
-    }
     let options = setup.options.clone().sample_every(dt);
     let keep = format == TrajectoryFormat::Json || args.plot.is_some();
     let mut kept = SampledTrajectory::new(2);
@@ -129,10 +122,20 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             )));
         }
     }
+    // Validate everything before creating any file: a bad argument leaves nothing behind.
+    let setup = args.run.setup()?;
+    let dt =
+        units::parse_time(&args.sample).map_err(|e| CliError::input(format!("--sample: {e}")))?;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(CliError::input(format!(
+            "--sample must be positive, got {}",
+            args.sample
+        )));
+    }
     // None until the run has happened inside the writer.
     let mut outcome: Option<CliResult<(Simulation, Option<SampledTrajectory>)>> = None;
     let mut write = |w: &mut dyn Write| -> std::io::Result<()> {
-        let result = run_streaming(args, w, format);
+        let result = run_streaming(args, &setup, dt, w, format);
         let io = match &result {
             Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
             Ok(_) => Ok(()),
@@ -148,8 +151,6 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             .and_then(|_| lock.flush())
             .map_err(|e| CliError::failure(format!("cannot write to stdout: {e}")))
     } else {
-        // Validate everything before creating any file: a bad argument leaves nothing behind.
-        args.run.setup()?;
         write_atomic_with(Path::new(&args.out), &mut write)
     };
     // The run's own error explains more than the I/O error it caused.
