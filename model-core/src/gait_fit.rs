@@ -186,7 +186,9 @@ pub struct FitOutcome {
     pub iterations: usize,
     /// Iterations summed over all starts.
     pub total_iterations: usize,
-    /// Trajectory integrations (residual evaluations) over all starts.
+    /// Trajectory integrations over all starts: one per residual evaluation with the
+    /// free knee (state and sensitivities together), nine with a knee stop or lock
+    /// (the point and its central differences); the final check runs not counted.
     pub integrations: usize,
     /// Starts run.
     pub starts: usize,
@@ -283,21 +285,6 @@ impl std::fmt::Display for Evaluate {
     }
 }
 
-trait CancelledCount {
-    fn cancelled_evaluations(&self) -> usize;
-}
-
-impl CancelledCount for crate::fit::Solution<Evaluate> {
-    /// Trial evaluations that were cancellations, not integrations (an upper bound: the
-    /// solver keeps the last failure only, so all failures count once it is a cancel).
-    fn cancelled_evaluations(&self) -> usize {
-        match self.last_failure {
-            Some(Evaluate::Cancelled) => self.failed_evaluations,
-            _ => 0,
-        }
-    }
-}
-
 struct Evaluation {
     residuals: DVector<f64>,
     jacobian: DMatrix<f64>,
@@ -361,9 +348,14 @@ fn evaluate<D: Dynamics>(
     target: &GaitTarget,
     options: &FitOptions,
     settings: &SensitivitySettings,
+    integrations: &AtomicUsize,
 ) -> Result<Evaluation, GaitFailure> {
     if options.knee != KneePolicy::Ignore {
-        let (g, _) = simulated_gait(model, x, options, settings.t_max)?;
+        let gait = |x: &[f64]| {
+            integrations.fetch_add(1, Ordering::Relaxed);
+            simulated_gait(model, x, options, settings.t_max)
+        };
+        let (g, _) = gait(x)?;
         let r = residuals_of(g.step_length_m, g.cadence_steps_per_min, target);
         let mut j = DMatrix::zeros(2, 4);
         for k in 0..4 {
@@ -372,8 +364,8 @@ fn evaluate<D: Dynamics>(
             let mut xm = x.to_vec();
             xp[k] += h;
             xm[k] -= h;
-            let (gp, _) = simulated_gait(model, &xp, options, settings.t_max)?;
-            let (gm, _) = simulated_gait(model, &xm, options, settings.t_max)?;
+            let (gp, _) = gait(&xp)?;
+            let (gm, _) = gait(&xm)?;
             let (rp, rm) = (
                 residuals_of(gp.step_length_m, gp.cadence_steps_per_min, target),
                 residuals_of(gm.step_length_m, gm.cadence_steps_per_min, target),
@@ -386,6 +378,7 @@ fn evaluate<D: Dynamics>(
             jacobian: j,
         });
     }
+    integrations.fetch_add(1, Ordering::Relaxed);
     let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
         .map_err(GaitFailure::Sensitivity)?;
     let cadence_target = target.cadence_steps_per_min / 60.0;
@@ -476,6 +469,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
     // so the lowest-index start that reaches always runs to the end: the result does
     // not depend on the number of cores or on timing.
     let lowest_reached = AtomicUsize::new(usize::MAX);
+    let integrations = AtomicUsize::new(0);
     let runs: Vec<_> = starts
         .par_iter()
         .enumerate()
@@ -484,7 +478,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
                 if lowest_reached.load(Ordering::Relaxed) < i {
                     return Err(Evaluate::Cancelled);
                 }
-                evaluate(model, x, target, options, &settings)
+                evaluate(model, x, target, options, &settings, &integrations)
                     .map(|e| (e.residuals, e.jacobian))
                     .map_err(Evaluate::Failed)
             });
@@ -498,7 +492,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
         })
         .collect();
 
-    let mut integrations = 0;
+    let integrations = integrations.into_inner();
     let mut total_iterations = 0;
     // The best: the first start that reached the target, else the lowest cost.
     let mut best: Option<crate::fit::Solution<Evaluate>> = None;
@@ -508,7 +502,6 @@ pub fn fit_gait<D: Dynamics + Sync>(
     for run in runs {
         match run {
             Ok(sol) => {
-                integrations += sol.evaluations - sol.cancelled_evaluations();
                 total_iterations += sol.iterations;
                 let ok = sol.residuals.iter().all(|r| r.abs() <= options.tolerance);
                 reached += ok as usize;
@@ -528,7 +521,6 @@ pub fn fit_gait<D: Dynamics + Sync>(
             }
             Err(FitError::Residual(Evaluate::Cancelled)) => {}
             Err(e) => {
-                integrations += 1;
                 first_error.get_or_insert_with(|| match e {
                     FitError::Residual(inner) => inner.to_string(),
                     other => other.to_string(),
