@@ -416,16 +416,29 @@ pub fn build() -> CliResult<(String, ReportData, Vec<(String, String)>)> {
             for p in &populations {
                 let leg = PaperLeg::from_chain(&p.chain_parameters(conv))?;
                 for knee in [KneePolicy::Ignore, KneePolicy::Lock] {
-                    let (row, _) = run_figure(
-                        figure,
-                        &leg,
-                        &p.name,
-                        conv,
-                        knee,
-                        figure_state(f),
-                        f.duration.si,
-                        false,
-                    )?;
+                    // Section 4 already ran the Bulgarian free-knee figures.
+                    let done = data.runs.iter().find(|r| {
+                        r.figure == figure
+                            && r.population == p.name
+                            && r.inertia == conv.as_str()
+                            && r.knee == knee.as_str()
+                    });
+                    let (row, new) = match done {
+                        Some(r) => (r.clone(), false),
+                        None => {
+                            let (row, _) = run_figure(
+                                figure,
+                                &leg,
+                                &p.name,
+                                conv,
+                                knee,
+                                figure_state(f),
+                                f.duration.si,
+                                false,
+                            )?;
+                            (row, true)
+                        }
+                    };
                     let _ = writeln!(
                         md,
                         "| {} | {} | {} | {:.4} | {:.4} | {:.2} | {:.1} | {:.4} | {:.3} | {:.1} % |",
@@ -440,10 +453,7 @@ pub fn build() -> CliResult<(String, ReportData, Vec<(String, String)>)> {
                         row.speed_km_h,
                         100.0 * row.hyperextension_fraction
                     );
-                    if !(p.name == "bulgarian"
-                        && conv == InertiaConvention::Paper
-                        && knee == KneePolicy::Ignore)
-                    {
+                    if new {
                         data.runs.push(row);
                     }
                 }
