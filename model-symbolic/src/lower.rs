@@ -165,9 +165,7 @@ impl ModelProgram {
                 op,
                 &vals,
                 &[],
-                &|i| match i {
-                    _ => unreachable!("the prelude has no state inputs: {i:?}"),
-                },
+                &|i| unreachable!("the prelude has no state inputs: {i:?}"),
                 param,
             );
             vals.push(v);

@@ -437,27 +437,4 @@ impl Mechanics {
     pub fn definitions(&self) -> HashMap<Symbol, Expr> {
         self.delta0.iter().cloned().collect()
     }
-
-    /// The full Jacobian of the first-order system for N <= 2 as a 2N x 2N array of
-    /// expressions: [[0, I], [d theta''/d x]].
-    pub fn state_jacobian_explicit(&self) -> Option<Vec<Vec<Expr>>> {
-        let block = self.jacobian_explicit.as_ref()?;
-        let n = self.dof;
-        let mut rows = Vec::new();
-        for i in 0..n {
-            rows.push(
-                (0..2 * n)
-                    .map(|j| {
-                        if j == n + i {
-                            Expr::one()
-                        } else {
-                            Expr::zero()
-                        }
-                    })
-                    .collect(),
-            );
-        }
-        rows.extend(block.iter().cloned());
-        Some(rows)
-    }
 }

@@ -4,7 +4,7 @@
 
 use limb_tests::{
     chain_spec, paper_leg_spec, random_three_chain, CompoundPendulum, CompoundPendulumParams,
-    FiveChain, FiveChainParams, LegNumbers, Rng, ThreeChain,
+    FiveChain, FiveChainParams, LegNumbers, Rng,
 };
 use model_core::Dynamics;
 use model_symbolic::calculus::evaluate;
@@ -365,7 +365,6 @@ fn interpreted_program_agrees_with_generated_code() {
     for k in 0..3 {
         assert!((out[9 + k] - f[k]).abs() <= 1e-13 * (1.0 + f[k].abs()));
     }
-    let _ = ThreeChain::DOF;
 }
 
 #[test]
