@@ -3,9 +3,9 @@
 
 use crate::error::{CliError, CliResult};
 use clap::Args;
-use model_core::bsp::{individual_chain, BspTable, Individual};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, Population, PopulationTable};
+use model_core::data::bsp::{individual_chain, BspTable, Individual};
+use model_core::data::population::{InertiaConvention, Population, PopulationTable};
+use model_core::model::leg::PaperLeg;
 use model_core::ChainParameters;
 use std::path::PathBuf;
 
@@ -52,7 +52,7 @@ impl DataArgs {
         let table: BspTable = self
             .bsp
             .parse()
-            .map_err(|e: model_core::bsp::BspError| CliError::input(format!("--bsp: {e}")))?;
+            .map_err(|e: model_core::data::bsp::BspError| CliError::input(format!("--bsp: {e}")))?;
         Ok(Some((individual, table)))
     }
 

@@ -43,14 +43,14 @@ impl fmt::Display for CliError {
     }
 }
 
-impl From<model_core::population::PopulationError> for CliError {
-    fn from(e: model_core::population::PopulationError) -> Self {
+impl From<model_core::data::population::PopulationError> for CliError {
+    fn from(e: model_core::data::population::PopulationError) -> Self {
         CliError::input(e.to_string())
     }
 }
 
-impl From<model_core::units::UnitError> for CliError {
-    fn from(e: model_core::units::UnitError) -> Self {
+impl From<model_core::data::units::UnitError> for CliError {
+    fn from(e: model_core::data::units::UnitError) -> Self {
         CliError::input(e.to_string())
     }
 }
@@ -61,8 +61,8 @@ impl From<model_core::ParameterError> for CliError {
     }
 }
 
-impl From<model_core::modes::ModesError> for CliError {
-    fn from(e: model_core::modes::ModesError) -> Self {
+impl From<model_core::analysis::modes::ModesError> for CliError {
+    fn from(e: model_core::analysis::modes::ModesError) -> Self {
         CliError::failure(e.to_string())
     }
 }

@@ -319,9 +319,9 @@ fn bad_input_is_refused_with_exit_code_2() {
 
 #[test]
 fn reproduce_states_the_verdict_on_figures_4_and_5() {
-    use model_core::chaos::{lyapunov_max, LyapunovOptions};
-    use model_core::models::PaperLeg;
-    use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+    use model_core::analysis::chaos::{lyapunov_max, LyapunovOptions};
+    use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
+    use model_core::model::leg::PaperLeg;
 
     let dir = scratch("reproduce");
     let (code, _, stderr) = limb(&["reproduce", "--out-dir", dir.to_str().unwrap()]);

@@ -1,10 +1,10 @@
 //! `limb reproduce` on its default data: it writes a whole report whose numbers are the
 //! library's own (computed here independently through model-core's API).
 
+use model_core::analysis::modes::normal_modes;
+use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
 use model_core::gait::GaitOptions;
-use model_core::models::PaperLeg;
-use model_core::modes::normal_modes;
-use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, SimulationOptions};
 use model_core::Dynamics;
 use std::process::Command;

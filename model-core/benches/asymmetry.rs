@@ -2,8 +2,8 @@
 //! three phase measures over its 10 strides (target: under 100 ms).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::asymmetry::{analyse, AsymmetryOptions};
-use model_core::c3d::C3d;
+use model_core::analysis::asymmetry::{analyse, AsymmetryOptions};
+use model_core::data::c3d::C3d;
 
 fn c3d(c: &mut Criterion) {
     let path = concat!(

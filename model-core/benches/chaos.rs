@@ -13,11 +13,11 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::chaos::{
+use model_core::analysis::chaos::{
     lyapunov_max, lyapunov_sweep, Classification, LyapunovOptions, SweepOptions,
 };
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::model::leg::PaperLeg;
 
 const FIGURE4: [f64; 4] = [
     5.0 * std::f64::consts::PI / 100.0,

@@ -3,9 +3,9 @@
 //! per fit. (Targets: under 20 ms and under 200 ms on 2 cores.)
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::gait_fit::{fit_gait, FitBounds, FitOptions, GaitTarget};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::gait::fit::{fit_gait, FitBounds, FitOptions, GaitTarget};
+use model_core::model::leg::PaperLeg;
 
 fn fits(c: &mut Criterion) {
     let leg = PaperLeg::from_chain(

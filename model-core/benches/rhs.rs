@@ -7,8 +7,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::models::{PaperLeg, PaperLegParams};
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::{FirstOrder, OdeSystem};
 
 /// The paper's leg written by hand from the Euler-Lagrange equations (Eq. 28-29, solved

@@ -10,9 +10,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, KneePolicy, SimulationOptions};
 use model_core::FirstOrder;
 use rayon::prelude::*;

@@ -1,12 +1,12 @@
 //! Asymmetry and phase measures (paper Section 7.2) on synthetic signals with known
 //! answers, and on a real treadmill trial read by the C3D reader.
 
-use model_core::asymmetry::{
+use model_core::analysis::asymmetry::{
     analyse, circular_stats_cycles, delta_phi, detect_heel_strikes, fourier_series,
     interpret_delta_phi1, interpret_pd, paper_step_asymmetry, pd_cross_correlation,
     step_length_asymmetry, AsymmetryError, AsymmetryOptions, Lead, MeasuredGait, PdClass,
 };
-use model_core::c3d::{C3d, C3dError, Processor};
+use model_core::data::c3d::{C3d, C3dError, Processor};
 use std::f64::consts::PI;
 use std::time::Instant;
 

@@ -3,10 +3,10 @@
 //! leg takes longer steps, and under Section 7.2's same-frequency assumption stays in
 //! anti-phase.
 
-use model_core::asymmetry::{analyse, AsymmetryOptions};
-use model_core::bilateral::{bilateral_gait, BilateralOptions, Timing};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::analysis::asymmetry::{analyse, AsymmetryOptions};
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::gait::bilateral::{bilateral_gait, BilateralOptions, Timing};
+use model_core::model::leg::PaperLeg;
 
 fn bulgarian() -> model_core::ChainParameters {
     PopulationTable::embedded()

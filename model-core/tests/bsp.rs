@@ -3,14 +3,14 @@
 //! the pendulum laws (omega ~ 1/sqrt(length) at fixed proportions, independent of
 //! body mass), the parallel-axis theorem, and plausible ranges for an adult male.
 
-use model_core::bsp::{
+use model_core::analysis::modes::{normal_modes, NormalMode};
+use model_core::data::bsp::{
     individual_chain, individual_report, BspError, BspReport, BspTable, Individual, SegmentRadii,
     Sex, SAGITTAL_SWING_RADIUS,
 };
-use model_core::chain::{check_chain, ChainParameters, STANDARD_GRAVITY};
-use model_core::models::PaperLeg;
-use model_core::modes::{normal_modes, NormalMode};
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::model::chain::{check_chain, ChainParameters, STANDARD_GRAVITY};
+use model_core::model::leg::PaperLeg;
 use model_core::Dynamics;
 
 fn rel(a: f64, b: f64) -> f64 {

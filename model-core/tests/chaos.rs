@@ -1,4 +1,4 @@
-//! The chaos test (paper Section 5.2, NOTES.md item 5) checked against what is known
+//! The chaos test (paper Section 5.2, docs/paper-notes.md item 5) checked against what is known
 //! independently of it: a near-linear swing has bounded tangent growth, so its
 //! exponent falls like 1/t; the point-mass double pendulum with equal masses and
 //! lengths released from (pi/2, pi/2) at rest is a classic chaotic case, whose exponent
@@ -7,13 +7,13 @@
 //!
 //! The verdict on the paper's Figures 4 and 5 is printed (run with `--nocapture`).
 
-use model_core::chaos::{
+use model_core::analysis::chaos::{
     default_tangent, lyapunov_max, lyapunov_spectrum, lyapunov_sweep, poincare_section, ChaosError,
     Classification, Criterion, LyapunovOptions, PoincareOptions, SweepOptions,
 };
+use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
-use model_core::models::{PaperLeg, PaperLegParams};
-use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::FirstOrder;
 
 fn bulgarian() -> PaperLeg {
@@ -337,7 +337,7 @@ fn report_serialises_to_the_cli_contract() {
     assert_eq!(json["threshold_per_s"].as_f64(), Some(r.threshold_per_s));
     assert_eq!(json["criterion"]["t_end_s"].as_f64(), Some(20.0));
     assert_eq!(json["running"].as_array().unwrap().len(), 20);
-    let back: model_core::chaos::LyapunovReport = serde_json::from_value(json).unwrap();
+    let back: model_core::analysis::chaos::LyapunovReport = serde_json::from_value(json).unwrap();
     assert_eq!(back, r);
 }
 

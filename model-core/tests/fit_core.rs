@@ -1,16 +1,21 @@
-//! The numerical core of the fit (model_core::fit) against independent truths: finite
+//! The numerical core of the fit (model_core::gait::sensitivity, model_core::numeric::trust_region) against independent truths: finite
 //! differences of the flow and of the gait numbers, closed-form QP solutions, the
 //! Rosenbrock function's known minimum, and Clarabel's infeasibility certificate.
 
-use model_core::fit::{
-    gait_sensitivities, gauss_newton_step, project, residuals_fn, solve, Constraints, FitError,
-    GaitDefinitions, GaitSensitivities, QpError, SensitivitySettings, Side, Stall, Termination,
-    TrustRegion, TrustRegionOptions, Variational,
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::gait::sensitivity::{
+    gait_sensitivities, GaitDefinitions, GaitSensitivities, SensitivitySettings,
 };
 use model_core::gait::{HalfPeriodDefinition, StepDefinition};
+use model_core::integrate::variational::Variational;
 use model_core::integrate::{Method, Options};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::model::leg::PaperLeg;
+use model_core::numeric::qp::{
+    gauss_newton_step, project, Constraints, QpError, Side, TrustRegion,
+};
+use model_core::numeric::trust_region::{
+    residuals_fn, solve, Stall, StopReason, TrustRegionError, TrustRegionOptions,
+};
 use nalgebra::{DMatrix, DVector};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -396,14 +401,16 @@ fn gait_sensitivities_report_bad_requests() {
     let s = SensitivitySettings::default();
     assert!(matches!(
         gait_sensitivities(&model, &[0.1, 0.0, 0.0], 2, &defs, &s),
-        Err(model_core::fit::SensitivityError::DimensionMismatch {
-            expected: 4,
-            found: 3
-        })
+        Err(
+            model_core::gait::sensitivity::SensitivityError::DimensionMismatch {
+                expected: 4,
+                found: 3
+            }
+        )
     ));
     assert!(matches!(
         gait_sensitivities(&model, &[0.1, 0.0, 0.0, 0.0], 0, &defs, &s),
-        Err(model_core::fit::SensitivityError::InvalidRequest(_))
+        Err(model_core::gait::sensitivity::SensitivityError::InvalidRequest(_))
     ));
     // Hanging at rest: no swing at all within t_max.
     let short = SensitivitySettings {
@@ -412,10 +419,12 @@ fn gait_sensitivities_report_bad_requests() {
     };
     assert!(matches!(
         gait_sensitivities(&model, &[0.0; 4], 2, &defs, &short),
-        Err(model_core::fit::SensitivityError::TooFewSwings {
-            swings_found: 0,
-            ..
-        })
+        Err(
+            model_core::gait::sensitivity::SensitivityError::TooFewSwings {
+                swings_found: 0,
+                ..
+            }
+        )
     ));
 }
 
@@ -568,7 +577,7 @@ fn infeasible_constraints_are_a_typed_error() {
         &TrustRegionOptions::default(),
     );
     match out {
-        Err(FitError::Qp {
+        Err(TrustRegionError::Qp {
             iteration: 0,
             error: QpError::Infeasible { .. },
         }) => {}
@@ -626,7 +635,7 @@ fn rosenbrock_converges_to_its_minimum() {
         &options,
     )
     .unwrap();
-    assert_eq!(sol.termination, Termination::Converged);
+    assert_eq!(sol.termination, StopReason::Converged);
     assert!(
         (sol.x[0] - 1.0).abs() < 1e-10 && (sol.x[1] - 1.0).abs() < 1e-10,
         "{:?}",
@@ -655,7 +664,7 @@ fn bounded_rosenbrock_stops_at_the_bound_and_reports_it() {
     assert!(
         matches!(
             sol.termination,
-            Termination::Stalled(Stall::NoPredictedReduction)
+            StopReason::Stalled(Stall::NoPredictedReduction)
         ),
         "{:?}",
         sol.termination
@@ -692,7 +701,7 @@ fn mask_and_iteration_limit() {
     assert_eq!(sol.x[0], 0.3);
     // Only x2 moves: the best is x2 = x1^2, leaving r = (0, 0.7).
     assert!((sol.x[1] - 0.09).abs() < 1e-8, "{:?}", sol.x);
-    assert!(matches!(sol.termination, Termination::Stalled(_)));
+    assert!(matches!(sol.termination, StopReason::Stalled(_)));
     assert_eq!(sol.active.unwrap().unwrap().bounds.len(), 0);
 
     let mut res = residuals_fn(rosenbrock);
@@ -708,7 +717,7 @@ fn mask_and_iteration_limit() {
         &options,
     )
     .unwrap();
-    assert_eq!(sol.termination, Termination::MaxIterations);
+    assert_eq!(sol.termination, StopReason::MaxIterations);
     assert_eq!(sol.iterations, 3);
 
     let mut res = residuals_fn(rosenbrock);
@@ -719,7 +728,7 @@ fn mask_and_iteration_limit() {
         &[false, true],
         &TrustRegionOptions::default(),
     );
-    assert!(matches!(bad, Err(FitError::InvalidInput(_))));
+    assert!(matches!(bad, Err(TrustRegionError::InvalidInput(_))));
 }
 
 /// A trial point where the residuals cannot be evaluated is a rejected step, not the
@@ -746,7 +755,7 @@ fn failed_evaluations_shrink_the_step() {
         &TrustRegionOptions::default(),
     )
     .unwrap();
-    assert_eq!(sol.termination, Termination::Converged);
+    assert_eq!(sol.termination, StopReason::Converged);
     assert!((sol.x[0] - 1.0).abs() <= 1e-6);
     assert!(sol.failed_evaluations >= 1, "{sol:?}");
     assert_eq!(sol.last_failure, Some("no swings here"));
@@ -761,7 +770,7 @@ fn failed_evaluations_shrink_the_step() {
         &[true, true],
         &TrustRegionOptions::default(),
     );
-    assert!(matches!(out, Err(FitError::Residual("broken"))));
+    assert!(matches!(out, Err(TrustRegionError::Residual("broken"))));
 }
 
 /// A start that violates a row is projected onto the feasible set before the first
@@ -799,8 +808,8 @@ struct GaitTarget<'m> {
     settings: SensitivitySettings,
 }
 
-impl model_core::fit::Residuals for GaitTarget<'_> {
-    type Error = model_core::fit::SensitivityError;
+impl model_core::numeric::trust_region::Residuals for GaitTarget<'_> {
+    type Error = model_core::gait::sensitivity::SensitivityError;
     fn evaluate(&mut self, x: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>), Self::Error> {
         let g = gait_sensitivities(
             self.model,
@@ -892,7 +901,7 @@ fn leg_fit_reaches_a_simulated_gait_and_reports_an_unreachable_one() {
             sol.elapsed_ms,
             sol.x
         );
-        assert_eq!(sol.termination, Termination::Converged, "{sol:?}");
+        assert_eq!(sol.termination, StopReason::Converged, "{sol:?}");
         assert!(constraints.violation(&sol.x) == 0.0, "{:?}", sol.x);
         assert!(sol.x[0] - sol.x[1] >= 0.0);
     }
@@ -926,7 +935,7 @@ fn leg_fit_reaches_a_simulated_gait_and_reports_an_unreachable_one() {
     // Not reached, and said so; the cadence stays far above 40/min. (What stops this
     // single start is not a bound but the gait numbers' own landscape: the cost stops
     // falling against a jump where a fast-mode wiggle changes the merged swings.)
-    assert_ne!(sol.termination, Termination::Converged);
+    assert_ne!(sol.termination, StopReason::Converged);
     assert!(sol.residuals[1] > 0.5, "{:?}", sol.residuals);
     assert!(constraints.violation(&sol.x) == 0.0);
     assert!(sol.active.clone().unwrap().is_ok());

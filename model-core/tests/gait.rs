@@ -1,4 +1,4 @@
-//! Gait numbers (design.md "Gait numbers", paper Section 6) against closed forms and
+//! Gait numbers (docs/conventions.md "Gait numbers", paper Section 6) against closed forms and
 //! hand-computed values.
 
 use model_core::gait::{

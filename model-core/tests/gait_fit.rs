@@ -3,10 +3,10 @@
 //! states need not be unique), a gait the passive leg cannot make is reported
 //! unreachable with its closest gait inside the bounds, and bad input is refused.
 
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::gait::fit::{fit_gait, FitBounds, FitOptions, FitStatus, GaitTarget};
 use model_core::gait::GaitOptions;
-use model_core::gait_fit::{fit_gait, FitBounds, FitOptions, FitStatus, GaitTarget};
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, SimulationOptions};
 
 fn leg() -> PaperLeg {

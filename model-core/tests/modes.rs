@@ -2,11 +2,11 @@
 //! the quadratic formula for the 2x2 characteristic polynomial, the one-segment
 //! pendulum omega^2 = g m C / I, and the paper's printed Eq. 38 (Bulgarian data).
 
-use model_core::chain::{ChainParameters, SegmentParameters};
-use model_core::modes::{
+use model_core::analysis::modes::{
     normal_modes, paper_approximation, reference, residual, ModesError, PaperComparison,
 };
-use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::model::chain::{ChainParameters, SegmentParameters};
 use model_core::{Linearisation, ParameterError};
 
 fn table() -> PopulationTable {
@@ -439,7 +439,7 @@ fn comparison_with_the_printed_values() {
             }
         }
     }
-    // NOTES.md item 2: only the Bulgarian Eq. 38 follows from Table 1 (to 0.1 %),
+    // docs/paper-notes.md item 2: only the Bulgarian Eq. 38 follows from Table 1 (to 0.1 %),
     // and the German values differ most.
     let worst = |n: &str| {
         approx_vs_printed

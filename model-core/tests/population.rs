@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use model_core::population::{
+use model_core::data::population::{
     Age, InertiaConvention, PaperResults, PopulationError, PopulationTable, EMBEDDED_POPULATIONS,
 };
 
@@ -426,7 +426,7 @@ fn paper_results_parse_with_units() {
     // The paper's own arithmetic where it is consistent: 2400 steps/h x 0.6 m = 1.44 km/h.
     let s = &r.small_angle;
     assert!(rel(s.cadence.si * s.assumed_step_length.si, s.speed.si) < 1e-12);
-    // ... and where it is not (NOTES.md item 3): one step per T1/2 = 0.67 s is ~5400/h.
+    // ... and where it is not (docs/paper-notes.md item 3): one step per T1/2 = 0.67 s is ~5400/h.
     assert!((1.0 / s.half_period.si * 3600.0 - 5373.1).abs() < 0.1);
     // Figure 4: 2.67 km/h = the assumed 0.6 m per 0.81 s, not the 0.27 m step.
     assert!((s.assumed_step_length.si / r.figure4.half_period.si * 3.6 - 2.67).abs() < 0.005);
@@ -445,7 +445,7 @@ fn paper_results_parse_with_units() {
 
 #[test]
 fn paper_results_reject_a_wrong_unit() {
-    let text = model_core::population::EMBEDDED_PAPER_RESULTS.replacen(
+    let text = model_core::data::population::EMBEDDED_PAPER_RESULTS.replacen(
         "half_period = { value = 0.67, unit = \"s\"",
         "half_period = { value = 0.67, unit = \"m\"",
         1,
@@ -455,7 +455,7 @@ fn paper_results_reject_a_wrong_unit() {
         msg.contains("small_angle.half_period") && msg.contains("time"),
         "{msg}"
     );
-    let text = model_core::population::EMBEDDED_PAPER_RESULTS.replacen(
+    let text = model_core::data::population::EMBEDDED_PAPER_RESULTS.replacen(
         "unit = \"km/h\"",
         "unit = \"furlong\"",
         1,

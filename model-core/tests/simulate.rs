@@ -6,13 +6,13 @@
 
 use std::f64::consts::PI;
 
+use model_core::analysis::modes::normal_modes;
+use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
 use model_core::gait::{
     hyperextension_fraction, GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition,
 };
 use model_core::integrate::{integrate, Control, Method, Observer, Step};
-use model_core::models::{PaperLeg, PaperLegParams};
-use model_core::modes::normal_modes;
-use model_core::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::simulate::{
     column_names, hip_angular_momentum, simulate, simulate_with, KneeDirection, KneePolicy,
     LockedLeg, Progress, RunEnd, SampleRow, SampledTrajectory, SimulateError, Simulation,
@@ -52,7 +52,7 @@ fn options(method: Method) -> SimulationOptions {
 }
 
 /// H written by hand from the Lagrangian of Section 2 (paper Eq. 22-25, signs restored
-/// as in NOTES.md): K = (I1 + m2 L1^2) w1^2 / 2 + m2 L1 C2 cos(th1 - th2) w1 w2
+/// as in docs/paper-notes.md): K = (I1 + m2 L1^2) w1^2 / 2 + m2 L1 C2 cos(th1 - th2) w1 w2
 /// + I2 w2^2 / 2, V = -g (m1 C1 + m2 L1) cos th1 - g m2 C2 cos th2.
 fn hand_energy(p: &PaperLegParams, x: &[f64]) -> f64 {
     let (t1, t2, w1, w2) = (x[0], x[1], x[2], x[3]);

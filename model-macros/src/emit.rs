@@ -175,7 +175,7 @@ pub fn expand(
             quote! {
                 let other = #other;
                 if (other - value).abs() > 1e-12 * value.abs().max(other.abs()) {
-                    return Err(::model_core::ParameterError::Conflict { symbol: #name_str, first: value, second: other });
+                    return Err(::model_core::__private::ParameterError::Conflict { symbol: #name_str, first: value, second: other });
                 }
             }
         });
@@ -214,7 +214,7 @@ pub fn expand(
                 #mf_stmts
                 let m: [[f64; #n]; #n] = [#(#mass_rows),*];
                 let f: [f64; #n] = [#(#force_entries),*];
-                ::model_core::linalg::Cholesky::factor(&m).solve(&f)
+                ::model_core::__private::Cholesky::factor(&m).solve(&f)
             }
         }
     };
@@ -277,7 +277,7 @@ pub fn expand(
             let _ = c;
             #stmts
             let m: [[f64; #n]; #n] = [#(#m_rows),*];
-            let chol = ::model_core::linalg::Cholesky::factor(&m);
+            let chol = ::model_core::__private::Cholesky::factor(&m);
             let a = chol.solve(&[#(#f),*]);
             #cols
         }
@@ -299,7 +299,7 @@ pub fn expand(
     let eqs = printed_equations(&mech);
     let eq_items = eqs.iter().map(|e| {
         let (nm, grp, txt, ltx, lname) = (&e.name, e.group, &e.text, &e.latex, &e.latex_name);
-        quote!(::model_core::Equation { name: #nm, group: #grp, text: #txt, latex: #ltx, latex_name: #lname })
+        quote!(::model_core::__private::Equation { name: #nm, group: #grp, text: #txt, latex: #ltx, latex_name: #lname })
     });
     let mut symbols: Vec<(String, String)> = Vec::new();
     for (i, s) in seg_names.iter().enumerate() {
@@ -367,24 +367,24 @@ pub fn expand(
 
             /// Fills the parameters from chain data (SI), checking the number of segments,
             /// physical ranges, and that a parameter used for several quantities gets one value.
-            pub fn from_chain(chain: &::model_core::ChainParameters) -> ::core::result::Result<Self, ::model_core::ParameterError> {
-                ::model_core::chain::check_chain(chain, #n)?;
+            pub fn from_chain(chain: &::model_core::__private::ChainParameters) -> ::core::result::Result<Self, ::model_core::__private::ParameterError> {
+                ::model_core::__private::check_chain(chain, #n)?;
                 Ok(Self::new(#params_name { #(#from_chain_fields)* }))
             }
 
             /// The derived equations (canonical text and LaTeX).
             #[allow(non_snake_case)]
-            pub fn equations() -> &'static ::model_core::EquationSet {
-                static EQUATIONS: [::model_core::Equation; #n_eqs] = [#(#eq_items),*];
+            pub fn equations() -> &'static ::model_core::__private::EquationSet {
+                static EQUATIONS: [::model_core::__private::Equation; #n_eqs] = [#(#eq_items),*];
                 static SYMBOLS: [(&str, &str); #n_syms] = [#(#sym_items),*];
-                static SET: ::model_core::EquationSet = ::model_core::EquationSet { model: #model_name, symbols: &SYMBOLS, equations: &EQUATIONS };
+                static SET: ::model_core::__private::EquationSet = ::model_core::__private::EquationSet { model: #model_name, symbols: &SYMBOLS, equations: &EQUATIONS };
                 &SET
             }
 
             #accelerations
         }
 
-        impl ::model_core::Dynamics for #name {
+        impl ::model_core::__private::Dynamics for #name {
             fn dof(&self) -> usize { #n }
 
             #[inline]
@@ -450,10 +450,10 @@ pub fn expand(
                 lengths[..#n].copy_from_slice(&[#(#len_out),*]);
             }
 
-            fn linearisation(&self) -> ::model_core::Linearisation {
+            fn linearisation(&self) -> ::model_core::__private::Linearisation {
                 let c = &self.consts;
                 let _ = c;
-                ::model_core::Linearisation {
+                ::model_core::__private::Linearisation {
                     dof: #n,
                     mass: vec![#(#lin_mass),*],
                     stiffness: vec![#(#lin_stiff),*],

@@ -62,8 +62,8 @@ impl LegNumbers {
         }
     }
 
-    pub fn model(&self) -> model_core::models::PaperLeg {
-        model_core::models::PaperLeg::new(model_core::models::PaperLegParams {
+    pub fn model(&self) -> model_core::model::leg::PaperLeg {
+        model_core::model::leg::PaperLeg::new(model_core::model::leg::PaperLegParams {
             g: self.g,
             L1: self.l1,
             m1: self.m1,
@@ -76,7 +76,7 @@ impl LegNumbers {
         })
     }
 
-    /// Delta0 as the paper prints it after Eq. 31 (NOTES item 0 reading):
+    /// Delta0 as the paper prints it after Eq. 31 (docs/paper-notes.md item 0 reading):
     /// I1 I2 + m2 L1^2 (I2 - m2 C2^2 cos^2(theta1 - theta2)).
     pub fn paper_delta0(&self, t1: f64, t2: f64) -> f64 {
         let c = (t1 - t2).cos();
@@ -85,7 +85,7 @@ impl LegNumbers {
     }
 
     /// a1..a6 of the paper's Eq. 31, typed in from the paper with the signs that the
-    /// extraction lost restored (a4 with its lost bracket, NOTES item 0).
+    /// extraction lost restored (a4 with its lost bracket, docs/paper-notes.md item 0).
     pub fn paper_a(&self, t1: f64, t2: f64) -> [f64; 6] {
         let LegNumbers {
             g,
@@ -138,7 +138,7 @@ impl LegNumbers {
 }
 
 /// The paper's leg as a symbolic specification (the same declaration as
-/// `model_core::models::PaperLeg`).
+/// `model_core::model::leg::PaperLeg`).
 pub fn paper_leg_spec() -> model_symbolic::ChainSpec {
     chain_spec(2)
 }

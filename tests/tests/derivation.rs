@@ -371,8 +371,8 @@ fn interpreted_program_agrees_with_generated_code() {
 fn exact_modes_solve_the_generated_linearisation() {
     // K v = omega^2 M v with the generated M(0) and K, for every population and both
     // inertia conventions, and for the three-segment chain.
-    use model_core::modes::normal_modes;
-    use model_core::population::{InertiaConvention, PopulationTable};
+    use model_core::analysis::modes::normal_modes;
+    use model_core::data::population::{InertiaConvention, PopulationTable};
     let check = |lin: &model_core::Linearisation| {
         let n = lin.dof;
         for mode in normal_modes(lin).unwrap() {
@@ -393,7 +393,7 @@ fn exact_modes_solve_the_generated_linearisation() {
     let table = PopulationTable::embedded().unwrap();
     for name in table.names() {
         for conv in [InertiaConvention::Paper, InertiaConvention::Rigid] {
-            let leg = model_core::models::PaperLeg::from_chain(
+            let leg = model_core::model::leg::PaperLeg::from_chain(
                 &table.get(name).unwrap().chain_parameters(conv),
             )
             .unwrap();

@@ -2,7 +2,7 @@
 //! change to the derivation, the simplifier or the printer shows up in review.
 
 use limb_tests::ThreeChain;
-use model_core::models::PaperLeg;
+use model_core::model::leg::PaperLeg;
 
 #[test]
 fn paper_leg_equations() {

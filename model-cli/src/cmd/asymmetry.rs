@@ -6,16 +6,16 @@ use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, print_stdout};
 use clap::{Args, ValueEnum};
-use model_core::asymmetry::{
+use model_core::analysis::asymmetry::{
     analyse, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait, PdInterpretation,
     StepLengthAsymmetry,
 };
-use model_core::bilateral::{bilateral_gait, BilateralOptions, Timing};
-use model_core::c3d::C3d;
-use model_core::models::PaperLeg;
-use model_core::population::{InertiaConvention, PopulationTable};
+use model_core::data::c3d::C3d;
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::data::units;
+use model_core::gait::bilateral::{bilateral_gait, BilateralOptions, Timing};
+use model_core::model::leg::PaperLeg;
 use model_core::simulate::SimulationOptions;
-use model_core::units;
 use std::path::PathBuf;
 
 /// The right leg's clock in a model walk.

@@ -1,8 +1,8 @@
-//! `limb chaos`: the test the paper's Section 5.2 does not make (NOTES.md item 5). Phase
+//! `limb chaos`: the test the paper's Section 5.2 does not make (docs/paper-notes.md item 5). Phase
 //! curves that do not close are also what a quasi-periodic motion draws; what separates
 //! chaos from it is a positive maximal Lyapunov exponent, and the scatter of a Poincare
 //! section over an area instead of closed curves. This command computes both for one
-//! run of the free leg (`model_core::chaos`: Benettin's method on the variational
+//! run of the free leg (`model_core::analysis::chaos`: Benettin's method on the variational
 //! equations of the generated Jacobian), optionally the whole spectrum with the
 //! Hamiltonian pair sums as a check, or maps the exponent against the initial angle.
 //!
@@ -16,13 +16,13 @@ use crate::output::{json_text, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use clap::builder::ArgPredicate;
 use clap::Args;
-use model_core::chaos::{
+use model_core::analysis::chaos::{
     lyapunov_max, lyapunov_spectrum, lyapunov_sweep, poincare_section, ChaosError, LyapunovOptions,
     LyapunovReport, PoincareOptions, PoincareSection, SpectrumReport, SweepOptions, SweepReport,
 };
+use model_core::data::units;
 use model_core::integrate::Method;
-use model_core::models::PaperLeg;
-use model_core::units;
+use model_core::model::leg::PaperLeg;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -616,7 +616,7 @@ fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
     let chaotic = report
         .sweep
         .iter()
-        .filter(|r| r.classification == model_core::chaos::Classification::Chaotic)
+        .filter(|r| r.classification == model_core::analysis::chaos::Classification::Chaotic)
         .count();
     let _ = writeln!(
         s,

@@ -4,7 +4,7 @@
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, print_stdout};
 use clap::{Args, ValueEnum};
-use model_core::models::PaperLeg;
+use model_core::model::leg::PaperLeg;
 use serde::Serialize;
 
 /// Output format.

@@ -7,12 +7,12 @@ use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_UNREACHABLE};
 use crate::output::{json_text, print_stdout};
 use clap::Args;
-use model_core::fit::GaitDefinitions;
-use model_core::gait::{HalfPeriodDefinition, StepDefinition};
-use model_core::gait_fit::{
+use model_core::data::units;
+use model_core::gait::fit::{
     fit_gait, FitBounds, FitOptions, FitOutcome, FitStatus, GaitTarget, Interval, UNKNOWNS,
 };
-use model_core::units;
+use model_core::gait::sensitivity::GaitDefinitions;
+use model_core::gait::{HalfPeriodDefinition, StepDefinition};
 use serde::Serialize;
 
 /// Arguments of `limb fit`.
@@ -125,7 +125,7 @@ struct FitJson<'a> {
     starts: usize,
     starts_reached: usize,
     termination: String,
-    blocking: &'a [model_core::gait_fit::Blocking],
+    blocking: &'a [model_core::gait::fit::Blocking],
     hyperextension_fraction: f64,
     warnings: &'a [String],
     population: &'a str,
@@ -230,7 +230,7 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
     };
     let leg = args.data.leg_for(&args.population)?;
     let outcome = fit_gait(&leg, &target, &start, &bounds, &options).map_err(|e| match e {
-        model_core::gait_fit::GaitFitError::InvalidInput { .. } => CliError::input(e.to_string()),
+        model_core::gait::fit::FitError::InvalidInput { .. } => CliError::input(e.to_string()),
         other => CliError::failure(other.to_string()),
     })?;
     let population = if args.data.height.is_some() {

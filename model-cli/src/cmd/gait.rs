@@ -1,4 +1,4 @@
-//! `limb gait`: the gait numbers of a run (design.md "Gait numbers", paper Section 6):
+//! `limb gait`: the gait numbers of a run (docs/conventions.md "Gait numbers", paper Section 6):
 //! turning points and swings of the thigh, T1/2, amplitude, cadence, step length, speed,
 //! each with the swings averaged and their spread, the energy drift and the knee's
 //! hyperextended time.
@@ -25,7 +25,7 @@ pub enum StepName {
 /// Half-period definitions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum HalfPeriodName {
-    /// Mean duration of a swing between turning points on opposite sides (design.md).
+    /// Mean duration of a swing between turning points on opposite sides (docs/conventions.md).
     Swings,
     /// Spacing of successive zero crossings of theta1 (the paper's reading).
     ZeroCrossings,

@@ -6,9 +6,9 @@ use crate::data::{leg, select, DataArgs};
 use crate::error::CliResult;
 use crate::output::{json_text, percent, print_stdout};
 use clap::Args;
-use model_core::models::PaperLeg;
-use model_core::modes::{residual, PaperComparison};
-use model_core::population::{InertiaConvention, PaperResults};
+use model_core::analysis::modes::{residual, PaperComparison};
+use model_core::data::population::{InertiaConvention, PaperResults};
+use model_core::model::leg::PaperLeg;
 use model_core::Dynamics;
 use serde::Serialize;
 
@@ -162,7 +162,7 @@ pub fn run(args: &ModesArgs) -> CliResult {
             .collect();
         let individual = match args.data.individual()? {
             Some((ind, t)) => {
-                let report = model_core::bsp::individual_report(&ind, t)
+                let report = model_core::data::bsp::individual_report(&ind, t)
                     .map_err(|e| crate::error::CliError::input(e.to_string()))?;
                 Some(JsonIndividual {
                     height_m: ind.height_m,
@@ -170,7 +170,7 @@ pub fn run(args: &ModesArgs) -> CliResult {
                     sex: ind.sex.to_string(),
                     bsp: t.as_str(),
                     citation: report.citation.clone(),
-                    sagittal_swing_radius: model_core::bsp::SAGITTAL_SWING_RADIUS,
+                    sagittal_swing_radius: model_core::data::bsp::SAGITTAL_SWING_RADIUS,
                 })
             }
             None => None,
@@ -188,8 +188,8 @@ pub fn run(args: &ModesArgs) -> CliResult {
             ind.mass_kg,
             ind.sex,
             t.as_str(),
-            model_core::bsp::individual_report(&ind, t).map_err(|e| crate::error::CliError::input(e.to_string()))?.citation,
-            model_core::bsp::SAGITTAL_SWING_RADIUS
+            model_core::data::bsp::individual_report(&ind, t).map_err(|e| crate::error::CliError::input(e.to_string()))?.citation,
+            model_core::data::bsp::SAGITTAL_SWING_RADIUS
         ));
     }
     print_stdout(&text)
@@ -248,7 +248,7 @@ pub fn table(cmps: &[PaperComparison], gravity: &[f64], convention: InertiaConve
             let verdict = if d.omega.abs() <= REPRODUCED && d.r.abs() <= REPRODUCED {
                 "reproduced to 0.1 %".to_string()
             } else {
-                "NOT reproduced from Table 1 (see paper/NOTES.md item 2); nothing is tuned"
+                "NOT reproduced from Table 1 (see docs/paper-notes.md item 2); nothing is tuned"
                     .to_string()
             };
             s.push_str(&format!(

@@ -5,10 +5,10 @@
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
+use model_core::data::units;
 use model_core::integrate::Method;
-use model_core::models::PaperLeg;
+use model_core::model::leg::PaperLeg;
 use model_core::simulate::{KneePolicy, Progress, SimulationOptions};
-use model_core::units;
 use std::io::IsTerminal;
 
 /// Integration method names on the command line.

@@ -7,8 +7,8 @@ use crate::error::{CliError, CliResult};
 use crate::output::write_atomic_with;
 use crate::plot::trajectory_figure;
 use clap::{Args, ValueEnum};
+use model_core::data::units;
 use model_core::simulate::{simulate_with, SampleRow, SampleSink, SampledTrajectory, Simulation};
-use model_core::units;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

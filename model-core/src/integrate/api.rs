@@ -13,7 +13,7 @@ use super::options::{validate_step, Options, Tolerance};
 use super::rk4::Rk4;
 use super::sample::Samples;
 use super::stats::Outcome;
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// A numerical method and its step or tolerances. Steps in s; `rtol` is
 /// dimensionless, `atol` in the state's units (rad and rad/s for a chain).

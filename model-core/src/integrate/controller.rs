@@ -10,7 +10,7 @@
 
 use super::options::{Options, Tolerance};
 use super::scheme::ControllerDefaults;
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// The resolved step-size controller of one integration.
 #[derive(Clone, Debug)]

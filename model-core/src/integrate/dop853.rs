@@ -13,7 +13,7 @@ use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
 use super::scheme::{combine, ControllerDefaults, Embedded, Scheme};
 use super::tableau::dop853::{A, B, BHH, C, D, E5, STAGES, STAGES_DENSE};
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// Index of the stage f(t + h, x1).
 const LAST: usize = STAGES;

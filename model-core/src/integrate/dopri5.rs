@@ -9,7 +9,7 @@ use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
 use super::scheme::{ControllerDefaults, Embedded, Scheme};
 use super::tableau::dopri5::{A, C, D, E};
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 const STAGES: usize = 7;
 

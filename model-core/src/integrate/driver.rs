@@ -7,7 +7,7 @@ use super::observer::{Control, DenseOutput, Observer, Step};
 use super::options::{Options, Tolerance};
 use super::scheme::{Counted, Embedded, Scheme};
 use super::stats::{Outcome, Stats, Termination};
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// Checks the interval, the state's length and finiteness, and the options.
 pub(crate) fn check_start<S: OdeSystem + ?Sized>(

@@ -21,7 +21,7 @@
 
 use super::error::IntegrationError;
 use super::observer::{Control, Observer, Step};
-use super::root::locate_crossing;
+use crate::numeric::root::locate_crossing;
 
 /// Which sign changes count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -19,7 +19,7 @@ use super::options::{Options, Tolerance};
 use super::scheme::Scheme;
 use super::stats::Stats;
 use super::tableau::gauss::{Collocation, GAUSS2, GAUSS3};
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// Selects the tableau of an s-stage method.
 pub(crate) trait GaussTableau<const S: usize> {

@@ -49,11 +49,12 @@ mod linalg;
 mod observer;
 mod options;
 mod rk4;
-pub mod root;
+
 mod sample;
 mod scheme;
 mod stats;
 pub mod tableau;
+pub mod variational;
 
 pub use api::{integrate, integrate_sampled, Method, Trajectory};
 pub use error::IntegrationError;

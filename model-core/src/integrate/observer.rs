@@ -9,7 +9,7 @@
 //! the step (a terminal event).
 
 use super::error::IntegrationError;
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// The observer's answer after seeing a step.
 #[derive(Clone, Copy, Debug, PartialEq)]

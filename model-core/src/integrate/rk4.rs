@@ -9,7 +9,7 @@ use super::error::IntegrationError;
 use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
 use super::scheme::Scheme;
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// Buffers of RK4.
 pub(crate) struct Rk4 {

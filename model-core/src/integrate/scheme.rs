@@ -8,7 +8,7 @@ use super::error::IntegrationError;
 use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
 use super::stats::Stats;
-use crate::dynamics::OdeSystem;
+use crate::model::dynamics::OdeSystem;
 
 /// Controller defaults of an embedded method (see [`Options`]).
 #[derive(Clone, Copy, Debug)]

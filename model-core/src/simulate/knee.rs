@@ -43,7 +43,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{Dynamics, OdeSystem};
+use crate::model::dynamics::{Dynamics, OdeSystem};
 
 /// What a run does about the knee constraint theta2 <= theta1 (knee flexion
 /// theta1 - theta2 >= 0). The knee is the joint between segments 1 and 2, so `Stop`
@@ -51,7 +51,7 @@ use crate::dynamics::{Dynamics, OdeSystem};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum KneePolicy {
-    /// The free double pendulum, as the paper simulates it (NOTES.md item 6): the knee
+    /// The free double pendulum, as the paper simulates it (docs/paper-notes.md item 6): the knee
     /// may hyperextend; the run reports for how long it did.
     #[default]
     Ignore,

@@ -3,7 +3,7 @@
 //! Section 7.2.2.
 //!
 //! The functions are pure and indifferent to the source of the signals: a model run,
-//! a motion-capture file ([`crate::c3d`]) or a CSV table ([`MeasuredGait::from_csv_str`]).
+//! a motion-capture file ([`crate::data::c3d`]) or a CSV table ([`MeasuredGait::from_csv_str`]).
 //!
 //! # Stride segmentation
 //! Time is normalised per stride: stride i runs from the i-th left heel strike to the

@@ -20,19 +20,19 @@
 //! ([`gait::gait_numbers`]) and differentiates them through the events that code selects:
 //! the swing durations are differences of the selected (merged) turning-point times,
 //! the amplitude the mean theta1 at the selected forward extremes, and so on. Merging
-//! (design.md: same-side turning points merge into the farthest) is piecewise: the
+//! (docs/conventions.md: same-side turning points merge into the farthest) is piecewise: the
 //! gradient is that of the selected events, valid where the selection does not change.
 
-use super::variational::{Variational, DEFAULT_METHOD};
-use crate::dynamics::{Dynamics, OdeSystem};
 use crate::gait::{
     self, GaitError, GaitEvents, GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition,
     Swing, TurningPoint,
 };
+use crate::integrate::variational::{Variational, DEFAULT_METHOD};
 use crate::integrate::{
     integrate, Control, Event, EventDetector, IntegrationError, Method, Observer, Options, Stats,
     Step,
 };
+use crate::model::dynamics::{Dynamics, OdeSystem};
 
 /// An event crossed (nearly) tangentially: dg/dx . f is zero or negligible against
 /// |dg/dx| |f|, so its time does not depend smoothly on the initial state.

@@ -538,7 +538,7 @@ impl C3d {
     /// flexion, degrees per `POINT:ANGLE_UNITS`) of `LHipAngles`, `LKneeAngles`,
     /// `RHipAngles`, `RKneeAngles`, and the `Foot Strike` events per side as heel
     /// strikes.
-    pub fn measured_gait(&self) -> Result<crate::asymmetry::MeasuredGait, C3dError> {
+    pub fn measured_gait(&self) -> Result<crate::analysis::asymmetry::MeasuredGait, C3dError> {
         if let Some(units) = self
             .parameter("POINT", "ANGLE_UNITS")
             .and_then(|p| p.strings())
@@ -554,7 +554,7 @@ impl C3d {
                 });
             }
         }
-        Ok(crate::asymmetry::MeasuredGait {
+        Ok(crate::analysis::asymmetry::MeasuredGait {
             time_s: self.times(),
             left_hip_deg: self.point_component("LHipAngles", 0)?,
             left_knee_deg: self.point_component("LKneeAngles", 0)?,

@@ -9,7 +9,7 @@
 //! error lists the units that are accepted for the quantity.
 //!
 //! ```
-//! use model_core::units::{parse_angle, parse_cadence};
+//! use model_core::data::units::{parse_angle, parse_cadence};
 //! let theta = parse_angle("9deg").unwrap();
 //! assert!((theta - 9f64.to_radians()).abs() < 1e-15);
 //! let cadence = parse_cadence("84/min").unwrap(); // steps per second

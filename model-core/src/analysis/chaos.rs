@@ -1,4 +1,4 @@
-//! Chaos, tested rather than claimed (paper Section 5.2, NOTES.md item 5).
+//! Chaos, tested rather than claimed (paper Section 5.2, docs/paper-notes.md item 5).
 //!
 //! The paper reads phase curves that do not close as "an element of chaos". A
 //! quasi-periodic motion (two incommensurate mode frequencies) does not close either, so
@@ -63,9 +63,9 @@
 //! progress callback.
 //!
 //! ```
-//! use model_core::chaos::{lyapunov_max, Classification, LyapunovOptions};
-//! use model_core::models::PaperLeg;
-//! use model_core::population::{InertiaConvention, PopulationTable};
+//! use model_core::analysis::chaos::{lyapunov_max, Classification, LyapunovOptions};
+//! use model_core::model::leg::PaperLeg;
+//! use model_core::data::population::{InertiaConvention, PopulationTable};
 //!
 //! let table = PopulationTable::embedded()?;
 //! let chain = table.get("bulgarian")?.chain_parameters(InertiaConvention::Paper);
@@ -85,10 +85,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::dynamics::{Dynamics, FirstOrder, OdeSystem};
 use crate::integrate::{
     integrate, Direction, Event, EventDetector, IntegrationError, Method, Options, Stats,
 };
+use crate::model::dynamics::{Dynamics, FirstOrder, OdeSystem};
 
 /// The integrator unless the caller picks another: DOP853 with rtol = atol = 1e-10
 /// (atol in rad, rad/s, and the same units for the tangent components).

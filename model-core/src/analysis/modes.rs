@@ -11,7 +11,7 @@
 //! The paper reports a single omega and amplitude ratio r = A2/A1 (Eq. 36-38), from a
 //! shortcut described at [`paper_approximation`]; the two-segment leg has in fact a
 //! slow mode near the paper's omega and a fast mode the paper does not mention
-//! (`/work/shared/paper/NOTES.md`, item 1). [`PaperComparison`] puts the exact modes,
+//! (`docs/paper-notes.md`, item 1). [`PaperComparison`] puts the exact modes,
 //! the approximation and the printed Eq. 38 side by side.
 
 use std::f64::consts::PI;
@@ -19,9 +19,9 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::chain::{ChainParameters, ParameterError, SegmentParameters};
-use crate::dynamics::Linearisation;
-use crate::population::{InertiaConvention, PaperResults, Population, PrintedModes};
+use crate::data::population::{InertiaConvention, PaperResults, Population, PrintedModes};
+use crate::model::chain::{ChainParameters, ParameterError, SegmentParameters};
+use crate::model::dynamics::Linearisation;
 
 /// Why normal modes could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -313,7 +313,7 @@ fn two_segments(
 ///
 /// and theta_i = A_i exp(i omega t) turns the accelerations into -omega^2 A_i. The
 /// paper then puts A2 = A1 in the acceleration (omega^2) terms only
-/// (NOTES.md item 1): the first equation becomes
+/// (docs/paper-notes.md item 1): the first equation becomes
 /// g (C1 m1 + L1 m2) A1 = omega^2 (I1 + m2 L1^2 + m2 L1 C2) A1, which is Eq. 36; the
 /// second becomes g m2 C2 A2 = omega^2 (m2 L1 C2 + I2) A1, which is Eq. 37's second
 /// form, and substituting Eq. 36 gives its first form. With Table 1's Bulgarian data,
@@ -326,7 +326,7 @@ fn two_segments(
 /// slow mode with omega lower by about 5 % and r higher by about 9 % for the Bulgarian
 /// data, and a fast mode (omega ~ 11 rad/s, r ~ -4) that the paper does not mention.
 /// For the other populations Eq. 38 as printed does not follow from Table 1 with this
-/// formula (NOTES.md item 2); no reading is tuned to hit them.
+/// formula (docs/paper-notes.md item 2); no reading is tuned to hit them.
 pub fn paper_approximation(chain: &ChainParameters) -> Result<PaperApproximation, ModesError> {
     let (g, s1, s2) = two_segments(chain)?;
     let (l1, m1, c1, i1) = (s1.length, s1.mass, s1.com, s1.inertia);

@@ -11,7 +11,7 @@
 //! A trial point where the residuals cannot be evaluated (say the leg no longer makes
 //! N swings) is a rejected step.
 //!
-//! The loop stops with a [`Termination`]: every |r_i| <= `tolerance` (converged); the
+//! The loop stops with a [`StopReason`]: every |r_i| <= `tolerance` (converged); the
 //! model predicts no further reduction (a constrained stationary point: the closest the
 //! constraints allow); the accepted step has become negligible; the trust radius fell
 //! below its floor (steps keep failing); the cost stopped falling over the last
@@ -140,7 +140,7 @@ pub enum Stall {
 /// How [`solve`] ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Termination {
+pub enum StopReason {
     /// Every |r_i| <= tolerance.
     Converged,
     /// No more progress; see [`Stall`].
@@ -178,7 +178,7 @@ pub struct Solution<E> {
     /// 0.5 ||r||^2.
     pub cost: f64,
     /// Why it stopped.
-    pub termination: Termination,
+    pub termination: StopReason,
     /// QP iterations (one trial evaluation each).
     pub iterations: usize,
     /// Residual evaluations, the start included (= trajectory integrations).
@@ -204,7 +204,7 @@ pub struct Solution<E> {
 
 /// Why [`solve`] could not run to a [`Solution`].
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum FitError<E> {
+pub enum TrustRegionError<E> {
     /// Inconsistent input: lengths, a fixed unknown outside its bounds, bad options.
     #[error("invalid fit input: {0}")]
     InvalidInput(String),
@@ -268,20 +268,20 @@ pub fn default_scale(constraints: &Constraints) -> Vec<f64> {
 ///
 /// The start is clipped into the box and, if it violates a row, projected onto the
 /// feasible set. Returns a [`Solution`] for every run that got going, converged or not;
-/// [`FitError`] only when it could not start or a QP failed.
+/// [`TrustRegionError`] only when it could not start or a QP failed.
 pub fn solve<R: Residuals>(
     residuals: &mut R,
     start: &[f64],
     constraints: &Constraints,
     free: &[bool],
     options: &TrustRegionOptions,
-) -> Result<Solution<R::Error>, FitError<R::Error>> {
+) -> Result<Solution<R::Error>, TrustRegionError<R::Error>> {
     let clock = Instant::now();
     let n = start.len();
-    let invalid = |s: String| Err(FitError::InvalidInput(s));
+    let invalid = |s: String| Err(TrustRegionError::InvalidInput(s));
     constraints
         .validate()
-        .map_err(|e| FitError::InvalidInput(e.to_string()))?;
+        .map_err(|e| TrustRegionError::InvalidInput(e.to_string()))?;
     if constraints.dim() != n || free.len() != n {
         return invalid(format!(
             "{n} unknowns, {} bounds, {} free flags",
@@ -319,13 +319,14 @@ pub fn solve<R: Residuals>(
         None => default_scale(constraints),
     };
 
-    let mut x = project(start, constraints, free, &scale).map_err(|error| FitError::Qp {
-        iteration: 0,
-        error,
-    })?;
+    let mut x =
+        project(start, constraints, free, &scale).map_err(|error| TrustRegionError::Qp {
+            iteration: 0,
+            error,
+        })?;
     let start_projected = x != start;
-    let (mut r, mut jac) = residuals.evaluate(&x).map_err(FitError::Residual)?;
-    check_evaluation(&r, &jac, None, n).map_err(FitError::InvalidInput)?;
+    let (mut r, mut jac) = residuals.evaluate(&x).map_err(TrustRegionError::Residual)?;
+    check_evaluation(&r, &jac, None, n).map_err(TrustRegionError::InvalidInput)?;
     let m = r.len();
     let mut evaluations = 1;
     let mut iterations = 0;
@@ -339,17 +340,17 @@ pub fn solve<R: Residuals>(
 
     let termination = loop {
         if r.iter().all(|v| v.abs() <= o.tolerance) {
-            break Termination::Converged;
+            break StopReason::Converged;
         }
         if iterations >= o.max_iterations {
-            break Termination::MaxIterations;
+            break StopReason::MaxIterations;
         }
         let trust = TrustRegion {
             radius,
             scale: &scale,
         };
         let step = gauss_newton_step(&x, &r, &jac, constraints, free, &trust).map_err(|error| {
-            FitError::Qp {
+            TrustRegionError::Qp {
                 iteration: iterations + 1,
                 error,
             }
@@ -358,7 +359,7 @@ pub fn solve<R: Residuals>(
         let pred = step.predicted_reduction;
         let progress_possible = pred > o.stationarity_tolerance * cost;
         if !progress_possible {
-            break Termination::Stalled(Stall::NoPredictedReduction);
+            break StopReason::Stalled(Stall::NoPredictedReduction);
         }
         let trial: Vec<f64> = constraints.clamp(
             &x.iter()
@@ -408,23 +409,23 @@ pub fn solve<R: Residuals>(
                 cost = ct;
                 if step.scaled_norm <= o.step_tolerance && !r.iter().all(|v| v.abs() <= o.tolerance)
                 {
-                    break Termination::Stalled(Stall::StepBelowTolerance);
+                    break StopReason::Stalled(Stall::StepBelowTolerance);
                 }
             }
             _ => rejected_steps += 1,
         }
         if radius < o.radius_floor {
-            break Termination::Stalled(Stall::RadiusBelowFloor);
+            break StopReason::Stalled(Stall::RadiusBelowFloor);
         }
         if o.progress_window > 0 && history.len() >= o.progress_window {
             let before = history[history.len() - o.progress_window].cost;
             if before - cost <= o.progress_tolerance * before {
-                break Termination::Stalled(Stall::NoProgress);
+                break StopReason::Stalled(Stall::NoProgress);
             }
         }
     };
 
-    let active = (termination != Termination::Converged).then(|| {
+    let active = (termination != StopReason::Converged).then(|| {
         let trust = TrustRegion {
             radius: o.initial_radius.max(radius),
             scale: &scale,

@@ -12,7 +12,7 @@
 //! [`GaitEvents`] directly. Measured or otherwise sampled data goes through [`Sampled`],
 //! which locates them by interpolation between samples ([`Sampled::events`]).
 //!
-//! Conventions (design.md, "Gait numbers"): angles in rad from the downward vertical,
+//! Conventions (docs/conventions.md, "Gait numbers"): angles in rad from the downward vertical,
 //! positive forward; theta1 the thigh, theta2 the shank, both absolute. A *swing* runs
 //! from one turning point to the next turning point on the other side of the vertical;
 //! consecutive turning points on the same side (wiggles of the fast mode) are merged,
@@ -534,7 +534,7 @@ pub fn swings(turning_points: &[TurningPoint], zero_crossings: &[f64]) -> Vec<Sw
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HalfPeriodDefinition {
-    /// Mean swing duration (design.md): for a periodic motion exactly half the period.
+    /// Mean swing duration (docs/conventions.md): for a periodic motion exactly half the period.
     #[default]
     Swings,
     /// Mean spacing of successive zero crossings of theta1 (the paper's reading of its
@@ -645,7 +645,7 @@ pub struct SwingRecord {
     pub step_length_m: f64,
 }
 
-/// The gait numbers of one run (design.md "Gait numbers"; paper Section 6).
+/// The gait numbers of one run (docs/conventions.md "Gait numbers"; paper Section 6).
 ///
 /// Headline numbers follow the definitions: T1/2 is the mean item duration, theta1,max
 /// the mean forward extreme, cadence = 1 / T1/2, step length per [`StepDefinition`]
@@ -881,7 +881,7 @@ pub fn gait_numbers(
 }
 
 /// Fraction of the sampled time with the knee hyperextended, theta2 > theta1
-/// (design.md "Angles", paper after Eq. 29). Between samples theta2 - theta1 is taken
+/// (docs/conventions.md "Angles", paper after Eq. 29). Between samples theta2 - theta1 is taken
 /// as linear, so a sign change contributes the exact part of its interval. Over
 /// [t_first, t_last]; dimensionless in [0, 1].
 pub fn hyperextension_fraction(

@@ -15,7 +15,7 @@ pub struct SegmentParameters {
     /// Distance C of the centre of mass from the proximal joint (m).
     pub com: f64,
     /// Moment of inertia about the proximal joint axis (kg m^2), in whatever inertia
-    /// convention produced it (see [`crate::population::InertiaConvention`]).
+    /// convention produced it (see [`crate::data::population::InertiaConvention`]).
     pub inertia: f64,
 }
 

@@ -11,8 +11,8 @@
 //! [`ChainParameters`] a model such as `PaperLeg` takes.
 //!
 //! ```
-//! use model_core::bsp::{individual_chain, BspTable, Individual, Sex};
-//! use model_core::population::InertiaConvention;
+//! use model_core::data::bsp::{individual_chain, BspTable, Individual, Sex};
+//! use model_core::data::population::InertiaConvention;
 //! let me = Individual::parse("180cm", "78kg", "male").unwrap();
 //! let chain = individual_chain(&me, BspTable::DeLeva, InertiaConvention::Rigid).unwrap();
 //! assert_eq!(chain.segments.len(), 2);
@@ -35,14 +35,14 @@
 //! medio-lateral axis) defines it; Winter's single radius about the centre of
 //! gravity does.
 //!
-//! # Inertia conventions (design.md; `/work/shared/paper/NOTES.md` item 7)
+//! # Inertia conventions (docs/conventions.md; `docs/paper-notes.md` item 7)
 //!
 //! With L the segment length, m its mass, C = c L the distance of its centre of mass
 //! from the proximal joint and r the radii of gyration as fractions of L:
 //!
 //! - [`InertiaConvention::Rigid`]: I = m (r_swing L)^2 + m C^2, the rigid-body
 //!   moment about the medio-lateral axis through the joint, with r_swing the radius
-//!   for the sagittal swing. design.md's `rigid` takes the transverse moment as the
+//!   for the sagittal swing. docs/conventions.md's `rigid` takes the transverse moment as the
 //!   mean of Ixx and Iyy because Table 1 of the paper does not say which transverse
 //!   axis is the joint axis; de Leva does, so the medio-lateral moment is used as is
 //!   (for the male thigh the two are equal; for the male shank the mean is 2.4 %
@@ -63,15 +63,15 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::chain::{ChainParameters, SegmentParameters, STANDARD_GRAVITY};
-use crate::population::{InertiaConvention, PrincipalMoments, Source};
-use crate::units::{parse_length, parse_mass, QuantityKind, UnitError};
+use crate::data::population::{InertiaConvention, PrincipalMoments, Source};
+use crate::data::units::{parse_length, parse_mass, QuantityKind, UnitError};
+use crate::model::chain::{ChainParameters, SegmentParameters, STANDARD_GRAVITY};
 
 /// `fixtures/bsp/de_leva_1996.toml`, embedded: de Leva (1996) Table 4, thigh and shank.
-pub const EMBEDDED_DE_LEVA: &str = include_str!("../../fixtures/bsp/de_leva_1996.toml");
+pub const EMBEDDED_DE_LEVA: &str = include_str!("../../../fixtures/bsp/de_leva_1996.toml");
 /// `fixtures/bsp/winter_2009.toml`, embedded: Winter (2009) Table 4.1 and Fig. 4.1,
 /// thigh and leg.
-pub const EMBEDDED_WINTER: &str = include_str!("../../fixtures/bsp/winter_2009.toml");
+pub const EMBEDDED_WINTER: &str = include_str!("../../../fixtures/bsp/winter_2009.toml");
 
 /// Accepted body heights (m), inclusive.
 pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);
@@ -417,7 +417,7 @@ impl BspReport {
 
     /// The individual as a population file (the format of
     /// `fixtures/populations.toml`, read by
-    /// [`crate::population::PopulationTable::from_toml_str`]), SI units, with one
+    /// [`crate::data::population::PopulationTable::from_toml_str`]), SI units, with one
     /// population named `name`.
     ///
     /// Only for tables with all three principal moments (de Leva); Winter gives
@@ -453,7 +453,7 @@ impl BspReport {
         out.push_str(&format!(
             "note = {}\n\n",
             toml_string(&format!(
-                "Derived by scaling the table to body height and mass. Under the rigid convention this file gives (Ixx + Iyy)/2 + m C^2, which exceeds model_core::bsp's medio-lateral rigid moment by (Ixx - Iyy)/2: {}.",
+                "Derived by scaling the table to body height and mass. Under the rigid convention this file gives (Ixx + Iyy)/2 + m C^2, which exceeds model_core::data::bsp's medio-lateral rigid moment by (Ixx - Iyy)/2: {}.",
                 differences.join(", ")
             ))
         ));

@@ -20,8 +20,8 @@
 
 use std::cell::RefCell;
 
-use crate::dynamics::{Dynamics, OdeSystem};
 use crate::integrate::{integrate, IntegrationError, Method, Observer, Options, Stats};
+use crate::model::dynamics::{Dynamics, OdeSystem};
 
 /// The integrator used for sensitivities unless the caller picks another: DOP853 with
 /// rtol = atol = 1e-10 (atol in the units of each component: rad, rad/s, and those of S).

@@ -9,12 +9,12 @@
 //! [`integrate`](crate::integrate) to [`SimulationOptions::event_time_tolerance`]
 //! (1e-12 s by default):
 //! - **turning points** of the thigh: zeros of omega1, with theta1 and theta2 there
-//!   (the input of [`gait::gait_numbers`], design.md "Gait
+//!   (the input of [`gait::gait_numbers`], docs/conventions.md "Gait
 //!   numbers", paper Section 6);
 //! - **zero crossings** of theta1 (the paper's reading of T1/2);
 //! - **knee crossings**: zeros of the flexion theta1 - theta2 with their direction, so
 //!   that the hyperextended time (theta2 > theta1, excluded by the paper after Eq. 29 but
-//!   reached by its free runs, NOTES.md item 6) is exact rather than sampled;
+//!   reached by its free runs, docs/paper-notes.md item 6) is exact rather than sampled;
 //! - under [`KneePolicy::Lock`], knee **locks** (inelastic impacts, with the energy lost)
 //!   and **unlocks** (the stop's moment falling through zero); see [`knee`] for the
 //!   mechanics.
@@ -42,8 +42,8 @@
 //! [`Progress`] to a callback.
 //!
 //! ```
-//! use model_core::models::PaperLeg;
-//! use model_core::population::{InertiaConvention, PopulationTable};
+//! use model_core::model::leg::PaperLeg;
+//! use model_core::data::population::{InertiaConvention, PopulationTable};
 //! use model_core::simulate::{simulate, SimulationOptions};
 //! use model_core::gait::GaitOptions;
 //!
@@ -66,13 +66,13 @@ use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{Dynamics, FirstOrder};
 use crate::gait::{self, GaitError, GaitEvents, GaitOptions, GaitReport, TurningPoint};
-use crate::integrate::root::locate_crossing;
 use crate::integrate::{
     integrate, Control, Direction, Event, EventDetector, EventHit, IntegrationError, Method,
     Observer, Options, Stats, Step, Termination,
 };
+use crate::model::dynamics::{Dynamics, FirstOrder};
+use crate::numeric::root::locate_crossing;
 
 pub use knee::{
     hip_angular_momentum, knee_impact, KneeImpact, KneePolicy, LockedLeg, LockedState,
@@ -419,7 +419,7 @@ impl Simulation {
         }
     }
 
-    /// The gait numbers of the run (design.md "Gait numbers", paper Section 6) with the
+    /// The gait numbers of the run (docs/conventions.md "Gait numbers", paper Section 6) with the
     /// model's L1 and L2. Needs two or more segments.
     pub fn gait_numbers(&self, options: &GaitOptions) -> Result<GaitReport, GaitError> {
         let l = |i: usize| self.segment_lengths_m.get(i).copied().unwrap_or(f64::NAN);

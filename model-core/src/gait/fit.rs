@@ -1,13 +1,13 @@
 //! The inverse problem: the initial state of the swing that produces a target step
-//! length and cadence under the model (design.md "Fitting"), or the plain statement
+//! length and cadence under the model (docs/conventions.md "Fitting"), or the plain statement
 //! that the passive leg cannot, with the closest gait it reaches and what stops it.
 //!
 //! Unknowns: x0 = (theta1, theta2, omega1, omega2) (rad, rad/s), any subset free.
 //! Residuals: the relative errors of the step length and the cadence, both computed as
 //! `limb gait --swings N` computes them (the mean over the first N complete swings,
 //! [`crate::gait`]), with exact gradients from the variational equations and the
-//! implicit-function theorem at the events ([`crate::fit::gait_sensitivities`]). Each
-//! iteration is one convex QP solved by Clarabel ([`crate::fit::solve`]) within the
+//! implicit-function theorem at the events ([`gait_sensitivities`]). Each
+//! iteration is one convex QP solved by Clarabel ([`solve`]) within the
 //! bounds and the knee row. Several starts (a deterministic spread over the box plus the
 //! user's start) run in parallel; the best result is kept.
 //!
@@ -15,12 +15,15 @@
 //! flexion theta1 - theta2 in [0, 70] deg (never hyperextended at the start), angular
 //! velocities within +-5 rad/s; theta2's own box [-90, 30] deg is the one those imply.
 
-use crate::dynamics::Dynamics;
-use crate::fit::{
-    gait_sensitivities, solve, ActiveSet, Constraints, FitError, GaitDefinitions, QpError,
-    SensitivityError, SensitivitySettings, Side, Termination, TrustRegionOptions,
+use crate::gait::sensitivity::{
+    gait_sensitivities, GaitDefinitions, SensitivityError, SensitivitySettings,
 };
 use crate::gait::{GaitOptions, GaitReport};
+use crate::model::dynamics::Dynamics;
+use crate::numeric::qp::{ActiveSet, Constraints, QpError, Side};
+use crate::numeric::trust_region::{
+    residuals_fn, solve, Solution, StopReason, TrustRegionError, TrustRegionOptions,
+};
 use crate::simulate::{simulate, KneePolicy, SimulationOptions};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
@@ -128,7 +131,7 @@ impl Default for FitOptions {
 
 /// Why a fit could not run.
 #[derive(Debug, thiserror::Error)]
-pub enum GaitFitError {
+pub enum FitError {
     /// A bad target, bound or option: names the field and the allowed range.
     #[error("{field} = {value} is out of range: {allowed}")]
     InvalidInput {
@@ -181,7 +184,7 @@ pub struct FitOutcome {
     /// See `residual_step_length`.
     pub residual_cadence: f64,
     /// Why the best start's solver stopped.
-    pub termination: Termination,
+    pub termination: StopReason,
     /// Iterations of the best start.
     pub iterations: usize,
     /// Iterations summed over all starts.
@@ -204,9 +207,9 @@ pub struct FitOutcome {
     pub warnings: Vec<String>,
 }
 
-fn check_interval(name: &str, i: &Interval) -> Result<(), GaitFitError> {
+fn check_interval(name: &str, i: &Interval) -> Result<(), FitError> {
     if !(i.lower.is_finite() && i.upper.is_finite() && i.lower < i.upper) {
-        return Err(GaitFitError::InvalidInput {
+        return Err(FitError::InvalidInput {
             field: format!("bound {name}"),
             value: i.lower,
             allowed: format!(
@@ -404,9 +407,9 @@ pub fn fit_gait<D: Dynamics + Sync>(
     start: &[f64; 4],
     bounds: &FitBounds,
     options: &FitOptions,
-) -> Result<FitOutcome, GaitFitError> {
+) -> Result<FitOutcome, FitError> {
     let bad = |field: &str, value: f64, allowed: &str| {
-        Err(GaitFitError::InvalidInput {
+        Err(FitError::InvalidInput {
             field: field.into(),
             value,
             allowed: allowed.into(),
@@ -474,7 +477,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
         .par_iter()
         .enumerate()
         .map(|(i, x0)| {
-            let mut residuals = crate::fit::residuals_fn(|x: &[f64]| {
+            let mut residuals = residuals_fn(|x: &[f64]| {
                 if lowest_reached.load(Ordering::Relaxed) < i {
                     return Err(Evaluate::Cancelled);
                 }
@@ -495,7 +498,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
     let integrations = integrations.into_inner();
     let mut total_iterations = 0;
     // The best: the first start that reached the target, else the lowest cost.
-    let mut best: Option<crate::fit::Solution<Evaluate>> = None;
+    let mut best: Option<Solution<Evaluate>> = None;
     let mut best_reached = false;
     let mut first_error = None;
     let mut reached = 0;
@@ -516,20 +519,20 @@ pub fn fit_gait<D: Dynamics + Sync>(
                     best = Some(sol);
                 }
             }
-            Err(FitError::Qp { iteration, error }) => {
-                return Err(GaitFitError::Qp { iteration, error })
+            Err(TrustRegionError::Qp { iteration, error }) => {
+                return Err(FitError::Qp { iteration, error })
             }
-            Err(FitError::Residual(Evaluate::Cancelled)) => {}
+            Err(TrustRegionError::Residual(Evaluate::Cancelled)) => {}
             Err(e) => {
                 first_error.get_or_insert_with(|| match e {
-                    FitError::Residual(inner) => inner.to_string(),
+                    TrustRegionError::Residual(inner) => inner.to_string(),
                     other => other.to_string(),
                 });
             }
         }
     }
     let Some(best) = best else {
-        return Err(GaitFitError::NoStart(first_error.unwrap_or_default()));
+        return Err(FitError::NoStart(first_error.unwrap_or_default()));
     };
     let x: [f64; 4] = [best.x[0], best.x[1], best.x[2], best.x[3]];
     let status = if best.residuals.iter().all(|r| r.abs() <= options.tolerance) {
@@ -542,7 +545,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
     // hyperextended time of that motion (of N swings' duration).
     let (achieved, hyperextension_fraction) = if options.knee == KneePolicy::Ignore {
         let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings)
-            .map_err(|e| GaitFitError::NoStart(e.to_string()))?;
+            .map_err(|e| FitError::NoStart(e.to_string()))?;
         let check = simulate(model, &x, s.t_end, &SimulationOptions::default()).ok();
         (
             s.report,
@@ -552,7 +555,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
         )
     } else {
         simulated_gait(model, &x, options, settings.t_max)
-            .map_err(|e| GaitFitError::NoStart(e.to_string()))?
+            .map_err(|e| FitError::NoStart(e.to_string()))?
     };
     let mut warnings = Vec::new();
     let spread = achieved.half_period_spread_s;

@@ -1,7 +1,7 @@
 //! Two legs of the model walking: left and right swing legs (each a [`Dynamics`] with
 //! its own parameters) turned into the joint-angle signals and gait events that the
 //! asymmetry measures of paper Section 7.2 take, so that model and measured gait go
-//! through the same analysis ([`crate::asymmetry::analyse`]).
+//! through the same analysis ([`crate::analysis::asymmetry::analyse`]).
 //!
 //! # The model's gait cycle
 //! Both legs start from the same initial state. The right leg swings half a left stride
@@ -14,14 +14,16 @@
 //!
 //! Gait events: Section 7.2.2 suggests the times of maximal thigh angle as the discrete
 //! events of the model; they stand in for heel strikes here (the forward turning points
-//! of the thigh, design.md "Gait numbers").
+//! of the thigh, docs/conventions.md "Gait numbers").
 //!
 //! Signals: hip angle = theta1 (thigh flexion from the vertical, deg) and knee flexion =
 //! theta1 - theta2 (deg), the sagittal conventions of measured gait (flexion positive).
 
-use crate::asymmetry::{step_length_asymmetry, AsymmetryError, MeasuredGait, StepLengthAsymmetry};
-use crate::dynamics::Dynamics;
+use crate::analysis::asymmetry::{
+    step_length_asymmetry, AsymmetryError, MeasuredGait, StepLengthAsymmetry,
+};
 use crate::gait::{merge_turning_points, GaitError, GaitOptions, GaitReport};
+use crate::model::dynamics::Dynamics;
 use crate::simulate::{simulate, SimulateError, Simulation, SimulationOptions};
 use serde::Serialize;
 

@@ -1,0 +1,9 @@
+//! General numerics with no notion of a leg or of time integration: dense linear
+//! algebra, root finding, and the trust-region Gauss-Newton solver with its Clarabel QP.
+//!
+//! Depends only on [`model`](crate::model) (for the system traits).
+
+pub mod linalg;
+pub mod qp;
+pub mod root;
+pub mod trust_region;
