@@ -35,7 +35,7 @@
 //! medio-lateral axis) defines it; Winter's single radius about the centre of
 //! gravity does.
 //!
-//! # Inertia conventions (docs/conventions.md; `docs/paper-notes.md` item 7)
+//! # Inertia conventions (docs/conventions.md "Inertia"; `docs/paper-notes.md` item 7)
 //!
 //! With L the segment length, m its mass, C = c L the distance of its centre of mass
 //! from the proximal joint and r the radii of gyration as fractions of L:

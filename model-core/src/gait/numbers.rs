@@ -534,7 +534,7 @@ pub fn swings(turning_points: &[TurningPoint], zero_crossings: &[f64]) -> Vec<Sw
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HalfPeriodDefinition {
-    /// Mean swing duration (docs/conventions.md): for a periodic motion exactly half the period.
+    /// Mean swing duration (docs/conventions.md "Gait numbers"): for a periodic motion exactly half the period.
     #[default]
     Swings,
     /// Mean spacing of successive zero crossings of theta1 (the paper's reading of its

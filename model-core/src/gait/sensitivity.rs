@@ -20,7 +20,7 @@
 //! ([`gait::gait_numbers`]) and differentiates them through the events that code selects:
 //! the swing durations are differences of the selected (merged) turning-point times,
 //! the amplitude the mean theta1 at the selected forward extremes, and so on. Merging
-//! (docs/conventions.md: same-side turning points merge into the farthest) is piecewise: the
+//! (docs/conventions.md "Gait numbers": same-side turning points merge into the farthest) is piecewise: the
 //! gradient is that of the selected events, valid where the selection does not change.
 
 use crate::gait::{
