@@ -1133,3 +1133,97 @@ where
         stats,
     })
 }
+
+// ---------------------------------------------------------------------------------
+// The rule of a verdict at other times, and one run analysed three ways at once
+// ---------------------------------------------------------------------------------
+
+impl Verdict {
+    /// The criterion this verdict applied.
+    pub fn criterion(&self) -> Criterion {
+        Criterion {
+            factor: self.factor,
+            reference_time_s: self.reference_time_s,
+        }
+    }
+
+    /// The threshold (1/s) of the same rule for a run of length `t` (s): the curve a
+    /// running estimate lambda(t) is compared with.
+    pub fn threshold_at(&self, t: f64) -> f64 {
+        self.criterion().threshold_per_s(t)
+    }
+
+    /// The threshold as a function of t with the rule's numbers,
+    /// `factor ln(1 + t / t_ref) / t`, e.g. `10 ln(1 + t / 1 s) / t`.
+    pub fn formula(&self) -> String {
+        format!(
+            "{} ln(1 + t / {} s) / t",
+            self.factor, self.reference_time_s
+        )
+    }
+}
+
+/// One run analysed by [`analyse_run`]: each part has its own result, so that an error
+/// can say which computation failed.
+#[derive(Clone, Debug)]
+pub struct RunAnalysis {
+    /// The maximal exponent ([`lyapunov_max`]).
+    pub report: Result<LyapunovReport, ChaosError>,
+    /// The spectrum ([`lyapunov_spectrum`]), if asked for.
+    pub spectrum: Option<Result<SpectrumReport, ChaosError>>,
+    /// The Poincare section ([`poincare_section`]), if asked for.
+    pub section: Option<Result<PoincareSection, ChaosError>>,
+}
+
+/// The maximal exponent of `model` from `x0`, and optionally its spectrum and Poincare
+/// section: three independent integrations, run in parallel (rayon).
+pub fn analyse_run<D: Dynamics + Sync>(
+    model: &D,
+    x0: &[f64],
+    options: &LyapunovOptions,
+    spectrum: bool,
+    poincare: Option<&PoincareOptions>,
+) -> RunAnalysis {
+    let ((report, spectrum), section) = rayon::join(
+        || {
+            rayon::join(
+                || lyapunov_max(model, x0, options),
+                || spectrum.then(|| lyapunov_spectrum(model, x0, options)),
+            )
+        },
+        || poincare.map(|p| poincare_section(model, x0, p)),
+    );
+    RunAnalysis {
+        report,
+        spectrum,
+        section,
+    }
+}
+
+#[cfg(test)]
+mod verdict_rule_tests {
+    use super::*;
+
+    #[test]
+    fn the_default_threshold_at_1000_s_is_the_hand_computed_value() {
+        // 10 ln(1 + 1000 / 1) / 1000 = 10 * 6.90875477931522 / 1000.
+        let v = Criterion::default().classify(0.05, 1000.0);
+        assert!((v.threshold_per_s - 0.0690875477931522).abs() < 1e-15);
+        assert_eq!(v.classification, Classification::Regular);
+        assert_eq!(
+            Criterion::default().classify(0.0691, 1000.0).classification,
+            Classification::Chaotic
+        );
+        // At 100 s: 10 ln(101) / 100 = 0.461512051684126.
+        assert!((v.threshold_at(100.0) - 0.461512051684126).abs() < 1e-14);
+        assert_eq!(v.threshold_at(1000.0), v.threshold_per_s);
+        assert_eq!(v.formula(), "10 ln(1 + t / 1 s) / t");
+        let other = Criterion {
+            factor: 5.0,
+            reference_time_s: 2.0,
+        }
+        .classify(0.0, 10.0);
+        assert_eq!(other.formula(), "5 ln(1 + t / 2 s) / t");
+        assert!((other.threshold_at(10.0) - 5.0 * 6f64.ln() / 10.0).abs() < 1e-15);
+    }
+}

@@ -371,6 +371,16 @@ pub fn parse_speed(input: &str) -> Result<f64, UnitError> {
     parse_quantity(input, QuantityKind::Speed)
 }
 
+/// Rate: per second to per minute (1.4/s -> 84/min).
+pub fn per_s_to_per_min(per_s: f64) -> f64 {
+    per_s * S_PER_MIN
+}
+
+/// Rate: per minute to per hour (84/min -> 5040/h).
+pub fn per_min_to_per_h(per_min: f64) -> f64 {
+    per_min * (S_PER_H / S_PER_MIN)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -534,5 +544,15 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn rates_per_second_minute_and_hour() {
+        assert_eq!(per_s_to_per_min(1.4), 1.4 * 60.0);
+        assert!(close(per_min_to_per_h(84.0), 5040.0));
+        assert!(close(
+            per_s_to_per_min(parse_cadence("5040/h").unwrap()),
+            84.0
+        ));
     }
 }

@@ -80,8 +80,8 @@ pub use knee::{
 };
 use output::ProgressTracker;
 pub use output::{
-    column_names, column_units, Progress, ProgressHook, SampleRow, SampleSink, SampledTrajectory,
-    SinkError,
+    column_names, column_units, csv_header, write_csv_row, Progress, ProgressHook, SampleRow,
+    SampleSink, SampledTrajectory, SinkError,
 };
 
 /// Why a simulation could not start or finish.

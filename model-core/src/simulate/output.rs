@@ -248,3 +248,57 @@ impl<'a> ProgressTracker<'a> {
         }
     }
 }
+
+/// The CSV header of a trajectory of an N-segment chain, one column per
+/// [`column_names`] with its unit as suffix (`/` as `_`, lower case), ending in a
+/// newline: `t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,energy_j` for the leg.
+pub fn csv_header(dof: usize) -> String {
+    let columns: Vec<String> = column_names(dof)
+        .iter()
+        .zip(column_units(dof))
+        .map(|(name, unit)| format!("{name}_{}", unit.replace('/', "_").to_lowercase()))
+        .collect();
+    columns.join(",") + "\n"
+}
+
+/// Writes one row in the columns of [`csv_header`], shortest round-trip decimals.
+pub fn write_csv_row(w: &mut dyn std::io::Write, row: &SampleRow<'_>) -> std::io::Result<()> {
+    let mut first = true;
+    for v in row.values() {
+        if !first {
+            w.write_all(b",")?;
+        }
+        first = false;
+        write!(w, "{v}")?;
+    }
+    w.write_all(b"\n")
+}
+
+#[cfg(test)]
+mod csv_tests {
+    use super::*;
+
+    #[test]
+    fn the_leg_header_names_every_column_with_its_unit() {
+        assert_eq!(
+            csv_header(2),
+            "t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,energy_j\n"
+        );
+    }
+
+    #[test]
+    fn a_row_has_the_columns_of_the_header() {
+        let mut out = Vec::new();
+        let row = SampleRow {
+            t: 0.01,
+            q: &[0.1, -0.2],
+            w: &[1.5, 0.0],
+            energy: -12.25,
+        };
+        write_csv_row(&mut out, &row).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "0.01,0.1,-0.2,1.5,0,-12.25\n"
+        );
+    }
+}

@@ -1,0 +1,16 @@
+//! The paper's study as limb reproduces it: every computation behind `limb reproduce`,
+//! with its results and its verdicts as typed data; rendering them (Markdown, SVG,
+//! JSON) is the CLI's business.
+//!
+//! - [`verdict`]: when a recomputed number agrees with a printed one, and what the
+//!   chaos test says about the paper's claim;
+//! - [`reproduction`]: Table 1, the modes, Figures 3-5 and Section 6 recomputed, as one
+//!   [`Reproduction`] built from named steps;
+//! - [`chaos_test`]: the maximal Lyapunov exponent of the paper's Figure 4 and 5 states
+//!   and of a positive control (Section 5.2, docs/paper-notes.md item 5).
+
+pub mod chaos_test;
+pub mod reproduction;
+pub mod verdict;
+
+pub use reproduction::{reproduce, Reproduction, StudyError};
