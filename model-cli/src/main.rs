@@ -6,6 +6,7 @@ mod data;
 mod error;
 mod output;
 mod plot;
+mod render;
 
 use clap::{Parser, Subcommand};
 use error::{CliError, EXIT_OK};

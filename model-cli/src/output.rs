@@ -67,8 +67,3 @@ pub fn json_text<T: serde::Serialize>(value: &T) -> CliResult<String> {
         .map(|s| s + "\n")
         .map_err(|e| CliError::failure(format!("cannot encode JSON: {e}")))
 }
-
-/// Relative difference as a signed percentage, e.g. `+0.04 %`.
-pub fn percent(x: f64) -> String {
-    format!("{:+.2} %", 100.0 * x)
-}

@@ -5,6 +5,7 @@
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, print_stdout};
+use crate::render;
 use clap::{Args, ValueEnum};
 use model_core::analysis::asymmetry::{
     analyse, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait, PdInterpretation,
@@ -77,7 +78,14 @@ pub struct AsymmetryArgs {
     pub json: bool,
 }
 
-fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymmetry, String)> {
+/// Where the gait of `limb asymmetry` comes from, in words for the report and for the
+/// JSON's `source` (which keeps the timing's Debug name: the contract).
+struct Source {
+    text: String,
+    json: String,
+}
+
+fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymmetry, Source)> {
     if !(args.right_scale.is_finite() && args.right_scale > 0.0) {
         return Err(CliError::input(format!(
             "--right-scale must be a positive number, got {}",
@@ -118,10 +126,16 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
     };
     let walk = bilateral_gait(&left, &right, &x0, &options)
         .map_err(|e| CliError::failure(e.to_string()))?;
-    let source = format!(
-        "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({:?}), right leg starts {:.2} s later",
-        args.left, right_name, args.right_scale, conv.as_str(), walk.right_clock_scale, options.timing, walk.right_delay_s
-    );
+    let describe = |timing: &str| {
+        format!(
+            "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({timing}), right leg starts {:.2} s later",
+            args.left, right_name, args.right_scale, conv.as_str(), walk.right_clock_scale, walk.right_delay_s
+        )
+    };
+    let source = Source {
+        text: describe(render::timing(options.timing)),
+        json: describe(&format!("{:?}", options.timing)),
+    };
     Ok((walk.gait, walk.step_lengths, source))
 }
 
@@ -167,8 +181,10 @@ fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(Measur
 
 fn reading(r: &PdInterpretation) -> String {
     format!(
-        "{:?}, {:?} (PD - 0.5 = {:+.4})",
-        r.class, r.lead, r.deviation
+        "{}, {} (PD - 0.5 = {:+.4})",
+        render::pd_class(r.class),
+        render::lead(r.lead),
+        r.deviation
     )
 }
 
@@ -194,7 +210,7 @@ fn joint_text(name: &str, j: &JointPhase) -> String {
     s
 }
 
-fn render(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymmetry>) -> String {
+fn report_text(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymmetry>) -> String {
     let mut s = format!("Left/right asymmetry (paper Section 7.2)\n{source}\nstrides: {} ({})\nstride time: {:.4} +- {:.4} s\nstatistics: {}\n\n", r.strides, r.stride_segmentation, r.stride_time_s.mean, r.stride_time_s.sd, r.statistics);
     s.push_str(&format!(
         "PD from heel-strike timing (t_HS,R - t_HS,L)/T_stride: {:.4} +- {:.4}  -> {}\n",
@@ -216,7 +232,11 @@ pub fn run(args: &AsymmetryArgs) -> CliResult {
     let (gait, steps, source) = match &args.measured {
         Some(path) => {
             let (g, src) = measured(path, &args.heel_strikes)?;
-            (g, None, src)
+            let source = Source {
+                text: src.clone(),
+                json: src,
+            };
+            (g, None, source)
         }
         None => {
             let (g, st, src) = model_walk(args)?;
@@ -237,8 +257,8 @@ pub fn run(args: &AsymmetryArgs) -> CliResult {
             }
             None => serde_json::json!({"left": null, "right": null}),
         };
-        v["source"] = serde_json::Value::String(source);
+        v["source"] = serde_json::Value::String(source.json);
         return print_stdout(&json_text(&v)?);
     }
-    print_stdout(&render(&source, &report, steps.as_ref()))
+    print_stdout(&report_text(&source.text, &report, steps.as_ref()))
 }

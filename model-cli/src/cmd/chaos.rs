@@ -14,11 +14,12 @@ use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
+use crate::render::method_text;
 use clap::builder::ArgPredicate;
 use clap::Args;
 use model_core::analysis::chaos::{
-    lyapunov_max, lyapunov_spectrum, lyapunov_sweep, poincare_section, ChaosError, LyapunovOptions,
-    LyapunovReport, PoincareOptions, PoincareSection, SpectrumReport, SweepOptions, SweepReport,
+    analyse_run, lyapunov_sweep, ChaosError, Classification, LyapunovOptions, LyapunovReport,
+    PoincareOptions, PoincareSection, SpectrumReport, SweepOptions, SweepReport,
 };
 use model_core::data::units;
 use model_core::integrate::Method;
@@ -181,20 +182,6 @@ fn chaos_error(context: &str, e: ChaosError) -> CliError {
     }
 }
 
-/// The tolerances or step of a method, for the table.
-pub fn method_text(m: &Method) -> String {
-    match m {
-        Method::Dopri5 { rtol, atol } | Method::Dop853 { rtol, atol } => {
-            format!("{} at rtol {rtol:e}, atol {atol:e}", m.name())
-        }
-        Method::Rk4 { step }
-        | Method::Gauss2 { step }
-        | Method::Gauss3 { step }
-        | Method::Dopri5Fixed { step }
-        | Method::Dop853Fixed { step } => format!("{} with step {step} s", m.name()),
-    }
-}
-
 /// The JSON of a single run: the contract's fields (`lyapunov_max_per_s`,
 /// `classification`, `t_end_s`, ...) from the report, then the leg and the extras.
 #[derive(Serialize)]
@@ -235,36 +222,18 @@ fn options(inputs: &Inputs) -> LyapunovOptions {
         .with_method(inputs.method)
 }
 
-/// The result of a scoped thread, its panic passed on.
-fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    handle
-        .join()
-        .unwrap_or_else(|p| std::panic::resume_unwind(p))
-}
-
 fn run_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult {
     let leg = &inputs.setup.leg;
     let x0 = inputs.setup.x0;
     let opts = options(inputs);
-    let started = Instant::now();
-    // The three integrations are independent: run them side by side.
-    let (report, spectrum, section) = std::thread::scope(|s| {
-        let spectrum = args
-            .spectrum
-            .then(|| s.spawn(|| lyapunov_spectrum(leg, &x0, &opts)));
-        let section = args.poincare.as_ref().map(|_| {
-            s.spawn(|| {
-                let popts = PoincareOptions {
-                    t_end_s: inputs.setup.t_end,
-                    method: inputs.method,
-                    ..PoincareOptions::default()
-                };
-                poincare_section(leg, &x0, &popts)
-            })
-        });
-        let report = lyapunov_max(leg, &x0, &opts);
-        (report, spectrum.map(join), section.map(join))
+    let poincare = args.poincare.as_ref().map(|_| PoincareOptions {
+        t_end_s: inputs.setup.t_end,
+        method: inputs.method,
+        ..PoincareOptions::default()
     });
+    let started = Instant::now();
+    let analysis = analyse_run(leg, &x0, &opts, args.spectrum, poincare.as_ref());
+    let (report, spectrum, section) = (analysis.report, analysis.spectrum, analysis.section);
     let report = report.map_err(|e| chaos_error("the Lyapunov exponent", e))?;
     let spectrum = spectrum
         .transpose()
@@ -357,10 +326,9 @@ pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
         format!(
             "{}: lambda_max {} the threshold {:.4e} 1/s = {} * ln(1 + {} s / {} s) / {} s",
             r.classification,
-            if r.lyapunov_max_per_s > r.threshold_per_s {
-                "above"
-            } else {
-                "at or below"
+            match r.classification {
+                Classification::Chaotic => "above",
+                Classification::Regular => "at or below",
             },
             r.threshold_per_s,
             v.factor,
@@ -463,11 +431,7 @@ fn render_spectrum(sp: &SpectrumReport) -> String {
 fn running_plot(label: &str, r: &LyapunovReport) -> CliResult<String> {
     let t: Vec<f64> = r.running.iter().map(|e| e.t_s).collect();
     let lambda: Vec<f64> = r.running.iter().map(|e| e.lyapunov_per_s).collect();
-    let c = &r.criterion;
-    let threshold: Vec<f64> = t
-        .iter()
-        .map(|&t| c.factor * (t / c.reference_time_s).ln_1p() / t)
-        .collect();
+    let threshold: Vec<f64> = t.iter().map(|&t| r.criterion.threshold_at(t)).collect();
     // The threshold is huge at small t; start its curve where it is within view.
     let top = lambda.iter().fold(0.0f64, |m, &l| m.max(l.abs())) * 1.5;
     let first = threshold
@@ -490,7 +454,7 @@ fn running_plot(label: &str, r: &LyapunovReport) -> CliResult<String> {
                 y: &lambda,
             },
             Series {
-                label: "threshold 10 ln(1 + t / 1 s) / t",
+                label: &format!("threshold {}", r.criterion.formula()),
                 x: &t[first..],
                 y: &threshold[first..],
             },
@@ -616,7 +580,7 @@ fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
     let chaotic = report
         .sweep
         .iter()
-        .filter(|r| r.classification == model_core::analysis::chaos::Classification::Chaotic)
+        .filter(|r| r.classification == Classification::Chaotic)
         .count();
     let _ = writeln!(
         s,

@@ -6,6 +6,7 @@ use crate::cmd::gait::{HalfPeriodName, StepName};
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_UNREACHABLE};
 use crate::output::{json_text, print_stdout};
+use crate::render::stop_reason;
 use clap::Args;
 use model_core::data::units;
 use model_core::gait::fit::{
@@ -159,21 +160,10 @@ struct Residuals {
 pub fn run(args: &FitArgs) -> CliResult<i32> {
     let step = units::parse_length(&args.step_length)
         .map_err(|e| CliError::input(format!("--step-length: {e}")))?;
-    let cadence = units::parse_cadence(&args.cadence)
-        .map_err(|e| CliError::input(format!("--cadence: {e}")))?
-        * 60.0;
-    if !(step > 0.0) {
-        return Err(CliError::input(format!(
-            "--step-length must be positive, got {}",
-            args.step_length
-        )));
-    }
-    if !(cadence > 0.0) {
-        return Err(CliError::input(format!(
-            "--cadence must be positive, got {}",
-            args.cadence
-        )));
-    }
+    let cadence = units::per_s_to_per_min(
+        units::parse_cadence(&args.cadence)
+            .map_err(|e| CliError::input(format!("--cadence: {e}")))?,
+    );
     let target = GaitTarget {
         step_length_m: step,
         cadence_steps_per_min: cadence,
@@ -193,18 +183,6 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
             })?;
             free[i] = true;
         }
-    }
-    if args.swings == 0 {
-        return Err(CliError::input("--swings must be at least 1"));
-    }
-    if args.starts == 0 {
-        return Err(CliError::input("--starts must be at least 1"));
-    }
-    if !(args.tol > 0.0 && args.tol.is_finite()) {
-        return Err(CliError::input(format!(
-            "--tol must be a positive number, got {}",
-            args.tol
-        )));
     }
     let start =
         crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
@@ -265,6 +243,7 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
             total_iterations: outcome.total_iterations,
             starts: outcome.starts,
             starts_reached: outcome.starts_reached,
+            // The JSON contract keeps the variant's Debug name (e.g. `Converged`).
             termination: format!("{:?}", outcome.termination),
             blocking: &outcome.blocking,
             hyperextension_fraction: outcome.hyperextension_fraction,
@@ -300,11 +279,11 @@ fn render(
     let a = &o.achieved;
     let mut s = format!(
         "Fit of the swing's initial state: {population}, inertia {inertia}, gait over the first {} swings\ntarget: step length {:.4} m, cadence {:.3} steps/min ({:.0} steps/h)\n\n",
-        options.swings, target.step_length_m, target.cadence_steps_per_min, target.cadence_steps_per_min * 60.0
+        options.swings, target.step_length_m, target.cadence_steps_per_min, units::per_min_to_per_h(target.cadence_steps_per_min)
     );
     match o.status {
         FitStatus::Reached => s.push_str(&format!("status: reached (both relative residuals below {:e})\n", options.tolerance)),
-        FitStatus::Unreachable => s.push_str(&format!("status: unreachable: the passive leg does not make this gait within the bounds; the closest gait found is below ({:?})\n", o.termination)),
+        FitStatus::Unreachable => s.push_str(&format!("status: unreachable: the passive leg does not make this gait within the bounds; the closest gait found is below ({})\n", stop_reason(&o.termination))),
     }
     s.push_str(&format!(
         "initial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {:.6} rad/s, omega2 = {:.6} rad/s\n",

@@ -4,11 +4,13 @@
 
 use crate::data::{leg, select, DataArgs};
 use crate::error::CliResult;
-use crate::output::{json_text, percent, print_stdout};
+use crate::output::{json_text, print_stdout};
+use crate::render::{percent, quantity};
 use clap::Args;
 use model_core::analysis::modes::{residual, PaperComparison};
 use model_core::data::population::{InertiaConvention, PaperResults};
 use model_core::model::leg::PaperLeg;
+use model_core::study::verdict::modes_reproduced;
 use model_core::Dynamics;
 use serde::Serialize;
 
@@ -83,9 +85,6 @@ struct JsonIndividual {
     sagittal_swing_radius: &'static str,
 }
 
-/// The tolerance within which the paper's approximation counts as reproducing Eq. 38.
-const REPRODUCED: f64 = 1e-3;
-
 fn omega_r(omega: f64, r: f64) -> OmegaR {
     OmegaR {
         omega_rad_s: omega,
@@ -154,10 +153,7 @@ pub fn run(args: &ModesArgs) -> CliResult {
                         .map(|d| omega_r(d.omega, d.r)),
                     exact_vs_printed: c.exact_vs_printed.as_ref().map(|d| omega_r(d.omega, d.r)),
                 },
-                printed_reproduced: c
-                    .approximation_vs_printed
-                    .as_ref()
-                    .map(|d| d.omega.abs() <= REPRODUCED && d.r.abs() <= REPRODUCED),
+                printed_reproduced: c.approximation_vs_printed.as_ref().map(modes_reproduced),
             })
             .collect();
         let individual = match args.data.individual()? {
@@ -184,8 +180,8 @@ pub fn run(args: &ModesArgs) -> CliResult {
     if let Some((ind, t)) = args.data.individual()? {
         text.push_str(&format!(
             "\nindividual: height {} m, mass {} kg, {}, body-segment parameters from {} ({}).\n{}\n",
-            ind.height_m,
-            ind.mass_kg,
+            quantity(ind.height_m, 4),
+            quantity(ind.mass_kg, 3),
             ind.sex,
             t.as_str(),
             model_core::data::bsp::individual_report(&ind, t).map_err(|e| crate::error::CliError::input(e.to_string()))?.citation,
@@ -245,7 +241,7 @@ pub fn table(cmps: &[PaperComparison], gravity: &[f64], convention: InertiaConve
             percent(d.r)
         ));
         if let Some(d) = &c.approximation_vs_printed {
-            let verdict = if d.omega.abs() <= REPRODUCED && d.r.abs() <= REPRODUCED {
+            let verdict = if modes_reproduced(d) {
                 "reproduced to 0.1 %".to_string()
             } else {
                 "NOT reproduced from Table 1 (see docs/paper-notes.md item 2); nothing is tuned"

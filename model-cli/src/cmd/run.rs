@@ -133,8 +133,8 @@ impl RunArgs {
         let adaptive = matches!(self.method, MethodName::Dopri5 | MethodName::Dop853);
         if adaptive && self.step.is_some() {
             return Err(CliError::input(format!(
-                "--step applies to the fixed-step methods (rk4, gauss, gauss3); {:?} controls its step by --rtol and --atol",
-                self.method
+                "--step applies to the fixed-step methods (rk4, gauss, gauss3); {} controls its step by --rtol and --atol",
+                self.method.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default()
             )));
         }
         let step = match &self.step {

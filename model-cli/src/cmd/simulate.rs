@@ -8,7 +8,10 @@ use crate::output::write_atomic_with;
 use crate::plot::trajectory_figure;
 use clap::{Args, ValueEnum};
 use model_core::data::units;
-use model_core::simulate::{simulate_with, SampleRow, SampleSink, SampledTrajectory, Simulation};
+use model_core::simulate::{
+    csv_header, simulate_with, write_csv_row, SampleRow, SampleSink, SampledTrajectory, Simulation,
+};
+use model_core::Dynamics;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -55,16 +58,6 @@ fn format_of(args: &SimulateArgs) -> CliResult<TrajectoryFormat> {
     }
 }
 
-const CSV_HEADER: &str = "t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,energy_j\n";
-
-fn csv_row(w: &mut dyn Write, row: &SampleRow<'_>) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "{},{},{},{},{},{}",
-        row.t, row.q[0], row.q[1], row.w[0], row.w[1], row.energy
-    )
-}
-
 fn write_json(w: &mut dyn Write, s: &SampledTrajectory) -> std::io::Result<()> {
     serde_json::to_writer(&mut *w, s).map_err(std::io::Error::other)?;
     w.write_all(b"\n")
@@ -83,7 +76,7 @@ fn run_streaming(
     let keep = format == TrajectoryFormat::Json || args.plot.is_some();
     let mut kept = SampledTrajectory::new(2);
     if format == TrajectoryFormat::Csv {
-        w.write_all(CSV_HEADER.as_bytes())
+        w.write_all(csv_header(setup.leg.dof()).as_bytes())
             .map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
     }
     let mut sink = |row: &SampleRow<'_>| -> Result<(), model_core::simulate::SinkError> {
@@ -91,7 +84,7 @@ fn run_streaming(
             kept.sample(row)?;
         }
         if format == TrajectoryFormat::Csv {
-            csv_row(w, row)?;
+            write_csv_row(w, row)?;
         }
         Ok(())
     };

@@ -1,0 +1,77 @@
+//! `limb reproduce`: the paper's study end to end, for all four populations and both
+//! inertia conventions, as a self-contained Markdown report with SVG figures and a JSON
+//! file of every number in it. The study itself, its numbers and its verdicts, is
+//! `model_core::study`; this command renders it and writes the files.
+
+mod json;
+mod markdown;
+
+use crate::error::{CliError, CliResult};
+use crate::output::{json_text, write_atomic};
+use clap::Args;
+use model_core::study::{reproduce, Reproduction, StudyError};
+use std::path::PathBuf;
+
+/// Arguments of `limb reproduce`.
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// Directory for the report (created if missing): report.md, report.json, figures/.
+    #[arg(long, default_value = "report")]
+    pub out_dir: PathBuf,
+}
+
+/// The rendered report: Markdown, the report.json data, figures as (file name, svg).
+pub struct Report {
+    pub markdown: String,
+    pub data: json::ReportData,
+    pub figures: Vec<(String, String)>,
+}
+
+impl From<StudyError> for CliError {
+    fn from(e: StudyError) -> Self {
+        match e {
+            StudyError::Population(_) | StudyError::Parameter(_) => CliError::input(e.to_string()),
+            _ => CliError::failure(e.to_string()),
+        }
+    }
+}
+
+/// Renders a reproduction: the figures first (the Markdown links them), then the text
+/// and the JSON.
+pub fn render(study: &Reproduction) -> CliResult<Report> {
+    let figures = markdown::figures(study)?;
+    Ok(Report {
+        markdown: markdown::report(study),
+        data: json::report_data(study),
+        figures,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: &ReproduceArgs) -> CliResult {
+    let started = std::time::Instant::now();
+    let report = render(&reproduce()?)?;
+    let dir = &args.out_dir;
+    std::fs::create_dir_all(dir.join("figures")).map_err(|e| {
+        CliError::input(format!(
+            "cannot create the report directory {}: {e}",
+            dir.display()
+        ))
+    })?;
+    for (name, svg) in &report.figures {
+        write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    write_atomic(
+        &dir.join("report.json"),
+        json_text(&report.data)?.as_bytes(),
+    )?;
+    let path = dir.join("report.md");
+    write_atomic(&path, report.markdown.as_bytes())?;
+    println!(
+        "limb: wrote {} ({} figures, report.json) in {:.2} s",
+        path.display(),
+        report.figures.len(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
