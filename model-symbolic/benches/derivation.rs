@@ -2,7 +2,7 @@
 //! programs, and printing the equations, for the paper's leg and a five-segment chain.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_symbolic::{codegen, derive, equations, ChainSpec};
+use model_symbolic::{compile, derive, equations, ChainSpec};
 
 fn expansion(c: &mut Criterion) {
     for n in [2, 3, 5] {
@@ -10,7 +10,7 @@ fn expansion(c: &mut Criterion) {
         c.bench_function(&format!("expand_{n}_segments"), |b| {
             b.iter(|| {
                 let mech = derive(&spec);
-                let program = codegen::build_program(&mech);
+                let program = compile::build_programs(&mech);
                 let eqs = equations::printed_equations(&mech);
                 (program.prelude.len(), eqs.len())
             })

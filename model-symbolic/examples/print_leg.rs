@@ -1,7 +1,7 @@
 //! Prints the derivation of an N-segment chain (default 2) with the time it takes:
 //! `cargo run -p model-symbolic --example print_leg [N]`.
 
-use model_symbolic::{codegen, derive, equations, ChainSpec};
+use model_symbolic::{compile, derive, equations, ChainSpec};
 
 fn main() {
     let n: usize = std::env::args()
@@ -11,7 +11,7 @@ fn main() {
     let spec = ChainSpec::generic(n);
     let t = std::time::Instant::now();
     let m = derive(&spec);
-    let prog = codegen::build_program(&m);
+    let prog = compile::build_programs(&m);
     let eqs = equations::printed_equations(&m);
     let dt = t.elapsed();
     print!("{}", equations::render_text(&eqs));
@@ -20,7 +20,7 @@ fn main() {
         dt,
         prog.prelude.len()
     );
-    for f in &prog.functions {
+    for f in prog.functions() {
         eprintln!("{}: {} ops, {} trig", f.name, f.body.len(), f.trig_count());
     }
 }

@@ -2,17 +2,20 @@
 //!
 //! The pipeline is [`mechanics::derive`] (a [`mechanics::ChainSpec`] to K, V, L, H, the
 //! Euler-Lagrange equations, M(q), the explicit accelerations, the Jacobian and the
-//! linearisation), [`print`] (canonical text and LaTeX), and [`codegen::build_program`]
-//! (straight-line programs that the macro emits as Rust, or that run interpreted).
+//! linearisation), [`print`] (canonical text and LaTeX), and [`compile::build_programs`]
+//! (the [`program::ModelPrograms`]: straight-line programs, [`lower`]ed from the
+//! expressions, that the macro emits as Rust or that [`interpret`] runs).
 
 pub mod calculus;
-pub mod codegen;
+pub mod compile;
 pub mod equations;
 pub mod expr;
+pub mod interpret;
 pub mod lower;
 pub mod mechanics;
 pub mod num;
 pub mod print;
+pub mod program;
 pub mod simplify;
 
 pub use expr::{Expr, Symbol, SymbolKind};

@@ -1,61 +1,15 @@
-//! Lowering expressions to straight-line programs with shared subexpressions.
+//! Lowering expressions to straight-line code with shared subexpressions.
 //!
-//! A [`ModelProgram`] has one *prelude*, the values that depend on parameters only
-//! (computed once when a model is built), and several *functions* (accelerations,
-//! Jacobian, energy, ...) whose bodies compute each distinct subexpression once: equal
-//! operations on equal operands are numbered once (value numbering), so for example
-//! `sin(theta1)` is evaluated a single time however many terms use it. The macro turns
-//! a program into Rust code; [`ModelProgram::eval`] interprets it at runtime.
+//! Functions are lowered one after another against one shared prelude ([`Lowering`]):
+//! an operation whose operands depend on parameters only goes into the prelude (computed
+//! once when a model is built), the others into the function's body. Equal operations on
+//! equal operands are numbered once (value numbering), so for example `sin(theta1)` is
+//! evaluated a single time however many terms use it, and a parameter product used by
+//! several functions is computed once. The types produced are in [`crate::program`].
 
 use crate::expr::{Expr, Node, Symbol, SymbolKind};
+use crate::program::{Function, Input, Op, Value};
 use std::collections::{BTreeMap, HashMap};
-
-/// A value: computed in the prelude, or in the current function's body.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Value {
-    /// Index into the prelude.
-    Pre(usize),
-    /// Index into the function body.
-    Local(usize),
-}
-
-/// An input of a function body.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
-pub enum Input {
-    /// theta_i.
-    Coordinate(usize),
-    /// omega_i.
-    Velocity(usize),
-    /// p_i.
-    Momentum(usize),
-    /// theta_i''.
-    Acceleration(usize),
-}
-
-/// One operation.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Op {
-    /// A constant.
-    Const(f64),
-    /// A model parameter (prelude only).
-    Param(String),
-    /// A state input (bodies only).
-    Input(Input),
-    /// a + b.
-    Add(Value, Value),
-    /// a - b.
-    Sub(Value, Value),
-    /// a * b.
-    Mul(Value, Value),
-    /// a / b.
-    Div(Value, Value),
-    /// -a.
-    Neg(Value),
-    /// sin a.
-    Sin(Value),
-    /// cos a.
-    Cos(Value),
-}
 
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 enum OpKey {
@@ -88,48 +42,24 @@ fn key_of(op: &Op) -> OpKey {
     }
 }
 
-/// A function: a body of operations and its named outputs.
+/// The prelude shared by the functions lowered so far.
 #[derive(Clone, Debug, Default)]
-pub struct Function {
-    /// Name (e.g. `accelerations`).
-    pub name: String,
-    /// Operations, in order; operands refer to the prelude or earlier body entries.
-    pub body: Vec<Op>,
-    /// Output values, in order.
-    pub outputs: Vec<Value>,
-}
-
-impl Function {
-    /// Number of sine and cosine evaluations in the body.
-    pub fn trig_count(&self) -> usize {
-        self.body
-            .iter()
-            .filter(|op| matches!(op, Op::Sin(_) | Op::Cos(_)))
-            .count()
-    }
-}
-
-/// A model's prelude and functions.
-#[derive(Clone, Debug, Default)]
-pub struct ModelProgram {
-    /// Parameter-only values, computed once per parameter set.
-    pub prelude: Vec<Op>,
-    /// The functions.
-    pub functions: Vec<Function>,
+pub struct Lowering {
+    prelude: Vec<Op>,
     prelude_keys: HashMap<OpKey, usize>,
 }
 
-/// Builds one function body against the shared prelude.
+/// Lowers one function body against the shared prelude.
 pub struct FunctionBuilder<'a> {
-    program: &'a mut ModelProgram,
+    shared: &'a mut Lowering,
     definitions: &'a HashMap<Symbol, Expr>,
     function: Function,
     keys: HashMap<OpKey, usize>,
     memo: HashMap<Expr, Value>,
 }
 
-impl ModelProgram {
-    /// An empty program.
+impl Lowering {
+    /// An empty prelude.
     pub fn new() -> Self {
         Self::default()
     }
@@ -141,7 +71,7 @@ impl ModelProgram {
         definitions: &'a HashMap<Symbol, Expr>,
     ) -> FunctionBuilder<'a> {
         FunctionBuilder {
-            program: self,
+            shared: self,
             definitions,
             function: Function {
                 name: name.to_string(),
@@ -152,77 +82,9 @@ impl ModelProgram {
         }
     }
 
-    /// The function called `name`.
-    pub fn get(&self, name: &str) -> Option<&Function> {
-        self.functions.iter().find(|f| f.name == name)
-    }
-
-    /// Evaluates the prelude for the given parameter values (by name).
-    pub fn eval_prelude(&self, param: &dyn Fn(&str) -> f64) -> Vec<f64> {
-        let mut vals: Vec<f64> = Vec::with_capacity(self.prelude.len());
-        for op in &self.prelude {
-            let v = eval_op(
-                op,
-                &vals,
-                &[],
-                &|i| unreachable!("the prelude has no state inputs: {i:?}"),
-                param,
-            );
-            vals.push(v);
-        }
-        vals
-    }
-
-    /// Interprets function `name` with a prelude from [`ModelProgram::eval_prelude`]
-    /// and the state inputs; returns its outputs.
-    pub fn eval(
-        &self,
-        name: &str,
-        prelude: &[f64],
-        input: &dyn Fn(&Input) -> f64,
-    ) -> Option<Vec<f64>> {
-        let f = self.get(name)?;
-        let mut vals: Vec<f64> = Vec::with_capacity(f.body.len());
-        for op in &f.body {
-            let v = eval_op(op, prelude, &vals, input, &|p| {
-                panic!("parameter {p} outside the prelude")
-            });
-            vals.push(v);
-        }
-        Some(
-            f.outputs
-                .iter()
-                .map(|v| match v {
-                    Value::Pre(i) => prelude[*i],
-                    Value::Local(i) => vals[*i],
-                })
-                .collect(),
-        )
-    }
-}
-
-fn eval_op(
-    op: &Op,
-    pre: &[f64],
-    local: &[f64],
-    input: &dyn Fn(&Input) -> f64,
-    param: &dyn Fn(&str) -> f64,
-) -> f64 {
-    let get = |v: &Value| match v {
-        Value::Pre(i) => pre[*i],
-        Value::Local(i) => local[*i],
-    };
-    match op {
-        Op::Const(x) => *x,
-        Op::Param(p) => param(p),
-        Op::Input(i) => input(i),
-        Op::Add(a, b) => get(a) + get(b),
-        Op::Sub(a, b) => get(a) - get(b),
-        Op::Mul(a, b) => get(a) * get(b),
-        Op::Div(a, b) => get(a) / get(b),
-        Op::Neg(a) => -get(a),
-        Op::Sin(a) => get(a).sin(),
-        Op::Cos(a) => get(a).cos(),
+    /// The prelude, once every function is lowered.
+    pub fn into_prelude(self) -> Vec<Op> {
+        self.prelude
     }
 }
 
@@ -238,12 +100,12 @@ impl FunctionBuilder<'_> {
         };
         let key = key_of(&op);
         if operands_in_prelude {
-            if let Some(&i) = self.program.prelude_keys.get(&key) {
+            if let Some(&i) = self.shared.prelude_keys.get(&key) {
                 return Value::Pre(i);
             }
-            self.program.prelude.push(op);
-            let i = self.program.prelude.len() - 1;
-            self.program.prelude_keys.insert(key, i);
+            self.shared.prelude.push(op);
+            let i = self.shared.prelude.len() - 1;
+            self.shared.prelude_keys.insert(key, i);
             Value::Pre(i)
         } else {
             if let Some(&i) = self.keys.get(&key) {
@@ -379,7 +241,7 @@ impl FunctionBuilder<'_> {
 
     fn const_value(&self, v: Value) -> Option<f64> {
         match v {
-            Value::Pre(i) => match self.program.prelude[i] {
+            Value::Pre(i) => match self.shared.prelude[i] {
                 Op::Const(x) => Some(x),
                 _ => None,
             },
@@ -454,9 +316,9 @@ impl FunctionBuilder<'_> {
         self.function.outputs.push(v);
     }
 
-    /// Finishes the function and adds it to the program.
-    pub fn finish(self) {
-        self.program.functions.push(self.function);
+    /// Finishes the function; its prelude values stay in the shared [`Lowering`].
+    pub fn finish(self) -> Function {
+        self.function
     }
 }
 

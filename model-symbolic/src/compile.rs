@@ -1,0 +1,310 @@
+//! From derived mechanics to the [`ModelPrograms`] a generated model runs.
+//!
+//! Each function's outputs are lowered in the order of its layout (see
+//! [`crate::program`]); the functions are lowered in a fixed order (explicit
+//! accelerations and Jacobian, mass and forces, Jacobian parts, energies,
+//! linearisation, lengths, gravity), which fixes the numbering of the shared prelude and
+//! so the generated code, operation for operation.
+
+use crate::expr::Expr;
+use crate::lower::{FunctionBuilder, Lowering};
+use crate::mechanics::Mechanics;
+use crate::program::{
+    ExplicitJacobianLayout, ExplicitPrograms, Function, JacobianPartsLayout, LinearisationLayout,
+    MassForcesLayout, ModelPrograms, PerSegmentLayout, Program, ScalarLayout,
+};
+
+/// The number of segments up to which accelerations are generated in explicit form.
+pub const MAX_EXPLICIT_DOF: usize = 2;
+
+/// Lowers `entries` (each with its position) as the outputs of a function whose layout
+/// has `len` positions, in the order of the positions.
+fn outputs_at<'e>(
+    mut f: FunctionBuilder<'_>,
+    len: usize,
+    entries: impl IntoIterator<Item = (usize, &'e Expr)>,
+) -> Function {
+    let mut slots: Vec<Option<&Expr>> = vec![None; len];
+    for (at, e) in entries {
+        assert!(slots[at].is_none(), "output {at} given twice");
+        slots[at] = Some(e);
+    }
+    for (at, e) in slots.into_iter().enumerate() {
+        f.output(e.unwrap_or_else(|| panic!("output {at} not given")));
+    }
+    f.finish()
+}
+
+/// All (i, j) with i, j < n, row by row.
+fn square(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
+    (0..n).flat_map(move |i| (0..n).map(move |j| (i, j)))
+}
+
+/// Builds the programs of all functions of a model.
+pub fn build_programs(mech: &Mechanics) -> ModelPrograms {
+    let defs = mech.definitions();
+    let n = mech.dof;
+    let mut lowering = Lowering::new();
+
+    let explicit = match (&mech.explicit_accelerations, &mech.jacobian_explicit) {
+        (Some(acc), Some(jac)) if n <= MAX_EXPLICIT_DOF => {
+            let layout = PerSegmentLayout { dof: n };
+            let function = outputs_at(
+                lowering.function("accelerations", &defs),
+                layout.len(),
+                (0..n).map(|i| (layout.segment(i), &acc[i])),
+            );
+            let accelerations = Program { function, layout };
+            let layout = ExplicitJacobianLayout { dof: n };
+            let function = outputs_at(
+                lowering.function("jacobian", &defs),
+                layout.len(),
+                (0..n).flat_map(|i| (0..2 * n).map(move |k| (layout.entry(i, k), &jac[i][k]))),
+            );
+            let jacobian = Program { function, layout };
+            Some(ExplicitPrograms {
+                accelerations,
+                jacobian,
+            })
+        }
+        _ => None,
+    };
+
+    let mass_forces = {
+        let layout = MassForcesLayout { dof: n };
+        let function = outputs_at(
+            lowering.function("mass_forces", &defs),
+            layout.len(),
+            square(n)
+                .map(|(i, j)| (layout.mass(i, j), &mech.mass_matrix[i][j]))
+                .chain((0..n).map(|i| (layout.force(i), &mech.forces[i]))),
+        );
+        Program { function, layout }
+    };
+
+    let jacobian_parts = {
+        let layout = JacobianPartsLayout { dof: n };
+        let function = outputs_at(
+            lowering.function("jacobian_parts", &defs),
+            layout.len(),
+            square(n)
+                .map(|(i, j)| (layout.mass(i, j), &mech.mass_matrix[i][j]))
+                .chain((0..n).map(|i| (layout.force(i), &mech.forces[i])))
+                .chain(square(n).map(|(i, k)| (layout.dforce_dq(i, k), &mech.dforces_dq[i][k])))
+                .chain(square(n).map(|(i, k)| (layout.dforce_dw(i, k), &mech.dforces_dw[i][k])))
+                .chain((0..n).flat_map(|k| {
+                    square(n).map(move |(i, j)| (layout.dmass_dq(k, i, j), &mech.dmass_dq[k][i][j]))
+                })),
+        );
+        Program { function, layout }
+    };
+
+    let mut scalar = |name: &str, e: &Expr| Program {
+        function: outputs_at(
+            lowering.function(name, &defs),
+            1,
+            [(ScalarLayout.value(), e)],
+        ),
+        layout: ScalarLayout,
+    };
+    let kinetic_energy = scalar("kinetic_energy", &mech.kinetic);
+    let potential_energy = scalar("potential_energy", &mech.potential);
+
+    let linearisation = {
+        let layout = LinearisationLayout { dof: n };
+        let function = outputs_at(
+            lowering.function("linearisation", &defs),
+            layout.len(),
+            square(n)
+                .map(|(i, j)| (layout.mass(i, j), &mech.linear_mass[i][j]))
+                .chain(
+                    square(n).map(|(i, j)| (layout.stiffness(i, j), &mech.linear_stiffness[i][j])),
+                ),
+        );
+        Program { function, layout }
+    };
+
+    let lengths = {
+        let layout = PerSegmentLayout { dof: n };
+        let function = outputs_at(
+            lowering.function("lengths", &defs),
+            layout.len(),
+            mech.spec
+                .segments
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (layout.segment(i), &s.length)),
+        );
+        Program { function, layout }
+    };
+
+    let gravity = Program {
+        function: outputs_at(
+            lowering.function("gravity", &defs),
+            1,
+            [(ScalarLayout.value(), &mech.spec.gravity)],
+        ),
+        layout: ScalarLayout,
+    };
+
+    ModelPrograms {
+        dof: n,
+        prelude: lowering.into_prelude(),
+        explicit,
+        mass_forces,
+        jacobian_parts,
+        kinetic_energy,
+        potential_energy,
+        linearisation,
+        lengths,
+        gravity,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calculus::evaluate;
+    use crate::expr::{Symbol, SymbolKind};
+    use crate::mechanics::{derive, ChainSpec};
+    use crate::program::Input;
+
+    /// Parameter values 1.1, 1.2, ... by first appearance, and a fixed state.
+    struct Point {
+        params: Vec<(String, f64)>,
+        q: Vec<f64>,
+        w: Vec<f64>,
+    }
+
+    impl Point {
+        fn new(mech: &Mechanics) -> Self {
+            let params = mech
+                .parameters()
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (s.name.to_string(), 1.1 + 0.1 * k as f64))
+                .collect();
+            let n = mech.dof;
+            Point {
+                params,
+                q: (0..n).map(|i| 0.3 - 0.2 * i as f64).collect(),
+                w: (0..n).map(|i| -0.7 + 0.5 * i as f64).collect(),
+            }
+        }
+
+        fn param(&self, name: &str) -> f64 {
+            self.params
+                .iter()
+                .find(|(p, _)| p == name)
+                .expect("a parameter")
+                .1
+        }
+
+        /// An expression's value, straight from the symbolic tree.
+        fn expr(&self, mech: &Mechanics, e: &Expr) -> f64 {
+            let defs = mech.definitions();
+            fn value(
+                p: &Point,
+                defs: &std::collections::HashMap<Symbol, Expr>,
+                s: &Symbol,
+            ) -> Option<f64> {
+                match s.kind {
+                    SymbolKind::Param => Some(p.param(&s.name)),
+                    SymbolKind::Coordinate => Some(p.q[s.index]),
+                    SymbolKind::Velocity => Some(p.w[s.index]),
+                    SymbolKind::Derived => evaluate(defs.get(s)?, &|t| value(p, defs, t)).ok(),
+                    _ => None,
+                }
+            }
+            evaluate(e, &|s| value(self, &defs, s)).expect("a value")
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    /// Every named output of the interpreted programs equals the expression it stands
+    /// for, evaluated from the symbolic tree: the layouts say where each quantity is.
+    #[test]
+    fn each_layout_position_holds_its_quantity() {
+        for n in 1..=3 {
+            let mech = derive(&ChainSpec::generic(n));
+            let programs = build_programs(&mech);
+            let point = Point::new(&mech);
+            let prelude = programs.eval_prelude(&|p| point.param(p));
+            let input = |i: &Input| match i {
+                Input::Coordinate(k) => point.q[*k],
+                Input::Velocity(k) => point.w[*k],
+                other => panic!("unexpected input {other:?}"),
+            };
+            let check = |what: &str, got: f64, e: &Expr| {
+                let want = point.expr(&mech, e);
+                assert!(close(got, want), "N = {n}, {what}: {got} vs {want}");
+            };
+
+            assert_eq!(programs.explicit.is_some(), n <= MAX_EXPLICIT_DOF);
+            if let Some(ex) = &programs.explicit {
+                let acc = ex.accelerations.function.eval(&prelude, &input);
+                let jac = ex.jacobian.function.eval(&prelude, &input);
+                for i in 0..n {
+                    let a = &mech.explicit_accelerations.as_ref().unwrap()[i];
+                    check("theta''", acc[ex.accelerations.layout.segment(i)], a);
+                    for k in 0..2 * n {
+                        let e = &mech.jacobian_explicit.as_ref().unwrap()[i][k];
+                        check("jacobian", jac[ex.jacobian.layout.entry(i, k)], e);
+                    }
+                }
+            }
+            let mf = programs.mass_forces.function.eval(&prelude, &input);
+            let jp = programs.jacobian_parts.function.eval(&prelude, &input);
+            let lin = programs.linearisation.function.eval(&prelude, &input);
+            let (l_mf, l_jp, l_lin) = (
+                programs.mass_forces.layout,
+                programs.jacobian_parts.layout,
+                programs.linearisation.layout,
+            );
+            assert_eq!(
+                (mf.len(), jp.len(), lin.len()),
+                (l_mf.len(), l_jp.len(), l_lin.len())
+            );
+            for (i, j) in square(n) {
+                check("M", mf[l_mf.mass(i, j)], &mech.mass_matrix[i][j]);
+                check("M (parts)", jp[l_jp.mass(i, j)], &mech.mass_matrix[i][j]);
+                check("df/dq", jp[l_jp.dforce_dq(i, j)], &mech.dforces_dq[i][j]);
+                check("df/dw", jp[l_jp.dforce_dw(i, j)], &mech.dforces_dw[i][j]);
+                check("M(0)", lin[l_lin.mass(i, j)], &mech.linear_mass[i][j]);
+                check(
+                    "K",
+                    lin[l_lin.stiffness(i, j)],
+                    &mech.linear_stiffness[i][j],
+                );
+                for k in 0..n {
+                    check("dM/dq", jp[l_jp.dmass_dq(k, i, j)], &mech.dmass_dq[k][i][j]);
+                }
+            }
+            for i in 0..n {
+                check("f", mf[l_mf.force(i)], &mech.forces[i]);
+                check("f (parts)", jp[l_jp.force(i)], &mech.forces[i]);
+            }
+            let ke = programs.kinetic_energy.function.eval(&prelude, &input);
+            check(
+                "K",
+                ke[programs.kinetic_energy.layout.value()],
+                &mech.kinetic,
+            );
+            let pe = programs.potential_energy.function.eval(&prelude, &input);
+            check(
+                "V",
+                pe[programs.potential_energy.layout.value()],
+                &mech.potential,
+            );
+            let lengths = programs.lengths.function.eval(&prelude, &input);
+            for (i, s) in mech.spec.segments.iter().enumerate() {
+                check("L", lengths[programs.lengths.layout.segment(i)], &s.length);
+            }
+            let g = programs.gravity.function.eval(&prelude, &input);
+            check("g", g[programs.gravity.layout.value()], &mech.spec.gravity);
+        }
+    }
+}
