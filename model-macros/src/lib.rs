@@ -1,9 +1,9 @@
 //! `limb_model!`: declare a planar limb, get its mechanics derived at compile time.
 //!
-//! A thin shim (in the way sqlx splits its macros from their core): the declaration is
-//! parsed into a small typed tree ([`ast`]), checked ([`validate`], every mistake a
-//! compile error at the offending token), derived by `model-symbolic`, and emitted as Rust
-//! ([`emit`]). See the `model-core` crate documentation for the declaration syntax.
+//! A thin shim, in the way sqlx splits `sqlx-macros` from `sqlx-macros-core`: parsing,
+//! validation and code generation live in the normal library `model-macros-core`, where
+//! they have unit tests. See the `model-core` crate documentation for the declaration
+//! syntax.
 //!
 //! ```ignore
 //! limb_model! {
@@ -15,10 +15,6 @@
 //!     }
 //! }
 //! ```
-
-mod ast;
-mod emit;
-mod validate;
 
 use proc_macro::TokenStream;
 
@@ -33,9 +29,5 @@ use proc_macro::TokenStream;
 /// proximal joint, or write `inertia_cm` for the moment about the centre of mass.
 #[proc_macro]
 pub fn limb_model(input: TokenStream) -> TokenStream {
-    let decl = syn::parse_macro_input!(input as ast::ModelDecl);
-    match validate::validate(&decl) {
-        Ok(v) => emit::expand(&v, &decl.attrs, &decl.vis, &decl.name).into(),
-        Err(e) => e.to_compile_error().into(),
-    }
+    model_macros_core::expand(input.into()).into()
 }

@@ -269,3 +269,139 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
         segment_names,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The messages of every error of a declaration, in order.
+    fn errors(src: &str) -> Vec<String> {
+        let decl: ModelDecl = syn::parse_str(src).expect("the declaration parses");
+        match validate(&decl) {
+            Ok(_) => Vec::new(),
+            Err(e) => e.into_iter().map(|e| e.to_string()).collect(),
+        }
+    }
+
+    fn leg(thigh: &str) -> String {
+        format!("pub Leg {{ gravity: g; segment thigh {{ {thigh} }} }}")
+    }
+
+    #[test]
+    fn a_correct_declaration_has_no_errors_and_its_parameters_in_first_use_order() {
+        let decl: ModelDecl = syn::parse_str(
+            "pub Leg { gravity: g; segment thigh { length: l, mass: m, com: c, inertia: i } segment shank { length: l, mass: 2.0, com: 0.1, inertia_cm: j } }",
+        )
+        .unwrap();
+        let v = validate(&decl).expect("valid");
+        let names: Vec<String> = v.params.iter().map(|(p, _)| p.to_string()).collect();
+        assert_eq!(names, ["g", "l", "m", "c", "i", "j"]);
+        let (_, l_roles) = &v.params[1];
+        assert_eq!(l_roles, &[Role::Length(0), Role::Length(1)]);
+        assert_eq!(v.params[5].1, [Role::InertiaCm(1)]);
+        assert_eq!(
+            v.spec.segments[1].inertia_reference,
+            InertiaReference::CentreOfMass
+        );
+    }
+
+    #[test]
+    fn missing_items_are_named() {
+        assert_eq!(
+            errors("pub Leg { segment s { length: l, mass: m, com: c, inertia: i } }"),
+            ["model `Leg` has no gravity: add `gravity: g;` (a parameter) or `gravity: 9.81;` (m/s^2)"]
+        );
+        assert_eq!(
+            errors("pub Leg { gravity: g; }"),
+            ["model `Leg` has no segments: add at least one `segment NAME { length: .., mass: .., com: .., inertia: .. }`"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, com: c, inertia: i")),
+            ["segment `thigh` is missing `mass`"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c")),
+            ["segment `thigh` is missing `inertia` (about the proximal joint) or `inertia_cm` (about the centre of mass)"]
+        );
+    }
+
+    #[test]
+    fn repeated_and_unknown_keys_are_refused() {
+        assert_eq!(
+            errors(&leg("length: l, length: l, mass: m, com: c, inertia: i")),
+            ["`length` is given twice in segment `thigh`"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, inertia: i, inertia_cm: j")),
+            ["`inertia_cm` conflicts with `inertia`: give the moment of inertia once, about the proximal joint (`inertia`) or about the centre of mass (`inertia_cm`) in segment `thigh`"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, inertia: i, stiffness: k")),
+            ["unknown key `stiffness` in segment `thigh`; allowed keys: length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)"]
+        );
+        assert_eq!(
+            errors("pub Leg { gravity: g; gravity: 9.81; segment s { length: l, mass: m, com: c, inertia: i } }"),
+            ["`gravity` is given more than once"]
+        );
+        let twice = errors(
+            "pub Leg { gravity: g; segment s { length: l, mass: m, com: c, inertia: i } segment s { length: l, mass: m, com: c, inertia: i } }",
+        );
+        assert_eq!(
+            twice,
+            [
+                "segment name `s` is used twice; segment names must be unique",
+                "first used here"
+            ]
+        );
+    }
+
+    #[test]
+    fn literals_outside_their_physical_range_are_refused() {
+        assert_eq!(
+            errors(&leg("length: -0.4, mass: m, com: c, inertia: i")),
+            ["the length (m) of segment `thigh` must be positive, got -0.4"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: 0, com: c, inertia: i")),
+            ["the mass (kg) of segment `thigh` must be positive, got 0"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, inertia: 0")),
+            ["the moment of inertia (kg m^2) of segment `thigh` must be positive, got 0"]
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, inertia_cm: 0")),
+            Vec::<String>::new()
+        );
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, inertia_cm: -1")),
+            ["the moment of inertia (kg m^2) of segment `thigh` must be non-negative, got -1"]
+        );
+        assert_eq!(
+            errors(&leg("length: 0.4, mass: m, com: 0.5, inertia: i")),
+            ["the centre of mass of segment `thigh` lies outside the segment: `com` is measured from the proximal joint and must be between 0 and the segment's length 0.4 m, got 0.5"]
+        );
+        assert_eq!(
+            errors(
+                "pub Leg { gravity: -9.81; segment s { length: l, mass: m, com: c, inertia: i } }"
+            ),
+            ["gravity must be positive (m/s^2), got -9.81"]
+        );
+    }
+
+    #[test]
+    fn reserved_names_are_refused_and_all_errors_reported_together() {
+        assert_eq!(
+            errors(&leg("length: theta1, mass: m, com: c, inertia: Delta0")),
+            [
+                "`theta1` is reserved for the generated coordinates, velocities, momenta and Delta0; choose another parameter name",
+                "`Delta0` is reserved for the generated coordinates, velocities, momenta and Delta0; choose another parameter name"
+            ]
+        );
+        assert_eq!(
+            errors(&leg("length: p, mass: m, com: c, inertia: omega")),
+            Vec::<String>::new()
+        );
+        assert_eq!(errors(&leg("com: c")).len(), 3);
+    }
+}

@@ -1,0 +1,270 @@
+//! The right-hand side and the `Dynamics` impl: accelerations (explicit for short
+//! chains, else solving M theta'' = f), the state Jacobian, M, f, the energies, the
+//! lengths, the linearisation and g.
+
+use super::code::body;
+use super::Model;
+use model_symbolic::program::{ExplicitPrograms, JacobianPartsLayout, Program};
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+/// The statements computing M and f, and the expressions of their entries (M row-major).
+struct MassForces {
+    stmts: TokenStream,
+    mass: Vec<TokenStream>,
+    forces: Vec<TokenStream>,
+}
+
+fn mass_forces(model: &Model) -> MassForces {
+    let n = model.n;
+    let p = &model.programs.mass_forces;
+    let (stmts, out) = body(&p.function);
+    let mass = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| out[p.layout.mass(i, j)].clone())
+        .collect();
+    let forces = (0..n).map(|i| out[p.layout.force(i)].clone()).collect();
+    MassForces {
+        stmts,
+        mass,
+        forces,
+    }
+}
+
+/// The inherent `accelerations_fixed(q, w)`: theta'' from the explicit formulas, or by a
+/// Cholesky solve of M theta'' = f.
+pub fn accelerations_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let computation = match &model.programs.explicit {
+        Some(ExplicitPrograms { accelerations, .. }) => {
+            let (stmts, out) = body(&accelerations.function);
+            let out = (0..n).map(|i| &out[accelerations.layout.segment(i)]);
+            quote! {
+                #stmts
+                [#(#out),*]
+            }
+        }
+        None => {
+            let MassForces {
+                stmts,
+                mass,
+                forces,
+            } = mass_forces(model);
+            let mass_rows = mass.chunks(n).map(|row| quote!([#(#row),*]));
+            quote! {
+                #stmts
+                let m: [[f64; #n]; #n] = [#(#mass_rows),*];
+                let f: [f64; #n] = [#(#forces),*];
+                ::model_core::__private::Cholesky::factor(&m).solve(&f)
+            }
+        }
+    };
+    quote! {
+        #[inline]
+        pub fn accelerations_fixed(&self, q: &[f64; #n], w: &[f64; #n]) -> [f64; #n] {
+            let c = &self.consts;
+            let _ = c;
+            #computation
+        }
+    }
+}
+
+/// The acceleration rows of the state Jacobian (the rows of theta'' in `jac`, 2N x 2N
+/// row-major), from the explicit Jacobian or from its parts.
+fn jacobian_rows(model: &Model) -> TokenStream {
+    let n = model.n;
+    let setup = quote! {
+        let c = &self.consts;
+        let _ = c;
+    };
+    match &model.programs.explicit {
+        Some(ExplicitPrograms { jacobian, .. }) => {
+            let (stmts, out) = body(&jacobian.function);
+            let sets = (0..n).flat_map(|i| {
+                let out = &out;
+                (0..2 * n).map(move |k| {
+                    let e = &out[jacobian.layout.entry(i, k)];
+                    let at = (n + i) * 2 * n + k;
+                    quote!(jac[#at] = #e;)
+                })
+            });
+            quote! {
+                #setup
+                #stmts
+                #(#sets)*
+            }
+        }
+        None => {
+            let rows = jacobian_from_parts(n, &model.programs.jacobian_parts);
+            quote! {
+                #setup
+                #rows
+            }
+        }
+    }
+}
+
+/// d theta'' / d theta_k = M^-1 (df/dtheta_k - dM/dtheta_k theta'') and
+/// d theta'' / d omega_k = M^-1 df/domega_k, one Cholesky factorisation for all columns.
+fn jacobian_from_parts(n: usize, parts: &Program<JacobianPartsLayout>) -> TokenStream {
+    let (stmts, out) = body(&parts.function);
+    let l = parts.layout;
+    let idx: Vec<usize> = (0..n).collect();
+    let m_rows = (0..n).map(|i| {
+        let row = (0..n).map(|j| &out[l.mass(i, j)]);
+        quote!([#(#row),*])
+    });
+    let f = (0..n).map(|i| &out[l.force(i)]);
+    let mut cols = TokenStream::new();
+    for k in 0..n {
+        let rhs = (0..n).map(|i| {
+            let dfi = &out[l.dforce_dq(i, k)];
+            let terms = (0..n).map(|j| {
+                let dm = &out[l.dmass_dq(k, i, j)];
+                quote!(- #dm * a[#j])
+            });
+            quote!(#dfi #(#terms)*)
+        });
+        let rhs_w = (0..n).map(|i| {
+            let e = &out[l.dforce_dw(i, k)];
+            quote!(#e)
+        });
+        let col_q = format_ident!("col_q{}", k);
+        let col_w = format_ident!("col_w{}", k);
+        let kw = n + k;
+        cols.extend(quote! {
+            let #col_q = chol.solve(&[#(#rhs),*]);
+            let #col_w = chol.solve(&[#(#rhs_w),*]);
+            #( jac[(#n + #idx) * 2 * #n + #k] = #col_q[#idx]; )*
+            #( jac[(#n + #idx) * 2 * #n + #kw] = #col_w[#idx]; )*
+        });
+    }
+    quote! {
+        #stmts
+        let m: [[f64; #n]; #n] = [#(#m_rows),*];
+        let chol = ::model_core::__private::Cholesky::factor(&m);
+        let a = chol.solve(&[#(#f),*]);
+        #cols
+    }
+}
+
+/// The linearisation about the hanging rest position, parameter-only (all prelude).
+fn linearisation_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let p = &model.programs.linearisation;
+    let (_, out) = body(&p.function);
+    let square = || (0..n).flat_map(|i| (0..n).map(move |j| (i, j)));
+    let mass = square().map(|(i, j)| &out[p.layout.mass(i, j)]);
+    let stiffness = square().map(|(i, j)| &out[p.layout.stiffness(i, j)]);
+    quote! {
+        fn linearisation(&self) -> ::model_core::__private::Linearisation {
+            let c = &self.consts;
+            let _ = c;
+            ::model_core::__private::Linearisation {
+                dof: #n,
+                mass: vec![#(#mass),*],
+                stiffness: vec![#(#stiffness),*],
+            }
+        }
+    }
+}
+
+/// `impl Dynamics for <Name>`.
+pub fn dynamics_impl(model: &Model) -> TokenStream {
+    let n = model.n;
+    let name = &model.name;
+    let programs = model.programs;
+    let idx: Vec<usize> = (0..n).collect();
+    let jacobian = jacobian_rows(model);
+    let MassForces {
+        stmts: mf_stmts,
+        mass: mass_entries,
+        forces: force_entries,
+    } = mass_forces(model);
+    let (ke_stmts, ke_out) = body(&programs.kinetic_energy.function);
+    let ke = &ke_out[programs.kinetic_energy.layout.value()];
+    let (pe_stmts, pe_out) = body(&programs.potential_energy.function);
+    let pe = &pe_out[programs.potential_energy.layout.value()];
+    let (_, len_out) = body(&programs.lengths.function);
+    let lengths = (0..n).map(|i| &len_out[programs.lengths.layout.segment(i)]);
+    let (_, g_out) = body(&programs.gravity.function);
+    let g_val = &g_out[programs.gravity.layout.value()];
+    let linearisation = linearisation_method(model);
+
+    quote! {
+        impl ::model_core::__private::Dynamics for #name {
+            fn dof(&self) -> usize { #n }
+
+            #[inline]
+            fn accelerations(&self, q: &[f64], w: &[f64], acc: &mut [f64]) {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+                acc[..#n].copy_from_slice(&self.accelerations_fixed(q, w));
+            }
+
+            fn state_jacobian(&self, q: &[f64], w: &[f64], jac: &mut [f64]) {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+                let _ = (q, w);
+                let jac = &mut jac[..4 * #n * #n];
+                jac.fill(0.0);
+                #( jac[#idx * 2 * #n + #n + #idx] = 1.0; )*
+                #jacobian
+            }
+
+            fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let w = [0.0f64; #n];
+                let _ = (q, w);
+                let c = &self.consts;
+                let _ = c;
+                #mf_stmts
+                let entries: [f64; #n * #n] = [#(#mass_entries),*];
+                mass[..#n * #n].copy_from_slice(&entries);
+            }
+
+            fn forces(&self, q: &[f64], w: &[f64], forces: &mut [f64]) {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+                let c = &self.consts;
+                let _ = c;
+                #mf_stmts
+                let entries: [f64; #n] = [#(#force_entries),*];
+                forces[..#n].copy_from_slice(&entries);
+            }
+
+            fn kinetic_energy(&self, q: &[f64], w: &[f64]) -> f64 {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+                let _ = (q, w);
+                let c = &self.consts;
+                let _ = c;
+                #ke_stmts
+                #ke
+            }
+
+            fn potential_energy(&self, q: &[f64]) -> f64 {
+                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+                let _ = q;
+                let c = &self.consts;
+                let _ = c;
+                #pe_stmts
+                #pe
+            }
+
+            fn segment_lengths(&self, lengths: &mut [f64]) {
+                let c = &self.consts;
+                let _ = c;
+                lengths[..#n].copy_from_slice(&[#(#lengths),*]);
+            }
+
+            #linearisation
+
+            fn gravity(&self) -> f64 {
+                let c = &self.consts;
+                let _ = c;
+                #g_val
+            }
+        }
+    }
+}

@@ -1,0 +1,99 @@
+//! The parameter struct `<Name>Params` and the `from_chain` that fills it from chain
+//! data.
+
+use super::Model;
+use crate::validate::Role;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// What a parameter stands for, with its unit (the field's doc comment).
+pub fn describe(role: &Role, segment_names: &[String]) -> String {
+    match role {
+        Role::Gravity => "gravitational acceleration g (m/s^2)".to_string(),
+        Role::Length(i) => format!("length of segment `{}` (m)", segment_names[*i]),
+        Role::Mass(i) => format!("mass of segment `{}` (kg)", segment_names[*i]),
+        Role::Com(i) => format!(
+            "distance of the centre of mass of segment `{}` from its proximal joint (m)",
+            segment_names[*i]
+        ),
+        Role::InertiaJoint(i) => format!(
+            "moment of inertia of segment `{}` about its proximal joint (kg m^2)",
+            segment_names[*i]
+        ),
+        Role::InertiaCm(i) => format!(
+            "moment of inertia of segment `{}` about its centre of mass (kg m^2)",
+            segment_names[*i]
+        ),
+    }
+}
+
+/// All the quantities a parameter stands for.
+pub fn describe_all(roles: &[Role], segment_names: &[String]) -> String {
+    roles
+        .iter()
+        .map(|r| describe(r, segment_names))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// `pub struct <Name>Params { pub l1: f64, ... }`, each field documented.
+pub fn params_struct(model: &Model) -> TokenStream {
+    let Model {
+        name,
+        vis,
+        params_name,
+        validated,
+        ..
+    } = model;
+    let fields = validated.params.iter().map(|(id, roles)| {
+        let doc = describe_all(roles, &model.segment_names);
+        quote!(#[doc = #doc] pub #id: f64,)
+    });
+    let doc = format!(
+        "Parameters of [`{name}`], SI units; fields are the declaration's parameter names."
+    );
+    quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        #[allow(non_snake_case)]
+        #vis struct #params_name {
+            #(#fields)*
+        }
+    }
+}
+
+/// The field initialisers of `from_chain`: each parameter from the quantity it stands
+/// for, and a conflict if it stands for several that differ (beyond 1e-12 relative).
+pub fn from_chain_fields(model: &Model) -> TokenStream {
+    let role_value = |role: &Role| -> TokenStream {
+        match role {
+            Role::Gravity => quote!(chain.gravity),
+            Role::Length(i) => quote!(chain.segments[#i].length),
+            Role::Mass(i) => quote!(chain.segments[#i].mass),
+            Role::Com(i) => quote!(chain.segments[#i].com),
+            Role::InertiaJoint(i) => quote!(chain.segments[#i].inertia),
+            Role::InertiaCm(i) => {
+                quote!((chain.segments[#i].inertia - chain.segments[#i].mass * chain.segments[#i].com * chain.segments[#i].com))
+            }
+        }
+    };
+    model
+        .validated
+        .params
+        .iter()
+        .map(|(id, roles)| {
+            let name_str = id.to_string();
+            let first = role_value(&roles[0]);
+            let checks = roles[1..].iter().map(|r| {
+                let other = role_value(r);
+                quote! {
+                    let other = #other;
+                    if (other - value).abs() > 1e-12 * value.abs().max(other.abs()) {
+                        return Err(::model_core::__private::ParameterError::Conflict { symbol: #name_str, first: value, second: other });
+                    }
+                }
+            });
+            quote!(#id: { let value = #first; #(#checks)* value },)
+        })
+        .collect()
+}

@@ -1,0 +1,86 @@
+//! The `limb_model!` macro as a normal library: the proc-macro crate `model-macros` is a
+//! shim that calls [`expand`] (the split of sqlx's `sqlx-macros-core` behind
+//! `sqlx-macros`), so that parsing, validation and emission have unit tests here instead
+//! of being testable only through compile-fail cases.
+//!
+//! The declaration is parsed into a small typed tree ([`ast`]), checked ([`validate`],
+//! every mistake a `syn::Error` at the offending token), derived and compiled to
+//! straight-line programs by `model-symbolic`, and emitted as Rust ([`emit`]). When the
+//! declaration is wrong, the errors come with a stand-in of the declared types
+//! ([`fallback`]) so that code naming the model reports nothing more.
+//!
+//! Generated code names the runtime only through `::model_core::__private`.
+
+pub mod ast;
+pub mod emit;
+pub mod fallback;
+pub mod validate;
+
+use proc_macro2::TokenStream;
+
+/// Expands a `limb_model!` invocation: the model's code, or its errors with a stand-in.
+pub fn expand(input: TokenStream) -> TokenStream {
+    match syn::parse2::<ast::ModelDecl>(input.clone()) {
+        Ok(decl) => match validate::validate(&decl) {
+            Ok(validated) => emit::expand(&validated, &decl),
+            Err(errors) => fallback::expand(&fallback::StandIn::of_declaration(&decl), errors),
+        },
+        Err(error) => match syn::parse2::<fallback::StandIn>(input) {
+            Ok(stand_in) => fallback::expand(&stand_in, error),
+            Err(_) => error.to_compile_error(),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quote::quote;
+
+    #[test]
+    fn a_valid_declaration_expands_to_items_without_errors() {
+        let out = expand(quote! {
+            /// A pendulum.
+            pub Pendulum { gravity: 9.81; segment rod { length: l, mass: m, com: c, inertia: i } }
+        });
+        let file: syn::File = syn::parse2(out.clone()).expect("the expansion parses as items");
+        assert!(!out.to_string().contains("compile_error"));
+        let names: Vec<String> = file
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                syn::Item::Struct(s) => Some(s.ident.to_string()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(names, ["Pendulum", "PendulumParams"]);
+    }
+
+    #[test]
+    fn an_invalid_declaration_expands_to_its_error_and_a_stand_in() {
+        let out = expand(quote! {
+            pub Leg { gravity: g; segment thigh { length: l1, com: c1, inertia: i1 } }
+        });
+        let text = out.to_string();
+        assert_eq!(text.matches("compile_error").count(), 1, "{text}");
+        assert!(text.contains("segment `thigh` is missing `mass`"), "{text}");
+        syn::parse2::<syn::File>(out).expect("the stand-in parses as items");
+    }
+
+    #[test]
+    fn a_syntax_error_after_the_name_still_gets_a_stand_in() {
+        let out = expand(quote! { pub Leg { gravity: g; joint knee { stiffness: k } } });
+        let text = out.to_string();
+        assert!(text.contains("unknown item `joint`"), "{text}");
+        assert!(text.contains("struct Leg"), "{text}");
+        assert!(text.contains("struct LegParams"), "{text}");
+    }
+
+    #[test]
+    fn a_declaration_without_a_name_is_only_an_error() {
+        let out = expand(quote! { { gravity: g; } });
+        let text = out.to_string();
+        assert!(text.contains("compile_error"), "{text}");
+        assert!(!text.contains("struct"), "{text}");
+    }
+}
