@@ -310,13 +310,14 @@ fn hamiltonian_in_momenta_equals_the_energy() {
 #[test]
 fn generated_right_hand_side_computes_each_sine_and_cosine_once() {
     let mech = model_symbolic::derive(&paper_leg_spec());
-    let program = model_symbolic::codegen::build_program(&mech);
-    let acc = program
-        .get("accelerations")
-        .expect("explicit accelerations");
+    let programs = model_symbolic::compile::build_programs(&mech);
+    let explicit = programs
+        .explicit
+        .expect("explicit accelerations and Jacobian");
+    let acc = &explicit.accelerations.function;
     // sin(theta1), sin(theta2), sin(theta1 - theta2), cos(theta1 - theta2): once each.
     assert_eq!(acc.trig_count(), 4);
-    let jac = program.get("jacobian").expect("jacobian");
+    let jac = &explicit.jacobian.function;
     // plus cos(theta1) and cos(theta2).
     assert_eq!(jac.trig_count(), 6);
 }
@@ -326,7 +327,7 @@ fn interpreted_program_agrees_with_generated_code() {
     // The runtime interpreter of the straight-line program (used for model files) and the
     // macro's compiled code come from the same program: they must agree to rounding.
     let mech = model_symbolic::derive(&chain_spec(3));
-    let program = model_symbolic::codegen::build_program(&mech);
+    let programs = model_symbolic::compile::build_programs(&mech);
     let mut rng = Rng::new(7);
     let model = random_three_chain(&mut rng);
     let p = *model.params();
@@ -346,24 +347,27 @@ fn interpreted_program_agrees_with_generated_code() {
         "I3" => p.I3,
         other => panic!("unknown parameter {other}"),
     };
-    let prelude = program.eval_prelude(&by_name);
+    let prelude = programs.eval_prelude(&by_name);
     let (q, w) = random_state(&mut rng, 3);
-    let out = program
-        .eval("mass_forces", &prelude, &|i| match i {
-            model_symbolic::lower::Input::Coordinate(k) => q[*k],
-            model_symbolic::lower::Input::Velocity(k) => w[*k],
-            other => panic!("unexpected input {other:?}"),
-        })
-        .expect("mass_forces");
+    let out = programs.mass_forces.function.eval(&prelude, &|i| match i {
+        model_symbolic::program::Input::Coordinate(k) => q[*k],
+        model_symbolic::program::Input::Velocity(k) => w[*k],
+        other => panic!("unexpected input {other:?}"),
+    });
+    let layout = programs.mass_forces.layout;
     let mut m = [0.0; 9];
     let mut f = [0.0; 3];
     model.mass_matrix(&q, &mut m);
     model.forces(&q, &w, &mut f);
-    for k in 0..9 {
-        assert!((out[k] - m[k]).abs() <= 1e-14 * (1.0 + m[k].abs()));
+    for i in 0..3 {
+        for j in 0..3 {
+            let (got, want) = (out[layout.mass(i, j)], m[i * 3 + j]);
+            assert!((got - want).abs() <= 1e-14 * (1.0 + want.abs()));
+        }
     }
     for k in 0..3 {
-        assert!((out[9 + k] - f[k]).abs() <= 1e-13 * (1.0 + f[k].abs()));
+        let got = out[layout.force(k)];
+        assert!((got - f[k]).abs() <= 1e-13 * (1.0 + f[k].abs()));
     }
 }
 
