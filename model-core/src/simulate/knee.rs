@@ -143,6 +143,13 @@ pub(crate) fn entering_hyperextension<D: Dynamics + ?Sized>(model: &D, x: &[f64]
     acc[0] - acc[1] < 0.0
 }
 
+/// The full state (theta1, theta2, omega1, omega2) = (theta, theta, W, W) of the locked
+/// leg's state (theta in rad, W in rad/s): the one place that says how a locked state
+/// embeds in the free one.
+pub(crate) fn locked_full_state(theta: f64, omega: f64) -> [f64; 4] {
+    [theta, theta, omega, omega]
+}
+
 /// The state of the locked leg at one instant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LockedState {
@@ -190,7 +197,7 @@ impl<'a, D: Dynamics + ?Sized> LockedLeg<'a, D> {
 
     /// The full state (theta1, theta2, omega1, omega2) of the locked state (theta, W).
     pub fn full_state(theta: f64, omega: f64) -> [f64; 4] {
-        [theta, theta, omega, omega]
+        locked_full_state(theta, omega)
     }
 
     /// Acceleration, knee moment and inertia at (theta in rad, W in rad/s).

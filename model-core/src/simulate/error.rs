@@ -1,0 +1,90 @@
+//! Why a run could not start or finish.
+
+use crate::integrate::IntegrationError;
+
+use super::{KneePolicy, SinkError};
+
+/// Why a simulation could not start or finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    /// The integrator refused the set-up or failed (a method parameter out of range, a
+    /// non-finite state, too many steps, a failed Newton iteration, ...).
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// The initial state does not have 2N components (theta_1..theta_N, omega_1..omega_N).
+    #[error("the initial state has {found} components; a {dof}-segment model needs {} (theta1..theta{dof} in rad, then omega1..omega{dof} in rad/s)", 2 * dof)]
+    StateLength {
+        /// Number of segments N of the model.
+        dof: usize,
+        /// Length of the state given.
+        found: usize,
+    },
+    /// A NaN or infinite initial value.
+    #[error("initial state component {index} is not finite ({value})")]
+    NonFiniteState {
+        /// Index in (q, w).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The end time is not a finite number > 0 s.
+    #[error("the end time must be a finite time > 0 s, got {t_end} s")]
+    InvalidEndTime {
+        /// The value given (s).
+        t_end: f64,
+    },
+    /// An option outside its range.
+    #[error("invalid simulation option `{field}` = {value}: {allowed}")]
+    InvalidOption {
+        /// The field of [`SimulationOptions`].
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// Samples were to be streamed but no sampling interval was set.
+    #[error("a sample sink was given but `sample_interval` is not set")]
+    NoSampleInterval,
+    /// The knee policy does not fit the model: `stop` needs at least two segments,
+    /// `lock` exactly two.
+    #[error("knee policy `{policy}` needs {needs}, the model has {dof} segment(s)")]
+    KneePolicy {
+        /// The policy asked for.
+        policy: KneePolicy,
+        /// What it needs, in words.
+        needs: &'static str,
+        /// Segments of the model.
+        dof: usize,
+    },
+    /// Under `stop` or `lock` the initial state already violates the knee constraint
+    /// theta2 <= theta1 (paper, after Eq. 29).
+    #[error("the initial state is hyperextended (theta2 = {theta2} rad > theta1 = {theta1} rad), which knee policy `{policy}` forbids")]
+    HyperextendedStart {
+        /// Initial theta1 (rad).
+        theta1: f64,
+        /// Initial theta2 (rad).
+        theta2: f64,
+        /// The policy.
+        policy: KneePolicy,
+    },
+    /// More knee locks and unlocks than [`SimulationOptions::max_knee_events`] (a knee
+    /// chattering at the stop).
+    #[error("more than {limit} knee lock/unlock events (reached t = {t} s)")]
+    TooManyKneeEvents {
+        /// The limit.
+        limit: usize,
+        /// Time reached (s).
+        t: f64,
+    },
+    /// The sample sink failed (e.g. the output file could not be written); the run was
+    /// stopped there.
+    #[error("writing the sample at t = {t} s failed: {source}")]
+    Sink {
+        /// Time of the sample (s).
+        t: f64,
+        /// The sink's error.
+        #[source]
+        source: SinkError,
+    },
+}

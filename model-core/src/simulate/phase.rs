@@ -1,0 +1,553 @@
+//! One phase of a run: an integration of the free chain or of the locked leg, with the
+//! observer that locates its events, samples its dense output and checks its energy.
+//!
+//! The detector sees a sign change of g only between its scan points, so a function
+//! that crosses zero twice inside one scan sub-interval (a knee that grazes the stop, a
+//! thigh that barely passes the vertical or barely turns in a wiggle of the fast mode)
+//! would go unseen. So the zeros of each function's derivative are watched too:
+//! theta1' = omega1 (the turning points themselves), (theta1 - theta2)' = omega1 -
+//! omega2, and omega1' (a rate event: one rhs evaluation per scan point). At each
+//! extremum of g whose sign differs from that of g at both ends of its sub-interval,
+//! the two crossings on either side are located on the dense output
+//! ([`PhaseObserver::missed_pairs`]). What remains unseen is a function whose
+//! derivative also crosses zero twice in one sub-interval.
+
+use crate::gait::TurningPoint;
+use crate::integrate::{
+    integrate, Control, Direction, Event, EventDetector, EventHit, IntegrationError, Observer,
+    Options, Outcome, Step,
+};
+use crate::model::dynamics::{Dynamics, FirstOrder};
+use crate::numeric::root::locate_crossing;
+
+use super::knee::locked_full_state;
+use super::recorder::Recorder;
+use super::{KneeCrossing, KneeDirection, KneePolicy, LockedLeg, SimulateError, SimulationOptions};
+
+/// Which equations a phase integrates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum PhaseKind {
+    /// The free chain, state (q, w).
+    Free,
+    /// The two-segment leg with the knee locked straight, state (theta, W).
+    Locked,
+}
+
+impl PhaseKind {
+    /// Writes the full state (q, w) of the phase state `y` into `full`: `y` itself, or
+    /// (theta, theta, W, W) for the locked leg.
+    pub(super) fn write_full(self, y: &[f64], full: &mut [f64]) {
+        match self {
+            PhaseKind::Free => full.copy_from_slice(y),
+            PhaseKind::Locked => full.copy_from_slice(&locked_full_state(y[0], y[1])),
+        }
+    }
+
+    /// The full state (q, w) of the phase state `y` (see [`PhaseKind::write_full`]).
+    pub(super) fn to_full(self, y: &[f64]) -> Vec<f64> {
+        match self {
+            PhaseKind::Free => y.to_vec(),
+            PhaseKind::Locked => locked_full_state(y[0], y[1]).to_vec(),
+        }
+    }
+
+    /// Angles in the phase state of an `n`-segment model: n, or the locked leg's one.
+    fn angles(self, n: usize) -> usize {
+        match self {
+            PhaseKind::Free => n,
+            PhaseKind::Locked => 1,
+        }
+    }
+}
+
+/// The equations a run integrates next and their initial state.
+pub(super) struct Phase {
+    pub(super) kind: PhaseKind,
+    /// (q, w) free, (theta, W) locked.
+    pub(super) state: Vec<f64>,
+}
+
+impl Phase {
+    /// The free chain from (q, w).
+    pub(super) fn free(state: Vec<f64>) -> Self {
+        Phase {
+            kind: PhaseKind::Free,
+            state,
+        }
+    }
+
+    /// The locked leg from (theta, W).
+    pub(super) fn locked(state: Vec<f64>) -> Self {
+        Phase {
+            kind: PhaseKind::Locked,
+            state,
+        }
+    }
+
+    /// The full state (q, w) the phase starts from.
+    pub(super) fn full_state(&self) -> Vec<f64> {
+        self.kind.to_full(&self.state)
+    }
+}
+
+/// What an event of a phase watches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Watch {
+    /// omega1 = 0 (omega = 0 locked): the thigh's turning points.
+    Turn,
+    /// theta1 = 0 (theta = 0 locked): the zero crossings.
+    Zero,
+    /// theta1 - theta2 = 0 (free, two or more segments): knee crossings; falling and
+    /// terminal under `stop` and `lock`.
+    Knee,
+    /// omega1 - omega2 = 0 (free, two or more segments): extrema of the knee flexion,
+    /// watched only to find knee crossings that come in pairs inside one scan
+    /// sub-interval.
+    KneeRate,
+    /// omega1' = 0: extrema of omega1, watched only to find turning points that come in
+    /// pairs inside one scan sub-interval (a small wiggle of the fast mode).
+    TurnRate,
+    /// The locked knee's moment lambda falls through zero: the knee unlocks (terminal).
+    Unlock,
+}
+
+impl Watch {
+    /// The function whose extrema this event locates, if any: theta1 (or theta, locked)
+    /// for the turning points, omega1 for TurnRate, the knee flexion for KneeRate.
+    fn paired(self) -> Option<Watch> {
+        match self {
+            Watch::Turn => Some(Watch::Zero),
+            Watch::KneeRate => Some(Watch::Knee),
+            Watch::TurnRate => Some(Watch::Turn),
+            _ => None,
+        }
+    }
+}
+
+/// The events of one phase, in the detector's order, each with what it watches.
+struct PhaseEvents<'m> {
+    events: Vec<Event<'m>>,
+    watches: Vec<Watch>,
+}
+
+impl<'m> PhaseEvents<'m> {
+    fn push(&mut self, watch: Watch, event: Event<'m>) {
+        self.events.push(event);
+        self.watches.push(watch);
+    }
+
+    /// The free chain of `n` segments under knee policy `policy`.
+    fn free(n: usize, policy: KneePolicy) -> Self {
+        let mut e = PhaseEvents {
+            events: Vec::with_capacity(5),
+            watches: Vec::with_capacity(5),
+        };
+        e.push(Watch::Turn, Event::zero_of(n).named("omega1 = 0"));
+        e.push(Watch::Zero, Event::zero_of(0).named("theta1 = 0"));
+        if n >= 2 {
+            let knee = Event::difference(0, 1).named("theta1 - theta2 = 0");
+            let knee = match policy {
+                KneePolicy::Ignore => knee,
+                _ => knee.falling().terminal(),
+            };
+            e.push(Watch::Knee, knee);
+            let rate = Event::difference(n, n + 1).named("omega1 - omega2 = 0");
+            e.push(Watch::KneeRate, rate);
+        }
+        e.push(Watch::TurnRate, Event::extremum_of(n).named("omega1' = 0"));
+        e
+    }
+
+    /// The locked leg `leg`.
+    fn locked<D: Dynamics + ?Sized>(leg: LockedLeg<'m, D>) -> Self {
+        let mut e = PhaseEvents {
+            events: Vec::with_capacity(4),
+            watches: Vec::with_capacity(4),
+        };
+        e.push(Watch::Turn, Event::zero_of(1).named("omega = 0 (locked)"));
+        e.push(Watch::Zero, Event::zero_of(0).named("theta = 0 (locked)"));
+        let unlock = Event::when(move |_t, y: &[f64]| leg.knee_moment(y[0], y[1]))
+            .falling()
+            .terminal()
+            .named("knee moment = 0");
+        e.push(Watch::Unlock, unlock);
+        e.push(
+            Watch::TurnRate,
+            Event::extremum_of(1).named("omega' = 0 (locked)"),
+        );
+        e
+    }
+}
+
+/// A located event of a phase.
+pub(super) struct Hit {
+    watch: Watch,
+    /// Time (s).
+    pub(super) t: f64,
+    /// Phase state there: (q, w) free, (theta, W) locked.
+    pub(super) x: Vec<f64>,
+    direction: Direction,
+    terminal: bool,
+}
+
+/// Integrates `phase` of `model` from `t` to `t_end` (s) with step options `iopts`,
+/// recording into `rec`. Returns the integrator's outcome (its error kept apart, so the
+/// caller can report a failed sink first) and the terminal event that ended the phase.
+pub(super) fn run_phase<D: Dynamics + ?Sized>(
+    rec: &mut Recorder<'_>,
+    model: &D,
+    phase: &Phase,
+    t: f64,
+    t_end: f64,
+    iopts: &Options,
+    options: &SimulationOptions,
+) -> Result<(Result<Outcome, IntegrationError>, Option<Hit>), SimulateError> {
+    let leg = match phase.kind {
+        PhaseKind::Free => None,
+        // `Lock` has checked that the model has two segments.
+        PhaseKind::Locked => Some(
+            LockedLeg::new(model)
+                .unwrap_or_else(|| unreachable!("lock policy with a model of {} segments", rec.n)),
+        ),
+    };
+    let events = match leg {
+        None => PhaseEvents::free(rec.n, rec.policy),
+        Some(leg) => PhaseEvents::locked(leg),
+    };
+    let detector = EventDetector::new(events.events)
+        .with_time_tolerance(options.event_time_tolerance)?
+        .with_scan(options.event_scan);
+    let mut obs = PhaseObserver {
+        rec,
+        model,
+        detector,
+        watches: events.watches,
+        kind: phase.kind,
+        scan: options.event_scan.max(1),
+        time_tolerance: options.event_time_tolerance,
+        terminal: None,
+        end: Vec::new(),
+        y: Vec::new(),
+    };
+    let (t0, x0, method) = (t, &phase.state, options.method);
+    let outcome = match leg {
+        None => integrate(&FirstOrder(model), method, t0, x0, t_end, iopts, &mut obs),
+        Some(leg) => integrate(&leg, method, t0, x0, t_end, iopts, &mut obs),
+    };
+    Ok((outcome, obs.terminal.take()))
+}
+
+/// The observer of one phase: events first (a terminal one cuts the step), then samples,
+/// energy and progress on the (cut) step. `'p` is the phase's borrow of the record and
+/// the model, `'o` the record's of the caller's sink and progress hook.
+struct PhaseObserver<'p, 'o, D: ?Sized> {
+    rec: &'p mut Recorder<'o>,
+    model: &'p D,
+    detector: EventDetector<'p>,
+    /// What each of the detector's events watches, by index.
+    watches: Vec<Watch>,
+    kind: PhaseKind,
+    scan: usize,
+    time_tolerance: f64,
+    terminal: Option<Hit>,
+    /// The phase state at the end of the (cut) step.
+    end: Vec<f64>,
+    /// Scratch phase state.
+    y: Vec<f64>,
+}
+
+impl<D: Dynamics + ?Sized> PhaseObserver<'_, '_, D> {
+    /// theta1 (Zero), omega1 (Turn) or the knee flexion (Knee) of a phase state.
+    fn value(&self, f: Watch, y: &[f64]) -> f64 {
+        signal(f, self.kind.angles(self.rec.n), y)
+    }
+
+    /// The detector's hits of the step, in time order, with the crossings it missed in
+    /// pairs added.
+    fn hits(&mut self, step: &Step<'_>) -> Vec<Hit> {
+        let watches = &self.watches;
+        let mut hits: Vec<Hit> = self
+            .detector
+            .take_hits()
+            .into_iter()
+            .map(|h: EventHit| Hit {
+                watch: watches[h.event],
+                t: h.t,
+                x: h.x,
+                direction: h.direction,
+                terminal: h.terminal,
+            })
+            .collect();
+        let missed = self.missed_pairs(step, &hits);
+        if !missed.is_empty() {
+            hits.extend(missed);
+            hits.sort_by(|a, b| a.t.total_cmp(&b.t));
+        }
+        hits
+    }
+
+    /// Crossings missed in pairs inside one scan sub-interval (see the module notes),
+    /// as hits in time order.
+    fn missed_pairs(&mut self, step: &Step<'_>, hits: &[Hit]) -> Vec<Hit> {
+        let n = self.kind.angles(self.rec.n);
+        let mut out = Vec::new();
+        for h in hits {
+            let Some(f) = h.watch.paired() else {
+                continue;
+            };
+            let gs = signal(f, n, &h.x);
+            if gs == 0.0 || !gs.is_finite() {
+                continue;
+            }
+            // The detector's sub-interval [a, b] that holds the extremum.
+            let (m, hh) = (self.scan, step.h());
+            let k = (((h.t - step.t0) / hh * m as f64).floor().max(0.0) as usize).min(m - 1);
+            let a = if k == 0 {
+                step.t0
+            } else {
+                step.t0 + hh * (k as f64 / m as f64)
+            };
+            let b = if k + 1 == m {
+                step.t1
+            } else {
+                step.t0 + hh * ((k + 1) as f64 / m as f64)
+            };
+            let y = &mut self.y;
+            step.state_at(a, y);
+            let ga = signal(f, n, y);
+            step.state_at(b, y);
+            let gb = signal(f, n, y);
+            if !(ga * gb > 0.0 && ga * gs < 0.0) {
+                continue;
+            }
+            let mut g = |t: f64| {
+                step.state_at(t, y);
+                signal(f, n, y)
+            };
+            let t1 = locate_crossing(&mut g, a, ga, h.t, gs, self.time_tolerance);
+            let t2 = locate_crossing(&mut g, h.t, gs, b, gb, self.time_tolerance);
+            for (t, falling) in [(t1, ga > 0.0), (t2, gs > 0.0)] {
+                // Under `stop` and `lock` the knee event is falling and terminal only.
+                let stop = f == Watch::Knee && self.rec.policy != KneePolicy::Ignore;
+                if stop && !falling {
+                    continue;
+                }
+                let mut x = vec![0.0; step.dim()];
+                step.state_at(t, &mut x);
+                out.push(Hit {
+                    watch: f,
+                    t,
+                    x,
+                    direction: if falling {
+                        Direction::Falling
+                    } else {
+                        Direction::Rising
+                    },
+                    terminal: stop,
+                });
+            }
+        }
+        out
+    }
+
+    /// Records the hits in time order up to the first terminal one, which ends the
+    /// phase at its time. Returns the step's control and the count and time of the last
+    /// recorded Zero and Turn hits.
+    fn record_until_terminal(&mut self, hits: Vec<Hit>, detected: Control) -> (Control, LastHits) {
+        let mut control = detected;
+        let mut last = LastHits::default();
+        for hit in hits {
+            let (t, terminal) = (hit.t, hit.terminal);
+            last.note(hit.watch, t);
+            self.record(hit);
+            if terminal {
+                control = Control::StopAt(t);
+                break;
+            }
+        }
+        (control, last)
+    }
+
+    /// A phase that ends at a terminal event at `te` loses the hits the detector located
+    /// after it in the same step, among them a crossing whose zero is at or before `te`
+    /// but whose located time (the end of its bracket, within the tolerance) is just
+    /// after: the knee unlocks exactly where the locked leg passes the vertical, since
+    /// its moment is proportional to sin(theta). The next phase starts past such a
+    /// crossing and would not see it either. So a change of sign of theta1 or omega1
+    /// over the step that the recorded hits (`last`) do not account for is located on
+    /// [last hit or t0, te] and recorded.
+    fn crossings_at_the_stop(&mut self, step: &Step<'_>, te: f64, last: LastHits) {
+        for (f, last) in [(Watch::Zero, last.zero), (Watch::Turn, last.turn)] {
+            let (g0, ge) = (self.value(f, step.x0), self.value(f, &self.end));
+            let changed = (g0 < 0.0 && ge >= 0.0) || (g0 > 0.0 && ge <= 0.0);
+            let (count, from) = last.unwrap_or((0, step.t0));
+            if !changed || count % 2 == 1 {
+                continue;
+            }
+            let mut y = std::mem::take(&mut self.y);
+            step.state_at(from, &mut y);
+            let ga = self.value(f, &y);
+            if !((ga < 0.0 && ge >= 0.0) || (ga > 0.0 && ge <= 0.0)) {
+                self.y = y;
+                continue;
+            }
+            let n = self.kind.angles(self.rec.n);
+            let t = locate_crossing(
+                |t: f64| {
+                    step.state_at(t, &mut y);
+                    signal(f, n, &y)
+                },
+                from,
+                ga,
+                te,
+                ge,
+                self.time_tolerance,
+            );
+            let mut x = vec![0.0; step.dim()];
+            step.state_at(t, &mut x);
+            self.y = y;
+            self.record(Hit {
+                watch: f,
+                t,
+                x,
+                direction: if ga > 0.0 {
+                    Direction::Falling
+                } else {
+                    Direction::Rising
+                },
+                terminal: false,
+            });
+        }
+    }
+
+    /// Files one hit with the run's events; a terminal one is kept for the caller.
+    fn record(&mut self, hit: Hit) {
+        let rec = &mut *self.rec;
+        match hit.watch {
+            Watch::Turn => rec.turning_points.push(TurningPoint {
+                t: hit.t,
+                theta1: hit.x[0],
+                theta2: match self.kind {
+                    PhaseKind::Locked => Some(hit.x[0]),
+                    PhaseKind::Free => (rec.n >= 2).then(|| hit.x[1]),
+                },
+            }),
+            Watch::Zero => rec.zero_crossings.push(hit.t),
+            Watch::Knee | Watch::Unlock => {
+                if hit.watch == Watch::Knee && rec.policy != KneePolicy::Lock {
+                    rec.knee_crossings.push(KneeCrossing {
+                        t_s: hit.t,
+                        direction: match hit.direction {
+                            Direction::Falling => KneeDirection::Hyperextending,
+                            _ => KneeDirection::Flexing,
+                        },
+                    });
+                }
+                if hit.terminal {
+                    self.terminal = Some(hit);
+                }
+            }
+            Watch::KneeRate | Watch::TurnRate => {}
+        }
+    }
+
+    /// Sends the grid samples of the step up to `t1` (s), the step's (cut) end; the
+    /// run's last step (not `cut`) also takes a grid time that rounds just past t_end.
+    fn emit_samples(&mut self, step: &Step<'_>, t1: f64, cut: bool) -> Control {
+        let rec = &mut *self.rec;
+        let Some(dt) = rec.dt else {
+            return Control::Continue;
+        };
+        let last = !cut && step.t1 >= rec.t_end;
+        let slack = 1e-9 * dt + 4.0 * f64::EPSILON * t1.abs();
+        let mut control = Control::Continue;
+        loop {
+            let tk = rec.next_sample as f64 * dt;
+            if tk > t1 && !(last && tk <= t1 + slack) {
+                break;
+            }
+            rec.next_sample += 1;
+            if tk >= t1 {
+                self.kind.write_full(&self.end, &mut rec.full);
+            } else {
+                step.state_at(tk, &mut self.y);
+                self.kind.write_full(&self.y, &mut rec.full);
+            }
+            let full = std::mem::take(&mut rec.full);
+            control = rec.send(self.model, tk, &full);
+            rec.full = full;
+            if control.is_stop() {
+                break;
+            }
+        }
+        control
+    }
+
+    /// Checks the energy at the (cut) step end `t1` (s) and reports progress.
+    fn check_step_end(&mut self, t1: f64) {
+        let rec = &mut *self.rec;
+        self.kind.write_full(&self.end, &mut rec.full);
+        let n = rec.n;
+        let h = self.model.energy(&rec.full[..n], &rec.full[n..]);
+        rec.energy.check(h);
+        rec.progress.step(t1, rec.t_end);
+    }
+}
+
+/// theta1 (Zero), omega1 (Turn) or the knee flexion (the rest) of a phase state with
+/// `angles` angles.
+fn signal(f: Watch, angles: usize, y: &[f64]) -> f64 {
+    match f {
+        Watch::Zero => y[0],
+        Watch::Turn => y[angles],
+        _ => y[0] - y[1],
+    }
+}
+
+/// How many Zero and Turn hits a step recorded, and the time of the last of each.
+#[derive(Clone, Copy, Default)]
+struct LastHits {
+    zero: Option<(usize, f64)>,
+    turn: Option<(usize, f64)>,
+}
+
+impl LastHits {
+    fn note(&mut self, watch: Watch, t: f64) {
+        let slot = match watch {
+            Watch::Zero => &mut self.zero,
+            Watch::Turn => &mut self.turn,
+            _ => return,
+        };
+        *slot = Some((slot.map_or(0, |c| c.0) + 1, t));
+    }
+}
+
+impl<D: Dynamics + ?Sized> Observer for PhaseObserver<'_, '_, D> {
+    fn start(&mut self, t0: f64, x0: &[f64]) -> Result<(), IntegrationError> {
+        self.detector.start(t0, x0)?;
+        self.end.resize(x0.len(), 0.0);
+        self.y.resize(x0.len(), 0.0);
+        Ok(())
+    }
+
+    fn observe(&mut self, step: &Step<'_>) -> Control {
+        let detected = self.detector.observe(step);
+        let hits = self.hits(step);
+        let (control, last) = self.record_until_terminal(hits, detected);
+        let (t1, cut) = match control {
+            Control::StopAt(te) if te < step.t1 => (te.max(step.t0), true),
+            _ => (step.t1, false),
+        };
+        if cut {
+            step.state_at(t1, &mut self.end);
+        } else {
+            self.end.copy_from_slice(step.x1);
+        }
+        if matches!(control, Control::StopAt(_)) {
+            self.crossings_at_the_stop(step, t1, last);
+        }
+        let sink_control = self.emit_samples(step, t1, cut);
+        self.check_step_end(t1);
+        control.earliest(sink_control)
+    }
+}

@@ -1,0 +1,161 @@
+//! What a run returns: the located events, the knee and energy reports, statistics and
+//! the samples.
+
+use serde::{Deserialize, Serialize};
+
+use crate::gait::{self, GaitError, GaitEvents, GaitOptions, GaitReport, TurningPoint};
+use crate::integrate::{Method, Stats};
+
+use super::{EnergyReport, KneeImpact, KneePolicy, SampledTrajectory};
+
+/// The direction of a knee crossing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KneeDirection {
+    /// theta1 - theta2 falls through zero: the knee starts to hyperextend.
+    Hyperextending,
+    /// theta1 - theta2 rises through zero: the knee flexes again.
+    Flexing,
+}
+
+/// A located zero of the knee flexion theta1 - theta2.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KneeCrossing {
+    /// Time (s).
+    pub t_s: f64,
+    /// Into or out of hyperextension.
+    pub direction: KneeDirection,
+}
+
+/// A knee lock (`lock` policy): the inelastic impact at the stop.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LockEvent {
+    /// Time (s).
+    pub t_s: f64,
+    /// The impact: angle, velocities, angular momentum about the hip and energy before
+    /// and after. A run that starts straight-kneed and about to hyperextend with
+    /// omega1 = omega2 locks without loss.
+    pub impact: KneeImpact,
+    /// Energy lost in the impact (J), > 0 unless omega1 = omega2 at contact.
+    pub energy_lost_j: f64,
+    /// The stop's moment lambda just after (N m); <= 0 means the knee unlocked at once.
+    pub knee_moment_after_n_m: f64,
+}
+
+/// A knee unlock (`lock` policy): the stop's moment lambda fell through zero and the
+/// shank flexes again.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UnlockEvent {
+    /// Time (s).
+    pub t_s: f64,
+    /// theta1 = theta2 there (rad).
+    pub theta_rad: f64,
+    /// omega1 = omega2 there (rad/s).
+    pub omega_rad_s: f64,
+    /// lambda at the located time (N m): within the event tolerance of 0 (just past it),
+    /// or the non-positive value just after an impact that does not hold.
+    pub knee_moment_n_m: f64,
+    /// True when the knee unlocked at the instant of the impact that locked it.
+    pub immediate: bool,
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum RunEnd {
+    /// It reached the requested end time.
+    Completed,
+    /// `stop` policy: the knee started to hyperextend at `t_s` (s).
+    KneeStop {
+        /// Time of the stop (s).
+        t_s: f64,
+    },
+}
+
+/// The result of a run: events, gait inputs, knee and energy reports, statistics, and
+/// the samples when collected by [`simulate`](super::simulate).
+#[derive(Clone, Debug, Serialize)]
+pub struct Simulation {
+    /// The method used.
+    pub method: Method,
+    /// The knee policy used.
+    pub knee: KneePolicy,
+    /// Segment lengths L_1..L_N (m), for step lengths.
+    pub segment_lengths_m: Vec<f64>,
+    /// Requested end time (s).
+    pub t_end_requested_s: f64,
+    /// Time reached (s): t_end, or the knee stop.
+    pub t_end_s: f64,
+    /// How it ended.
+    pub end: RunEnd,
+    /// The initial state (q, w).
+    pub initial_state: Vec<f64>,
+    /// The state (q, w) at `t_end_s`.
+    pub final_state: Vec<f64>,
+    /// Zeros of omega1 in time order (not merged), with theta1 and theta2 there; under
+    /// `lock` also an impact at which omega1 changes sign through the jump.
+    pub turning_points: Vec<TurningPoint>,
+    /// Zero crossings of theta1 (s).
+    pub zero_crossings_s: Vec<f64>,
+    /// Zeros of theta1 - theta2 (free phases; under `stop` the last one ends the run).
+    pub knee_crossings: Vec<KneeCrossing>,
+    /// Under `ignore`: the knee was hyperextended at t = 0, or straight and about to
+    /// be (theta1 = theta2 with omega1 < omega2, or also omega1 = omega2 with the free
+    /// flexion acceleration < 0, as in the paper's Figure 4 and 5 initial states). Under
+    /// `stop` and `lock` always false: the stop acts instead (see `end` and `locks`).
+    pub hyperextended_at_start: bool,
+    /// Total time with theta2 > theta1 (s), from the located crossings.
+    pub hyperextended_time_s: f64,
+    /// hyperextended_time_s / t_end_s (0 for a run of zero length).
+    pub hyperextension_fraction: f64,
+    /// Knee locks (`lock`).
+    pub locks: Vec<LockEvent>,
+    /// Knee unlocks (`lock`).
+    pub unlocks: Vec<UnlockEvent>,
+    /// Energy bookkeeping and drift.
+    pub energy: EnergyReport,
+    /// Work of the integrator, summed over the phases.
+    pub stats: Stats,
+    /// Integrations run (1 for a free run; more with knee locks).
+    pub phases: usize,
+    /// The samples, when [`simulate`](super::simulate) collected them (`None` when streamed).
+    pub samples: Option<SampledTrajectory>,
+}
+
+impl Simulation {
+    /// The inputs of [`gait::gait_numbers`]: turning points and zero crossings.
+    pub fn gait_events(&self) -> GaitEvents {
+        GaitEvents {
+            turning_points: self.turning_points.clone(),
+            zero_crossings: self.zero_crossings_s.clone(),
+        }
+    }
+
+    /// The gait numbers of the run (docs/conventions.md "Gait numbers", paper Section 6) with the
+    /// model's L1 and L2. Needs two or more segments.
+    pub fn gait_numbers(&self, options: &GaitOptions) -> Result<GaitReport, GaitError> {
+        let l = |i: usize| self.segment_lengths_m.get(i).copied().unwrap_or(f64::NAN);
+        gait::gait_numbers(&self.gait_events(), l(0), l(1), options)
+    }
+}
+
+/// Time with the knee hyperextended over [0, t_end] (s): intervals open at a
+/// `Hyperextending` crossing and close at a `Flexing` one.
+pub(super) fn hyperextended_time(at_start: bool, crossings: &[KneeCrossing], t_end: f64) -> f64 {
+    let mut total = 0.0;
+    let mut since = at_start.then_some(0.0);
+    for c in crossings {
+        match (c.direction, since) {
+            (KneeDirection::Hyperextending, None) => since = Some(c.t_s),
+            (KneeDirection::Flexing, Some(s)) => {
+                total += c.t_s - s;
+                since = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = since {
+        total += (t_end - s).max(0.0);
+    }
+    total
+}
