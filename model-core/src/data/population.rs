@@ -605,6 +605,245 @@ fn check_moments(
     Ok(())
 }
 
+/// The table's gravity in m/s^2, checked > 0 in the file's unit.
+fn gravity_si(gravity: f64, units: &TableUnits, f: &Factors) -> Result<f64, PopulationError> {
+    check(
+        "file",
+        "gravity",
+        gravity,
+        &units.gravity,
+        |v| v > 0.0,
+        "must be > 0",
+    )?;
+    Ok(gravity * f.gravity)
+}
+
+/// The `[density]` table in kg/m^3, each checked > 0; it needs `units.density`.
+fn densities_si(
+    density: &BTreeMap<String, f64>,
+    units: &TableUnits,
+    f: &Factors,
+) -> Result<BTreeMap<String, f64>, PopulationError> {
+    if !density.is_empty() && units.density.is_none() {
+        return Err(PopulationError::UnknownUnit {
+            key: "density",
+            unit: String::new(),
+            accepted: "kg/m^3, g/cm^3 (units.density is required with a [density] table)"
+                .to_string(),
+        });
+    }
+    let mut densities = BTreeMap::new();
+    for (name, &rho) in density {
+        let unit = units.density.as_deref().unwrap_or("");
+        check("density", name, rho, unit, |v| v > 0.0, "must be > 0")?;
+        densities.insert(name.clone(), rho * f.density);
+    }
+    Ok(densities)
+}
+
+/// The populations in SI, in file order: at least one, names valid and unique.
+fn populations_si(
+    raw: Vec<RawPopulation>,
+    units: &TableUnits,
+    f: &Factors,
+    gravity: f64,
+) -> Result<Vec<Population>, PopulationError> {
+    if raw.is_empty() {
+        return Err(PopulationError::Empty {
+            what: "the list of populations ([[population]])".into(),
+        });
+    }
+    let mut populations: Vec<Population> = Vec::with_capacity(raw.len());
+    for p in raw {
+        check_name("population", &p.name)?;
+        if populations.iter().any(|q| q.name == p.name) {
+            return Err(PopulationError::Duplicate {
+                what: "population".into(),
+                name: p.name,
+            });
+        }
+        populations.push(population_si(p, units, f, gravity)?);
+    }
+    Ok(populations)
+}
+
+/// One population in SI: its description checked, then its segments.
+fn population_si(
+    p: RawPopulation,
+    units: &TableUnits,
+    f: &Factors,
+    gravity: f64,
+) -> Result<Population, PopulationError> {
+    let ctx = format!("population `{}`", p.name);
+    check_description(&ctx, &p, units)?;
+    let segments = segments_si(&ctx, &p, units, f)?;
+    Ok(Population {
+        name: p.name,
+        label: p.label,
+        study: p.study,
+        reference: p.reference,
+        note: p.note,
+        n: p.n,
+        age: p.age,
+        body_height: p.body_height.map(|h| h * f.length),
+        body_mass: p.body_mass.map(|m| m * f.mass),
+        gravity,
+        segments,
+    })
+}
+
+/// n >= 1, ages > 0 (a range ordered; `units.age` required), body height and body mass
+/// > 0, where given.
+fn check_description(
+    ctx: &str,
+    p: &RawPopulation,
+    units: &TableUnits,
+) -> Result<(), PopulationError> {
+    if let Some(n) = p.n {
+        check(ctx, "n", f64::from(n), "", |v| v >= 1.0, "must be >= 1")?;
+    }
+    if let Some(age) = p.age {
+        if units.age.is_none() {
+            return Err(PopulationError::UnknownUnit {
+                key: "age",
+                unit: String::new(),
+                accepted: "years (units.age is required when an age is given)".into(),
+            });
+        }
+        match age {
+            Age::Mean(a) => check(ctx, "age", a, "years", |v| v > 0.0, "must be > 0")?,
+            Age::Range([a, b]) => {
+                check(ctx, "age[0]", a, "years", |v| v > 0.0, "must be > 0")?;
+                check(ctx, "age[1]", b, "years", |v| v >= a, "must be >= age[0]")?;
+            }
+        }
+    }
+    if let Some(h) = p.body_height {
+        check(
+            ctx,
+            "body_height",
+            h,
+            &units.length,
+            |v| v > 0.0,
+            "must be > 0",
+        )?;
+    }
+    if let Some(m) = p.body_mass {
+        check(ctx, "body_mass", m, &units.mass, |v| v > 0.0, "must be > 0")?;
+    }
+    Ok(())
+}
+
+/// The segments of population `p` in SI, in file order: at least one, names valid and
+/// unique.
+fn segments_si(
+    ctx: &str,
+    p: &RawPopulation,
+    units: &TableUnits,
+    f: &Factors,
+) -> Result<Vec<Segment>, PopulationError> {
+    if p.segment.is_empty() {
+        return Err(PopulationError::Empty {
+            what: format!("{ctx}: the list of segments ([[population.segment]])"),
+        });
+    }
+    let mut segments: Vec<Segment> = Vec::with_capacity(p.segment.len());
+    for s in &p.segment {
+        check_name(&format!("{ctx}: segment"), &s.name)?;
+        if segments.iter().any(|t| t.name == s.name) {
+            return Err(PopulationError::Duplicate {
+                what: format!("{ctx}: segment"),
+                name: s.name.clone(),
+            });
+        }
+        let sctx = format!("{ctx}, segment `{}`", s.name);
+        check_segment(&sctx, &p.name, s, units, f)?;
+        segments.push(segment_si(s, f));
+    }
+    Ok(segments)
+}
+
+/// Length and mass > 0, centre of mass within the segment, principal moments >= 0 and
+/// obeying the triangle inequalities (see [`check_moments`]), a waiver with its reason.
+fn check_segment(
+    sctx: &str,
+    population: &str,
+    s: &RawSegment,
+    units: &TableUnits,
+    f: &Factors,
+) -> Result<(), PopulationError> {
+    check(
+        sctx,
+        "length",
+        s.length,
+        &units.length,
+        |v| v > 0.0,
+        "must be > 0",
+    )?;
+    check(
+        sctx,
+        "mass",
+        s.mass,
+        &units.mass,
+        |v| v > 0.0,
+        "must be > 0",
+    )?;
+    let com_unit = units.centre_of_mass.trim();
+    let com_allowed = format!(
+        "must be in [0, {}] {com_unit} of the segment length from the proximal joint",
+        f.com_max
+    );
+    check(
+        sctx,
+        "com",
+        s.com,
+        com_unit,
+        |v| (0.0..=f.com_max).contains(&v),
+        &com_allowed,
+    )?;
+    let mu = &units.principal_moments;
+    for (field, v) in [("ixx", s.ixx), ("iyy", s.iyy), ("izz", s.izz)] {
+        check(sctx, field, v, mu, |v| v >= 0.0, "must be >= 0")?;
+    }
+    check_moments(population, s, mu)?;
+    if let Some(why) = &s.waive_triangle_inequality {
+        if why.trim().is_empty() {
+            return Err(PopulationError::InvalidName {
+                what: format!("{sctx}: waive_triangle_inequality"),
+                name: why.clone(),
+                reason: "the waiver must state its reason",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A checked segment in SI, keeping the values as printed.
+fn segment_si(s: &RawSegment, f: &Factors) -> Segment {
+    Segment {
+        name: s.name.clone(),
+        length: s.length * f.length,
+        mass: s.mass * f.mass,
+        com_fraction: s.com * f.com,
+        moments: PrincipalMoments {
+            xx: s.ixx * f.moments,
+            yy: s.iyy * f.moments,
+            zz: s.izz * f.moments,
+        },
+        triangle_waiver: s.waive_triangle_inequality.clone(),
+        printed: PrintedSegment {
+            length: s.length,
+            mass: s.mass,
+            com: s.com,
+            moments: PrincipalMoments {
+                xx: s.ixx,
+                yy: s.iyy,
+                zz: s.izz,
+            },
+        },
+    }
+}
+
 impl PopulationTable {
     /// Table 1 of the paper, embedded from `fixtures/populations.toml`.
     pub fn embedded() -> Result<Self, PopulationError> {
@@ -640,186 +879,20 @@ impl PopulationTable {
             what: "population table",
             message: e.to_string(),
         })?;
-        let f = Factors::new(&raw.units)?;
-        let units = &raw.units;
-        check(
-            "file",
-            "gravity",
-            raw.gravity,
-            &units.gravity,
-            |v| v > 0.0,
-            "must be > 0",
-        )?;
-        let gravity = raw.gravity * f.gravity;
-
-        let mut densities = BTreeMap::new();
-        if !raw.density.is_empty() && units.density.is_none() {
-            return Err(PopulationError::UnknownUnit {
-                key: "density",
-                unit: String::new(),
-                accepted: "kg/m^3, g/cm^3 (units.density is required with a [density] table)"
-                    .to_string(),
-            });
-        }
-        for (name, &rho) in &raw.density {
-            let unit = units.density.as_deref().unwrap_or("");
-            check("density", name, rho, unit, |v| v > 0.0, "must be > 0")?;
-            densities.insert(name.clone(), rho * f.density);
-        }
-
-        if raw.population.is_empty() {
-            return Err(PopulationError::Empty {
-                what: "the list of populations ([[population]])".into(),
-            });
-        }
-        let mut populations: Vec<Population> = Vec::with_capacity(raw.population.len());
-        for p in raw.population {
-            check_name("population", &p.name)?;
-            if populations.iter().any(|q| q.name == p.name) {
-                return Err(PopulationError::Duplicate {
-                    what: "population".into(),
-                    name: p.name,
-                });
-            }
-            let ctx = format!("population `{}`", p.name);
-            if let Some(n) = p.n {
-                check(&ctx, "n", f64::from(n), "", |v| v >= 1.0, "must be >= 1")?;
-            }
-            if let Some(age) = p.age {
-                if units.age.is_none() {
-                    return Err(PopulationError::UnknownUnit {
-                        key: "age",
-                        unit: String::new(),
-                        accepted: "years (units.age is required when an age is given)".into(),
-                    });
-                }
-                match age {
-                    Age::Mean(a) => check(&ctx, "age", a, "years", |v| v > 0.0, "must be > 0")?,
-                    Age::Range([a, b]) => {
-                        check(&ctx, "age[0]", a, "years", |v| v > 0.0, "must be > 0")?;
-                        check(&ctx, "age[1]", b, "years", |v| v >= a, "must be >= age[0]")?;
-                    }
-                }
-            }
-            if let Some(h) = p.body_height {
-                check(
-                    &ctx,
-                    "body_height",
-                    h,
-                    &units.length,
-                    |v| v > 0.0,
-                    "must be > 0",
-                )?;
-            }
-            if let Some(m) = p.body_mass {
-                check(
-                    &ctx,
-                    "body_mass",
-                    m,
-                    &units.mass,
-                    |v| v > 0.0,
-                    "must be > 0",
-                )?;
-            }
-            if p.segment.is_empty() {
-                return Err(PopulationError::Empty {
-                    what: format!("{ctx}: the list of segments ([[population.segment]])"),
-                });
-            }
-            let mut segments: Vec<Segment> = Vec::with_capacity(p.segment.len());
-            for s in &p.segment {
-                check_name(&format!("{ctx}: segment"), &s.name)?;
-                if segments.iter().any(|t| t.name == s.name) {
-                    return Err(PopulationError::Duplicate {
-                        what: format!("{ctx}: segment"),
-                        name: s.name.clone(),
-                    });
-                }
-                let sctx = format!("{ctx}, segment `{}`", s.name);
-                check(
-                    &sctx,
-                    "length",
-                    s.length,
-                    &units.length,
-                    |v| v > 0.0,
-                    "must be > 0",
-                )?;
-                check(
-                    &sctx,
-                    "mass",
-                    s.mass,
-                    &units.mass,
-                    |v| v > 0.0,
-                    "must be > 0",
-                )?;
-                let com_unit = units.centre_of_mass.trim();
-                let com_allowed = format!(
-                    "must be in [0, {}] {com_unit} of the segment length from the proximal joint",
-                    f.com_max
-                );
-                check(
-                    &sctx,
-                    "com",
-                    s.com,
-                    com_unit,
-                    |v| (0.0..=f.com_max).contains(&v),
-                    &com_allowed,
-                )?;
-                let mu = &units.principal_moments;
-                for (field, v) in [("ixx", s.ixx), ("iyy", s.iyy), ("izz", s.izz)] {
-                    check(&sctx, field, v, mu, |v| v >= 0.0, "must be >= 0")?;
-                }
-                check_moments(&p.name, s, mu)?;
-                if let Some(why) = &s.waive_triangle_inequality {
-                    if why.trim().is_empty() {
-                        return Err(PopulationError::InvalidName {
-                            what: format!("{sctx}: waive_triangle_inequality"),
-                            name: why.clone(),
-                            reason: "the waiver must state its reason",
-                        });
-                    }
-                }
-                let printed_moments = PrincipalMoments {
-                    xx: s.ixx,
-                    yy: s.iyy,
-                    zz: s.izz,
-                };
-                segments.push(Segment {
-                    name: s.name.clone(),
-                    length: s.length * f.length,
-                    mass: s.mass * f.mass,
-                    com_fraction: s.com * f.com,
-                    moments: PrincipalMoments {
-                        xx: s.ixx * f.moments,
-                        yy: s.iyy * f.moments,
-                        zz: s.izz * f.moments,
-                    },
-                    triangle_waiver: s.waive_triangle_inequality.clone(),
-                    printed: PrintedSegment {
-                        length: s.length,
-                        mass: s.mass,
-                        com: s.com,
-                        moments: printed_moments,
-                    },
-                });
-            }
-            populations.push(Population {
-                name: p.name,
-                label: p.label,
-                study: p.study,
-                reference: p.reference,
-                note: p.note,
-                n: p.n,
-                age: p.age,
-                body_height: p.body_height.map(|h| h * f.length),
-                body_mass: p.body_mass.map(|m| m * f.mass),
-                gravity,
-                segments,
-            });
-        }
+        let RawTable {
+            gravity,
+            source,
+            units,
+            density,
+            population,
+        } = raw;
+        let f = Factors::new(&units)?;
+        let gravity = gravity_si(gravity, &units, &f)?;
+        let densities = densities_si(&density, &units, &f)?;
+        let populations = populations_si(population, &units, &f, gravity)?;
         Ok(PopulationTable {
-            source: raw.source,
-            units: raw.units,
+            source,
+            units,
             gravity,
             densities,
             populations,
