@@ -446,3 +446,26 @@ fn population_toml_round_trips_through_the_population_loader() {
         }
     );
 }
+
+#[test]
+fn population_toml_is_valid_toml_that_keeps_names_with_quotes_and_backslashes() {
+    let ind = individual(1.80, 78.0, Sex::Male);
+    let r = report(&ind, BspTable::DeLeva);
+    let name = r#"a"b\c"#;
+    let text = r.population_toml(name).unwrap();
+    // The header is comments, then the data: the same reader takes it back.
+    assert!(text.starts_with("# An individual by limb's body-segment module"));
+    let table = PopulationTable::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(table.names(), vec![name]);
+    let p = table.get(name).unwrap();
+    assert_eq!(p.segments.len(), r.segments.len());
+    for (a, b) in r.segments.iter().zip(&p.segments) {
+        assert_eq!(a.name, b.name);
+        assert_eq!(a.length, b.length);
+        assert_eq!(a.mass, b.mass);
+    }
+    assert_eq!(table.gravity, r.gravity);
+    let source = table.source.as_ref().unwrap();
+    assert_eq!(source.citation, r.citation);
+    assert_eq!(source.table.as_deref(), Some(r.source_table.as_str()));
+}

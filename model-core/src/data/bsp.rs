@@ -126,6 +126,9 @@ pub enum BspError {
     /// An embedded table that does not load (a bug in the fixture).
     #[error("body-segment table `{file}`: {message}")]
     Fixture { file: &'static str, message: String },
+    /// The population file could not be written as TOML (a bug: its fields are plain).
+    #[error("writing the population file: {message}")]
+    Write { message: String },
 }
 
 // ---------------------------------------------------------------------------------
@@ -440,65 +443,117 @@ impl BspReport {
             .zip(&moments)
             .map(|(s, m)| format!("{} {:.3e} kg m^2", s.name, (m.xx - m.yy) / 2.0))
             .collect();
-        let mut out = String::new();
-        out.push_str(&format!(
-            "# An individual by limb's body-segment module: {} m, {} kg, {}, table {}.\n",
+        let file = PopulationFile {
+            gravity: self.gravity,
+            source: FileSource {
+                citation: &self.citation,
+                table: &self.source_table,
+                note: format!(
+                    "Derived by scaling the table to body height and mass. Under the rigid convention this file gives (Ixx + Iyy)/2 + m C^2, which exceeds model_core::data::bsp's medio-lateral rigid moment by (Ixx - Iyy)/2: {}.",
+                    differences.join(", ")
+                ),
+            },
+            units: FileUnits::SI,
+            population: [FilePopulation {
+                name,
+                label: format!(
+                    "{} m, {} kg, {} ({})",
+                    ind.height_m, ind.mass_kg, ind.sex, self.table
+                ),
+                body_height: ind.height_m,
+                body_mass: ind.mass_kg,
+                segment: self
+                    .segments
+                    .iter()
+                    .zip(&moments)
+                    .map(|(s, m)| FileSegment {
+                        name: &s.name,
+                        length: s.length,
+                        mass: s.mass,
+                        com: s.com_fraction,
+                        ixx: m.xx,
+                        iyy: m.yy,
+                        izz: m.zz,
+                    })
+                    .collect(),
+            }],
+        };
+        let body = toml::to_string(&file).map_err(|e| BspError::Write {
+            message: e.to_string(),
+        })?;
+        let header = format!(
+            "# An individual by limb's body-segment module: {} m, {} kg, {}, table {}.\n\
+             # ixx: about the antero-posterior axis (de Leva's Sagittal radius), iyy: about\n\
+             # the medio-lateral axis (Transverse radius), izz: about the long axis.\n",
             ind.height_m, ind.mass_kg, ind.sex, self.table
-        ));
-        out.push_str("# ixx: about the antero-posterior axis (de Leva's Sagittal radius), iyy: about\n# the medio-lateral axis (Transverse radius), izz: about the long axis.\n");
-        out.push_str(&format!("gravity = {:?}\n\n", self.gravity));
-        out.push_str("[source]\n");
-        out.push_str(&format!("citation = {}\n", toml_string(&self.citation)));
-        out.push_str(&format!("table = {}\n", toml_string(&self.source_table)));
-        out.push_str(&format!(
-            "note = {}\n\n",
-            toml_string(&format!(
-                "Derived by scaling the table to body height and mass. Under the rigid convention this file gives (Ixx + Iyy)/2 + m C^2, which exceeds model_core::data::bsp's medio-lateral rigid moment by (Ixx - Iyy)/2: {}.",
-                differences.join(", ")
-            ))
-        ));
-        out.push_str("[units]\nlength = \"m\"\nmass = \"kg\"\ncentre_of_mass = \"fraction\"\nprincipal_moments = \"kg m^2\"\ngravity = \"m/s^2\"\n\n");
-        out.push_str("[[population]]\n");
-        out.push_str(&format!("name = {}\n", toml_string(name)));
-        out.push_str(&format!(
-            "label = {}\n",
-            toml_string(&format!(
-                "{} m, {} kg, {} ({})",
-                ind.height_m, ind.mass_kg, ind.sex, self.table
-            ))
-        ));
-        out.push_str(&format!("body_height = {:?}\n", ind.height_m));
-        out.push_str(&format!("body_mass = {:?}\n", ind.mass_kg));
-        for (s, m) in self.segments.iter().zip(&moments) {
-            out.push_str("\n[[population.segment]]\n");
-            out.push_str(&format!("name = {}\n", toml_string(&s.name)));
-            out.push_str(&format!("length = {:?}\n", s.length));
-            out.push_str(&format!("mass = {:?}\n", s.mass));
-            out.push_str(&format!("com = {:?}\n", s.com_fraction));
-            out.push_str(&format!("ixx = {:?}\n", m.xx));
-            out.push_str(&format!("iyy = {:?}\n", m.yy));
-            out.push_str(&format!("izz = {:?}\n", m.zz));
-        }
-        Ok(out)
+        );
+        Ok(header + &body)
     }
 }
 
-/// A TOML basic string.
-fn toml_string(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for ch in s.chars() {
-        match ch {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
+/// A population file (the format `fixtures/populations.toml` documents and
+/// [`crate::data::population::PopulationTable::from_toml_str`] reads) of one individual,
+/// as [`BspReport::population_toml`] writes it.
+#[derive(Serialize)]
+struct PopulationFile<'a> {
+    /// m/s^2.
+    gravity: f64,
+    source: FileSource<'a>,
+    units: FileUnits,
+    population: [FilePopulation<'a>; 1],
+}
+
+/// The file's `[source]`.
+#[derive(Serialize)]
+struct FileSource<'a> {
+    citation: &'a str,
+    table: &'a str,
+    note: String,
+}
+
+/// The file's `[units]`.
+#[derive(Serialize)]
+struct FileUnits {
+    length: &'static str,
+    mass: &'static str,
+    centre_of_mass: &'static str,
+    principal_moments: &'static str,
+    gravity: &'static str,
+}
+
+impl FileUnits {
+    /// SI throughout, the centre of mass as a fraction of the segment length.
+    const SI: FileUnits = FileUnits {
+        length: "m",
+        mass: "kg",
+        centre_of_mass: "fraction",
+        principal_moments: "kg m^2",
+        gravity: "m/s^2",
+    };
+}
+
+/// The file's `[[population]]`.
+#[derive(Serialize)]
+struct FilePopulation<'a> {
+    name: &'a str,
+    label: String,
+    /// m.
+    body_height: f64,
+    /// kg.
+    body_mass: f64,
+    segment: Vec<FileSegment<'a>>,
+}
+
+/// The file's `[[population.segment]]`: m, kg, fraction of the length, kg m^2.
+#[derive(Serialize)]
+struct FileSegment<'a> {
+    name: &'a str,
+    length: f64,
+    mass: f64,
+    com: f64,
+    ixx: f64,
+    iyy: f64,
+    izz: f64,
 }
 
 /// The thigh and shank of `individual` by `table`, with every derived number.
