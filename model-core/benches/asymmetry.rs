@@ -2,7 +2,7 @@
 //! three phase measures over its 10 strides (target: under 100 ms).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::analysis::asymmetry::{analyse, AsymmetryOptions};
+use model_core::analysis::asymmetry::{analyse, AsymmetryOptions, MeasuredGait};
 use model_core::data::c3d::C3d;
 
 fn c3d(c: &mut Criterion) {
@@ -14,7 +14,11 @@ fn c3d(c: &mut Criterion) {
     c.bench_function("asymmetry_of_treadmill_c3d", |b| {
         b.iter(|| {
             let file = C3d::from_bytes(&bytes).unwrap();
-            analyse(&file.measured_gait().unwrap(), &AsymmetryOptions::default()).unwrap()
+            analyse(
+                &MeasuredGait::from_c3d(&file).unwrap(),
+                &AsymmetryOptions::default(),
+            )
+            .unwrap()
         })
     });
 }

@@ -329,7 +329,7 @@ fn c3d_header_points_and_events() {
 #[test]
 fn c3d_phase_analysis() {
     let c = C3d::read(fixture()).unwrap();
-    let g = c.measured_gait().unwrap();
+    let g = MeasuredGait::from_c3d(&c).unwrap();
     let r = analyse(&g, &AsymmetryOptions::default()).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
     assert_eq!(r.strides, 10);
@@ -393,7 +393,7 @@ fn c3d_analysis_timing() {
     let start = Instant::now();
     let c = C3d::read(fixture()).unwrap();
     let read = start.elapsed();
-    let g = c.measured_gait().unwrap();
+    let g = MeasuredGait::from_c3d(&c).unwrap();
     let r = analyse(&g, &AsymmetryOptions::default()).unwrap();
     let total = start.elapsed();
     println!(

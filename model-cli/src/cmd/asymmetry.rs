@@ -134,8 +134,7 @@ fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(Measur
         Some("c3d") => {
             let c3d =
                 C3d::read(path).map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
-            let gait = c3d
-                .measured_gait()
+            let gait = MeasuredGait::from_c3d(&c3d)
                 .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
             Ok((gait, format!("measured: {} (C3D; hip and knee flexion = X of L/RHipAngles, L/RKneeAngles; heel strikes = EVENT Foot Strike)", path.display())))
         }

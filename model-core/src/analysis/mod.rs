@@ -4,4 +4,5 @@
 
 pub mod asymmetry;
 pub mod chaos;
+mod measured;
 pub mod modes;

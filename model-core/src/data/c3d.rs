@@ -533,37 +533,6 @@ impl C3d {
         t.sort_by(f64::total_cmp);
         t
     }
-
-    /// The measured gait of the Plug-in-Gait outputs: the X components (sagittal
-    /// flexion, degrees per `POINT:ANGLE_UNITS`) of `LHipAngles`, `LKneeAngles`,
-    /// `RHipAngles`, `RKneeAngles`, and the `Foot Strike` events per side as heel
-    /// strikes.
-    pub fn measured_gait(&self) -> Result<crate::analysis::asymmetry::MeasuredGait, C3dError> {
-        if let Some(units) = self
-            .parameter("POINT", "ANGLE_UNITS")
-            .and_then(|p| p.strings())
-        {
-            if units
-                .first()
-                .is_some_and(|u| !u.eq_ignore_ascii_case("deg"))
-            {
-                return Err(C3dError::WrongParameter {
-                    group: "POINT".into(),
-                    name: "ANGLE_UNITS".into(),
-                    reason: format!("expected deg, found {:?}", units[0]),
-                });
-            }
-        }
-        Ok(crate::analysis::asymmetry::MeasuredGait {
-            time_s: self.times(),
-            left_hip_deg: self.point_component("LHipAngles", 0)?,
-            left_knee_deg: self.point_component("LKneeAngles", 0)?,
-            right_hip_deg: self.point_component("RHipAngles", 0)?,
-            right_knee_deg: self.point_component("RKneeAngles", 0)?,
-            left_heel_strikes_s: self.event_times("Foot Strike", "Left"),
-            right_heel_strikes_s: self.event_times("Foot Strike", "Right"),
-        })
-    }
 }
 
 /// Parses the chain of group and parameter records that starts 4 bytes into the
