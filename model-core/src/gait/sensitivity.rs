@@ -29,8 +29,8 @@ use crate::gait::{
 };
 use crate::integrate::variational::{Variational, DEFAULT_METHOD};
 use crate::integrate::{
-    integrate, Control, Event, EventDetector, IntegrationError, Method, Observer, Options, Stats,
-    Step,
+    integrate, Control, Event, EventDetector, EventHit, IntegrationError, Method, Observer,
+    Options, Outcome, Stats, Step,
 };
 use crate::model::dynamics::{Dynamics, OdeSystem};
 
@@ -315,27 +315,9 @@ pub fn gait_sensitivities<D: Dynamics>(
     definitions: &GaitDefinitions,
     settings: &SensitivitySettings,
 ) -> Result<GaitSensitivities, SensitivityError> {
+    check_request(model, x0, swings, settings)?;
     let dof = model.dof();
     let n = 2 * dof;
-    if dof < 2 {
-        return Err(SensitivityError::UnsupportedDof { dof });
-    }
-    if x0.len() != n {
-        return Err(SensitivityError::DimensionMismatch {
-            expected: n,
-            found: x0.len(),
-        });
-    }
-    if swings == 0 {
-        return Err(SensitivityError::InvalidRequest(
-            "at least one swing is needed",
-        ));
-    }
-    if !(settings.t_max.is_finite() && settings.t_max > 0.0) {
-        return Err(SensitivityError::InvalidRequest(
-            "t_max must be a finite time > 0 s",
-        ));
-    }
     let mut lengths = vec![0.0; dof];
     model.segment_lengths(&mut lengths);
     let (l1, l2) = (lengths[0], lengths[1]);
@@ -345,83 +327,10 @@ pub fn gait_sensitivities<D: Dynamics>(
         HalfPeriodDefinition::Swings => 0,
         HalfPeriodDefinition::ZeroCrossings => swings + 1,
     };
-    let mut counter = SwingCounter {
-        detector: EventDetector::new(vec![
-            Event::zero_of(dof).named("turning point (omega1 = 0)"),
-            Event::zero_of(0).named("zero crossing (theta1 = 0)"),
-        ]),
-        swings,
-        zero_crossings: zc_needed,
-        seen: 0,
-    };
-    let y0 = system.initial_state(x0);
-    let out = integrate(
-        &system,
-        settings.method,
-        0.0,
-        &y0,
-        settings.t_max,
-        &settings.options,
-        &mut counter,
-    )?;
+    let (out, hits) = integrate_until_swings(&system, x0, swings, zc_needed, settings)?;
+    let located = refine_events(&system, &hits, dof);
 
-    // Refine and differentiate every event.
-    let mut turning_points = Vec::new();
-    let mut zero_crossings = Vec::new();
-    let mut fy = vec![0.0; system.dim()];
-    let mut dg = vec![0.0; n];
-    let mut grazing = Vec::new();
-    for hit in counter.detector.hits() {
-        let (k, what, list) = match hit.event {
-            TURNING => (dof, "turning point", &mut turning_points),
-            _ => (0, "zero crossing", &mut zero_crossings),
-        };
-        let mut y = hit.x.clone();
-        let mut t = hit.t;
-        // One Newton step on g(x(t)) = x_k along the flow: the detector's bracket is
-        // 1e-12 s wide, the step makes t* exact to the dense output's accuracy.
-        system.rhs(t, &y, &mut fy);
-        if fy[k] != 0.0 && fy[k].is_finite() {
-            let dt = -y[k] / fy[k];
-            t += dt;
-            y.iter_mut().zip(&fy).for_each(|(yi, fi)| *yi += fi * dt);
-            system.rhs(t, &y, &mut fy);
-        }
-        let (x, s) = system.split(&y);
-        let f = &fy[..n];
-        dg.iter_mut().for_each(|v| *v = 0.0);
-        dg[k] = 1.0;
-        // A tangential event is an error only if the gait numbers use it (checked
-        // below); its gradients are NaN meanwhile.
-        let (time_gradient, state_gradient) = match event_time_gradient(&dg, f, s) {
-            Ok(dt) => {
-                let dx = state_gradient_at_event(f, s, &dt);
-                (dt, dx)
-            }
-            Err(source) => {
-                grazing.push((what, t, source));
-                (vec![f64::NAN; n], vec![f64::NAN; n * n])
-            }
-        };
-        list.push(EventSensitivity {
-            t,
-            x: x.to_vec(),
-            time_gradient,
-            state_gradient,
-        });
-    }
-
-    let events = GaitEvents {
-        turning_points: turning_points
-            .iter()
-            .map(|e| TurningPoint {
-                t: e.t,
-                theta1: e.x[0],
-                theta2: Some(e.x[1]),
-            })
-            .collect(),
-        zero_crossings: zero_crossings.iter().map(|e| e.t).collect(),
-    };
+    let events = located.gait_events();
     let all_swings = gait::swings(&events.turning_points, &events.zero_crossings);
     if all_swings.len() < swings || events.zero_crossings.len() < zc_needed {
         return Err(SensitivityError::TooFewSwings {
@@ -439,154 +348,26 @@ pub fn gait_sensitivities<D: Dynamics>(
     };
     let report = gait::gait_numbers(&events, l1, l2, &options)?;
 
-    let used: Vec<Swing> = all_swings.into_iter().take(swings).collect();
-    let index_of = |tp: &TurningPoint| {
-        // The swings hold copies of our turning points: times match exactly.
-        events
-            .turning_points
-            .iter()
-            .position(|p| p.t == tp.t)
-            .expect("swing endpoints are located turning points")
+    let used = UsedSwings::new(&events, all_swings.into_iter().take(swings));
+    located.check_used_gradients(&used, definitions, swings)?;
+    let d = Differentiate {
+        n,
+        l1,
+        l2,
+        turning_points: &located.turning_points,
+        zero_crossings: &located.zero_crossings,
+        used: &used,
     };
-    // Every event the numbers below use must have a gradient.
-    let mut used_events: Vec<&EventSensitivity> = Vec::new();
-    for sw in &used {
-        used_events.push(&turning_points[index_of(&sw.start)]);
-        used_events.push(&turning_points[index_of(&sw.end)]);
-    }
-    if definitions.half_period == HalfPeriodDefinition::ZeroCrossings {
-        used_events.extend(zero_crossings.iter().take(swings + 1));
-    }
-    if let Some(e) = used_events.iter().find(|e| e.time_gradient[0].is_nan()) {
-        let &(what, t, source) = grazing
-            .iter()
-            .find(|g| g.1 == e.t)
-            .expect("a NaN gradient comes from a recorded tangency");
-        return Err(SensitivityError::Grazing { what, t, source });
-    }
-    let zeros = || vec![0.0; n];
-    let axpy = |acc: &mut [f64], a: f64, v: &[f64]| {
-        acc.iter_mut().zip(v).for_each(|(o, vi)| *o += a * vi);
-    };
-    let row = |e: &EventSensitivity, i: usize| e.state_gradient[i * n..(i + 1) * n].to_vec();
-
-    // Half period: mean of the selected durations.
     let (half_period, d_half) = match definitions.half_period {
-        HalfPeriodDefinition::Swings => {
-            let mut g = zeros();
-            let mut sum = 0.0;
-            for sw in &used {
-                let (a, b) = (
-                    &turning_points[index_of(&sw.start)],
-                    &turning_points[index_of(&sw.end)],
-                );
-                sum += b.t - a.t;
-                axpy(&mut g, 1.0, &b.time_gradient);
-                axpy(&mut g, -1.0, &a.time_gradient);
-            }
-            let m = used.len() as f64;
-            g.iter_mut().for_each(|v| *v /= m);
-            (sum / m, g)
-        }
-        HalfPeriodDefinition::ZeroCrossings => {
-            let intervals = zero_crossings.len().saturating_sub(1).min(swings);
-            let mut g = zeros();
-            let mut sum = 0.0;
-            for p in zero_crossings.windows(2).take(intervals) {
-                sum += p[1].t - p[0].t;
-                axpy(&mut g, 1.0, &p[1].time_gradient);
-                axpy(&mut g, -1.0, &p[0].time_gradient);
-            }
-            let m = intervals as f64;
-            g.iter_mut().for_each(|v| *v /= m);
-            (sum / m, g)
-        }
+        HalfPeriodDefinition::Swings => d.half_period_from_swings(),
+        HalfPeriodDefinition::ZeroCrossings => d.half_period_from_zero_crossings(swings),
     };
-
-    // Amplitude: mean theta1 at the distinct forward extremes of the swings used (the
-    // rule of gait_numbers); d theta1(t*) / d x0 is row 0 of d x(t*) / d x0.
-    let mut extremes: Vec<usize> = Vec::new();
-    for sw in &used {
-        for tp in [sw.start, sw.end] {
-            let i = index_of(&tp);
-            if tp.theta1 > 0.0 && extremes.last() != Some(&i) {
-                extremes.push(i);
-            }
-        }
-    }
-    let mut d_amp = zeros();
-    let mut amp = 0.0;
-    for &i in &extremes {
-        amp += turning_points[i].x[0];
-        axpy(&mut d_amp, 1.0, &row(&turning_points[i], 0));
-    }
-    let m = extremes.len() as f64;
-    amp /= m;
-    d_amp.iter_mut().for_each(|v| *v /= m);
-
-    // Step length.
+    let (amp, d_amp) = d.amplitude();
     let (step, d_step) = match definitions.step {
-        StepDefinition::Paper => {
-            let s = gait::paper_step_length(l1, l2, amp);
-            let k = (l1 + l2) * 2.0 * (2.0 * amp).cos();
-            (s, d_amp.iter().map(|v| k * v).collect::<Vec<_>>())
-        }
-        StepDefinition::Chord | StepDefinition::Ankle => {
-            let mut g = zeros();
-            let mut sum = 0.0;
-            for sw in &used {
-                let ea = &turning_points[index_of(&sw.start)];
-                let eb = &turning_points[index_of(&sw.end)];
-                // Ankle position and its gradient at each end.
-                let ankle = |e: &EventSensitivity| {
-                    let (t1, t2) = (e.x[0], e.x[1]);
-                    let (r1, r2) = (row(e, 0), row(e, 1));
-                    let pos = gait::ankle_position(l1, l2, t1, t2);
-                    let dxp: Vec<f64> = (0..n)
-                        .map(|j| l1 * t1.cos() * r1[j] + l2 * t2.cos() * r2[j])
-                        .collect();
-                    let dyp: Vec<f64> = (0..n)
-                        .map(|j| l1 * t1.sin() * r1[j] + l2 * t2.sin() * r2[j])
-                        .collect();
-                    (pos, dxp, dyp)
-                };
-                let ((xa, ya), dxa, dya) = ankle(ea);
-                let ((xb, yb), dxb, dyb) = ankle(eb);
-                let (dx, dy) = (xb - xa, yb - ya);
-                if definitions.step == StepDefinition::Chord {
-                    let c = dx.hypot(dy);
-                    sum += c;
-                    for j in 0..n {
-                        g[j] += (dx * (dxb[j] - dxa[j]) + dy * (dyb[j] - dya[j])) / c;
-                    }
-                } else {
-                    sum += dx.abs();
-                    let sign = dx.signum();
-                    for j in 0..n {
-                        g[j] += sign * (dxb[j] - dxa[j]);
-                    }
-                }
-            }
-            let m = used.len() as f64;
-            g.iter_mut().for_each(|v| *v /= m);
-            (sum / m, g)
-        }
+        StepDefinition::Paper => d.paper_step(amp, &d_amp),
+        StepDefinition::Chord | StepDefinition::Ankle => d.ankle_step(definitions.step),
     };
-
-    for (quantity, ours, theirs) in [
-        ("half period", half_period, report.half_period_s),
-        ("theta1,max", amp, report.theta1_max_rad),
-        ("step length", step, report.step_length_m),
-    ] {
-        let agree = (ours - theirs).abs() <= 1e-12 * theirs.abs().max(1e-300);
-        if !agree {
-            return Err(SensitivityError::SelectionMismatch {
-                quantity,
-                ours,
-                theirs,
-            });
-        }
-    }
+    check_same_selection(&report, half_period, amp, step)?;
 
     let cadence = 1.0 / half_period;
     let d_cadence: Vec<f64> = d_half.iter().map(|v| -v * cadence * cadence).collect();
@@ -618,9 +399,366 @@ pub fn gait_sensitivities<D: Dynamics>(
             gradient: d_speed,
         },
         report,
-        turning_points,
-        zero_crossings,
+        turning_points: located.turning_points,
+        zero_crossings: located.zero_crossings,
         t_end: out.t,
         stats: out.stats,
     })
+}
+
+/// Refuses models, states and requests the sensitivities cannot take.
+fn check_request<D: Dynamics>(
+    model: &D,
+    x0: &[f64],
+    swings: usize,
+    settings: &SensitivitySettings,
+) -> Result<(), SensitivityError> {
+    let dof = model.dof();
+    let n = 2 * dof;
+    if dof < 2 {
+        return Err(SensitivityError::UnsupportedDof { dof });
+    }
+    if x0.len() != n {
+        return Err(SensitivityError::DimensionMismatch {
+            expected: n,
+            found: x0.len(),
+        });
+    }
+    if swings == 0 {
+        return Err(SensitivityError::InvalidRequest(
+            "at least one swing is needed",
+        ));
+    }
+    if !(settings.t_max.is_finite() && settings.t_max > 0.0) {
+        return Err(SensitivityError::InvalidRequest(
+            "t_max must be a finite time > 0 s",
+        ));
+    }
+    Ok(())
+}
+
+/// Integrates the state and its sensitivity from t = 0 until `swings` swings and
+/// `zero_crossings` zero crossings are complete (or `settings.t_max`); returns the
+/// outcome and the located turning points and zero crossings in time order.
+fn integrate_until_swings<D: Dynamics>(
+    system: &Variational<D>,
+    x0: &[f64],
+    swings: usize,
+    zero_crossings: usize,
+    settings: &SensitivitySettings,
+) -> Result<(Outcome, Vec<EventHit>), SensitivityError> {
+    let dof = x0.len() / 2;
+    let mut counter = SwingCounter {
+        detector: EventDetector::new(vec![
+            Event::zero_of(dof).named("turning point (omega1 = 0)"),
+            Event::zero_of(0).named("zero crossing (theta1 = 0)"),
+        ]),
+        swings,
+        zero_crossings,
+        seen: 0,
+    };
+    let y0 = system.initial_state(x0);
+    let out = integrate(
+        system,
+        settings.method,
+        0.0,
+        &y0,
+        settings.t_max,
+        &settings.options,
+        &mut counter,
+    )?;
+    Ok((out, counter.detector.take_hits()))
+}
+
+/// The located events, refined and differentiated, with the tangential ones noted.
+struct LocatedEvents {
+    turning_points: Vec<EventSensitivity>,
+    zero_crossings: Vec<EventSensitivity>,
+    /// Events crossed tangentially: what, time (s), why; their gradients are NaN.
+    grazing: Vec<(&'static str, f64, NotTransversal)>,
+}
+
+/// Refines every hit by one Newton step along the flow and differentiates it (module
+/// notes, formulas (1)).
+fn refine_events<D: Dynamics>(
+    system: &Variational<D>,
+    hits: &[EventHit],
+    dof: usize,
+) -> LocatedEvents {
+    let n = 2 * dof;
+    let mut located = LocatedEvents {
+        turning_points: Vec::new(),
+        zero_crossings: Vec::new(),
+        grazing: Vec::new(),
+    };
+    let mut fy = vec![0.0; system.dim()];
+    let mut dg = vec![0.0; n];
+    for hit in hits {
+        let (k, what, list) = match hit.event {
+            TURNING => (dof, "turning point", &mut located.turning_points),
+            _ => (0, "zero crossing", &mut located.zero_crossings),
+        };
+        let mut y = hit.x.clone();
+        let mut t = hit.t;
+        // One Newton step on g(x(t)) = x_k along the flow: the detector's bracket is
+        // 1e-12 s wide, the step makes t* exact to the dense output's accuracy.
+        system.rhs(t, &y, &mut fy);
+        if fy[k] != 0.0 && fy[k].is_finite() {
+            let dt = -y[k] / fy[k];
+            t += dt;
+            y.iter_mut().zip(&fy).for_each(|(yi, fi)| *yi += fi * dt);
+            system.rhs(t, &y, &mut fy);
+        }
+        let (x, s) = system.split(&y);
+        let f = &fy[..n];
+        dg.iter_mut().for_each(|v| *v = 0.0);
+        dg[k] = 1.0;
+        // A tangential event is an error only if the gait numbers use it (checked
+        // later); its gradients are NaN meanwhile.
+        let (time_gradient, state_gradient) = match event_time_gradient(&dg, f, s) {
+            Ok(dt) => {
+                let dx = state_gradient_at_event(f, s, &dt);
+                (dt, dx)
+            }
+            Err(source) => {
+                located.grazing.push((what, t, source));
+                (vec![f64::NAN; n], vec![f64::NAN; n * n])
+            }
+        };
+        list.push(EventSensitivity {
+            t,
+            x: x.to_vec(),
+            time_gradient,
+            state_gradient,
+        });
+    }
+    located
+}
+
+impl LocatedEvents {
+    /// The inputs of [`gait::gait_numbers`].
+    fn gait_events(&self) -> GaitEvents {
+        GaitEvents {
+            turning_points: self
+                .turning_points
+                .iter()
+                .map(|e| TurningPoint {
+                    t: e.t,
+                    theta1: e.x[0],
+                    theta2: Some(e.x[1]),
+                })
+                .collect(),
+            zero_crossings: self.zero_crossings.iter().map(|e| e.t).collect(),
+        }
+    }
+
+    /// Every event the gait numbers use must have a gradient: a tangential one is an
+    /// error.
+    fn check_used_gradients(
+        &self,
+        used: &UsedSwings,
+        definitions: &GaitDefinitions,
+        swings: usize,
+    ) -> Result<(), SensitivityError> {
+        let mut used_events: Vec<&EventSensitivity> = Vec::new();
+        for &(a, b) in &used.ends {
+            used_events.push(&self.turning_points[a]);
+            used_events.push(&self.turning_points[b]);
+        }
+        if definitions.half_period == HalfPeriodDefinition::ZeroCrossings {
+            used_events.extend(self.zero_crossings.iter().take(swings + 1));
+        }
+        if let Some(e) = used_events.iter().find(|e| e.time_gradient[0].is_nan()) {
+            let &(what, t, source) = self
+                .grazing
+                .iter()
+                .find(|g| g.1 == e.t)
+                .expect("a NaN gradient comes from a recorded tangency");
+            return Err(SensitivityError::Grazing { what, t, source });
+        }
+        Ok(())
+    }
+}
+
+/// The swings the gait numbers use, as indices of their start and end turning points.
+struct UsedSwings {
+    /// (start, end) indices into the located turning points.
+    ends: Vec<(usize, usize)>,
+    /// The swings' end points, for the sign of theta1 at each.
+    swings: Vec<Swing>,
+}
+
+impl UsedSwings {
+    fn new(events: &GaitEvents, used: impl Iterator<Item = Swing>) -> Self {
+        let index_of = |tp: &TurningPoint| {
+            // The swings hold copies of our turning points: times match exactly.
+            events
+                .turning_points
+                .iter()
+                .position(|p| p.t == tp.t)
+                .expect("swing endpoints are located turning points")
+        };
+        let swings: Vec<Swing> = used.collect();
+        let ends = swings
+            .iter()
+            .map(|sw| (index_of(&sw.start), index_of(&sw.end)))
+            .collect();
+        UsedSwings { ends, swings }
+    }
+}
+
+/// Gradients of the gait numbers through the selected events; each is a mean over the
+/// swings used and returns (value, d value / d x0).
+struct Differentiate<'a> {
+    /// State dimension 2N.
+    n: usize,
+    /// Thigh and shank lengths (m).
+    l1: f64,
+    l2: f64,
+    turning_points: &'a [EventSensitivity],
+    zero_crossings: &'a [EventSensitivity],
+    used: &'a UsedSwings,
+}
+
+fn axpy(acc: &mut [f64], a: f64, v: &[f64]) {
+    acc.iter_mut().zip(v).for_each(|(o, vi)| *o += a * vi);
+}
+
+impl Differentiate<'_> {
+    /// Row i of d x(t*) / d x0 at event e.
+    fn row(&self, e: &EventSensitivity, i: usize) -> Vec<f64> {
+        let n = self.n;
+        e.state_gradient[i * n..(i + 1) * n].to_vec()
+    }
+
+    /// T1/2 (s) as the mean duration of the swings used.
+    fn half_period_from_swings(&self) -> (f64, Vec<f64>) {
+        let mut g = vec![0.0; self.n];
+        let mut sum = 0.0;
+        for &(a, b) in &self.used.ends {
+            let (a, b) = (&self.turning_points[a], &self.turning_points[b]);
+            sum += b.t - a.t;
+            axpy(&mut g, 1.0, &b.time_gradient);
+            axpy(&mut g, -1.0, &a.time_gradient);
+        }
+        let m = self.used.ends.len() as f64;
+        g.iter_mut().for_each(|v| *v /= m);
+        (sum / m, g)
+    }
+
+    /// T1/2 (s) as the mean interval between the first `swings` + 1 zero crossings.
+    fn half_period_from_zero_crossings(&self, swings: usize) -> (f64, Vec<f64>) {
+        let zc = self.zero_crossings;
+        let intervals = zc.len().saturating_sub(1).min(swings);
+        let mut g = vec![0.0; self.n];
+        let mut sum = 0.0;
+        for p in zc.windows(2).take(intervals) {
+            sum += p[1].t - p[0].t;
+            axpy(&mut g, 1.0, &p[1].time_gradient);
+            axpy(&mut g, -1.0, &p[0].time_gradient);
+        }
+        let m = intervals as f64;
+        g.iter_mut().for_each(|v| *v /= m);
+        (sum / m, g)
+    }
+
+    /// theta1,max (rad): the mean theta1 at the distinct forward extremes of the swings
+    /// used (the rule of gait_numbers); d theta1(t*) / d x0 is row 0 of d x(t*) / d x0.
+    fn amplitude(&self) -> (f64, Vec<f64>) {
+        let mut extremes: Vec<usize> = Vec::new();
+        for (sw, &(a, b)) in self.used.swings.iter().zip(&self.used.ends) {
+            for (tp, i) in [(sw.start, a), (sw.end, b)] {
+                if tp.theta1 > 0.0 && extremes.last() != Some(&i) {
+                    extremes.push(i);
+                }
+            }
+        }
+        let mut d_amp = vec![0.0; self.n];
+        let mut amp = 0.0;
+        for &i in &extremes {
+            amp += self.turning_points[i].x[0];
+            axpy(&mut d_amp, 1.0, &self.row(&self.turning_points[i], 0));
+        }
+        let m = extremes.len() as f64;
+        amp /= m;
+        d_amp.iter_mut().for_each(|v| *v /= m);
+        (amp, d_amp)
+    }
+
+    /// The paper's step length (m) from the amplitude `amp` (rad) and its gradient.
+    fn paper_step(&self, amp: f64, d_amp: &[f64]) -> (f64, Vec<f64>) {
+        let (l1, l2) = (self.l1, self.l2);
+        let s = gait::paper_step_length(l1, l2, amp);
+        let k = (l1 + l2) * 2.0 * (2.0 * amp).cos();
+        (s, d_amp.iter().map(|v| k * v).collect())
+    }
+
+    /// The ankle's position (m) at event e and the gradients of its x and y.
+    fn ankle(&self, e: &EventSensitivity) -> ((f64, f64), Vec<f64>, Vec<f64>) {
+        let (l1, l2) = (self.l1, self.l2);
+        let (t1, t2) = (e.x[0], e.x[1]);
+        let (r1, r2) = (self.row(e, 0), self.row(e, 1));
+        let pos = gait::ankle_position(l1, l2, t1, t2);
+        let dxp: Vec<f64> = (0..self.n)
+            .map(|j| l1 * t1.cos() * r1[j] + l2 * t2.cos() * r2[j])
+            .collect();
+        let dyp: Vec<f64> = (0..self.n)
+            .map(|j| l1 * t1.sin() * r1[j] + l2 * t2.sin() * r2[j])
+            .collect();
+        (pos, dxp, dyp)
+    }
+
+    /// The mean step length (m) by the ankle's chord or its horizontal travel between
+    /// the ends of each swing used.
+    fn ankle_step(&self, definition: StepDefinition) -> (f64, Vec<f64>) {
+        let n = self.n;
+        let mut g = vec![0.0; n];
+        let mut sum = 0.0;
+        for &(a, b) in &self.used.ends {
+            let ((xa, ya), dxa, dya) = self.ankle(&self.turning_points[a]);
+            let ((xb, yb), dxb, dyb) = self.ankle(&self.turning_points[b]);
+            let (dx, dy) = (xb - xa, yb - ya);
+            if definition == StepDefinition::Chord {
+                let c = dx.hypot(dy);
+                sum += c;
+                for j in 0..n {
+                    g[j] += (dx * (dxb[j] - dxa[j]) + dy * (dyb[j] - dya[j])) / c;
+                }
+            } else {
+                sum += dx.abs();
+                let sign = dx.signum();
+                for j in 0..n {
+                    g[j] += sign * (dxb[j] - dxa[j]);
+                }
+            }
+        }
+        let m = self.used.ends.len() as f64;
+        g.iter_mut().for_each(|v| *v /= m);
+        (sum / m, g)
+    }
+}
+
+/// The numbers differentiated here must be those [`gait::gait_numbers`] reported, to
+/// 1e-12 relative: otherwise the two selected different events.
+fn check_same_selection(
+    report: &GaitReport,
+    half_period: f64,
+    amp: f64,
+    step: f64,
+) -> Result<(), SensitivityError> {
+    for (quantity, ours, theirs) in [
+        ("half period", half_period, report.half_period_s),
+        ("theta1,max", amp, report.theta1_max_rad),
+        ("step length", step, report.step_length_m),
+    ] {
+        let agree = (ours - theirs).abs() <= 1e-12 * theirs.abs().max(1e-300);
+        if !agree {
+            return Err(SensitivityError::SelectionMismatch {
+                quantity,
+                ours,
+                theirs,
+            });
+        }
+    }
+    Ok(())
 }
