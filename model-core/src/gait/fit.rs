@@ -353,34 +353,22 @@ fn evaluate<D: Dynamics>(
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
 ) -> Result<Evaluation, GaitFailure> {
-    if options.knee != KneePolicy::Ignore {
-        let gait = |x: &[f64]| {
-            integrations.fetch_add(1, Ordering::Relaxed);
-            simulated_gait(model, x, options, settings.t_max)
-        };
-        let (g, _) = gait(x)?;
-        let r = residuals_of(g.step_length_m, g.cadence_steps_per_min, target);
-        let mut j = DMatrix::zeros(2, 4);
-        for k in 0..4 {
-            let h = 1e-6 * x[k].abs().max(1.0);
-            let mut xp = x.to_vec();
-            let mut xm = x.to_vec();
-            xp[k] += h;
-            xm[k] -= h;
-            let (gp, _) = gait(&xp)?;
-            let (gm, _) = gait(&xm)?;
-            let (rp, rm) = (
-                residuals_of(gp.step_length_m, gp.cadence_steps_per_min, target),
-                residuals_of(gm.step_length_m, gm.cadence_steps_per_min, target),
-            );
-            j[(0, k)] = (rp[0] - rm[0]) / (2.0 * h);
-            j[(1, k)] = (rp[1] - rm[1]) / (2.0 * h);
-        }
-        return Ok(Evaluation {
-            residuals: DVector::from_vec(r.to_vec()),
-            jacobian: j,
-        });
+    if options.knee == KneePolicy::Ignore {
+        evaluate_exact(model, x, target, options, settings, integrations)
+    } else {
+        evaluate_by_differences(model, x, target, options, settings, integrations)
     }
+}
+
+/// Residuals and exact Jacobian at x with the free knee, from the sensitivities.
+fn evaluate_exact<D: Dynamics>(
+    model: &D,
+    x: &[f64],
+    target: &GaitTarget,
+    options: &FitOptions,
+    settings: &SensitivitySettings,
+    integrations: &AtomicUsize,
+) -> Result<Evaluation, GaitFailure> {
     integrations.fetch_add(1, Ordering::Relaxed);
     let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
         .map_err(GaitFailure::Sensitivity)?;
@@ -400,7 +388,47 @@ fn evaluate<D: Dynamics>(
     })
 }
 
-/// Fits the initial state of `model` (two segments) to `target` from `start`.
+/// Residuals at x under a knee stop or lock, with the Jacobian by central differences
+/// of the simulated gait numbers (see [`evaluate`]).
+fn evaluate_by_differences<D: Dynamics>(
+    model: &D,
+    x: &[f64],
+    target: &GaitTarget,
+    options: &FitOptions,
+    settings: &SensitivitySettings,
+    integrations: &AtomicUsize,
+) -> Result<Evaluation, GaitFailure> {
+    let gait = |x: &[f64]| {
+        integrations.fetch_add(1, Ordering::Relaxed);
+        simulated_gait(model, x, options, settings.t_max)
+    };
+    let (g, _) = gait(x)?;
+    let r = residuals_of(g.step_length_m, g.cadence_steps_per_min, target);
+    let mut j = DMatrix::zeros(2, 4);
+    for k in 0..4 {
+        let h = 1e-6 * x[k].abs().max(1.0);
+        let mut xp = x.to_vec();
+        let mut xm = x.to_vec();
+        xp[k] += h;
+        xm[k] -= h;
+        let (gp, _) = gait(&xp)?;
+        let (gm, _) = gait(&xm)?;
+        let (rp, rm) = (
+            residuals_of(gp.step_length_m, gp.cadence_steps_per_min, target),
+            residuals_of(gm.step_length_m, gm.cadence_steps_per_min, target),
+        );
+        j[(0, k)] = (rp[0] - rm[0]) / (2.0 * h);
+        j[(1, k)] = (rp[1] - rm[1]) / (2.0 * h);
+    }
+    Ok(Evaluation {
+        residuals: DVector::from_vec(r.to_vec()),
+        jacobian: j,
+    })
+}
+
+/// Fits the initial state of `model` (two segments) to `target` from `start`: checks
+/// the inputs, runs the starts in parallel, keeps the best, and reports the gait of the
+/// fitted state by the same code as `limb gait --swings N`.
 pub fn fit_gait<D: Dynamics + Sync>(
     model: &D,
     target: &GaitTarget,
@@ -408,6 +436,64 @@ pub fn fit_gait<D: Dynamics + Sync>(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> Result<FitOutcome, FitError> {
+    check_inputs(target, start, bounds, options)?;
+    let started = std::time::Instant::now();
+    let settings = SensitivitySettings::default();
+    let mut starts = vec![*start];
+    starts.extend(bounds.spread(start, &options.free, options.starts - 1));
+    let integrations = AtomicUsize::new(0);
+    let runs = run_starts(
+        model,
+        target,
+        &starts,
+        bounds,
+        options,
+        &settings,
+        &integrations,
+    );
+    let integrations = integrations.into_inner();
+    let best = pick_best(runs, options.tolerance)?;
+    let sol = &best.solution;
+    let x: [f64; 4] = [sol.x[0], sol.x[1], sol.x[2], sol.x[3]];
+    let status = if best.reached {
+        FitStatus::Reached
+    } else {
+        FitStatus::Unreachable
+    };
+    let (achieved, hyperextension_fraction) = check_gait(model, &x, options, &settings)?;
+    let warnings = spread_warnings(&achieved, options);
+    let blocking = match (&status, &sol.active) {
+        (FitStatus::Unreachable, Some(Ok(active))) => describe_active(active),
+        _ => Vec::new(),
+    };
+    let cadence_target = target.cadence_steps_per_min;
+    Ok(FitOutcome {
+        status,
+        initial_state: x,
+        residual_step_length: (achieved.step_length_m - target.step_length_m)
+            / target.step_length_m,
+        residual_cadence: (achieved.cadence_steps_per_min - cadence_target) / cadence_target,
+        achieved,
+        termination: sol.termination,
+        iterations: sol.iterations,
+        total_iterations: best.total_iterations,
+        integrations,
+        starts: starts.len(),
+        starts_reached: best.starts_reached,
+        solve_ms: started.elapsed().as_secs_f64() * 1e3,
+        blocking,
+        hyperextension_fraction,
+        warnings,
+    })
+}
+
+/// Refuses targets, options, bounds and fixed unknowns the fit cannot take.
+fn check_inputs(
+    target: &GaitTarget,
+    start: &[f64; 4],
+    bounds: &FitBounds,
+    options: &FitOptions,
+) -> Result<(), FitError> {
     let bad = |field: &str, value: f64, allowed: &str| {
         Err(FitError::InvalidInput {
             field: field.into(),
@@ -456,24 +542,30 @@ pub fn fit_gait<D: Dynamics + Sync>(
             );
         }
     }
+    Ok(())
+}
 
-    let started = std::time::Instant::now();
+/// Runs the trust-region solver from every start in parallel, counting the
+/// integrations. A start that reaches the target cancels the starts after it (not those
+/// before), so the lowest-index start that reaches always runs to the end: the result
+/// does not depend on the number of cores or on timing.
+fn run_starts<D: Dynamics + Sync>(
+    model: &D,
+    target: &GaitTarget,
+    starts: &[[f64; 4]],
+    bounds: &FitBounds,
+    options: &FitOptions,
+    settings: &SensitivitySettings,
+    integrations: &AtomicUsize,
+) -> Vec<Result<Solution<Evaluate>, TrustRegionError<Evaluate>>> {
     let constraints = bounds.constraints();
-    let settings = SensitivitySettings::default();
     let tr = TrustRegionOptions {
         tolerance: options.tolerance,
         max_iterations: options.max_iterations,
         ..TrustRegionOptions::default()
     };
-    let mut starts = vec![*start];
-    starts.extend(bounds.spread(start, &options.free, options.starts - 1));
-
-    // A start that reaches the target cancels the starts after it (not those before),
-    // so the lowest-index start that reaches always runs to the end: the result does
-    // not depend on the number of cores or on timing.
     let lowest_reached = AtomicUsize::new(usize::MAX);
-    let integrations = AtomicUsize::new(0);
-    let runs: Vec<_> = starts
+    starts
         .par_iter()
         .enumerate()
         .map(|(i, x0)| {
@@ -481,7 +573,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
                 if lowest_reached.load(Ordering::Relaxed) < i {
                     return Err(Evaluate::Cancelled);
                 }
-                evaluate(model, x, target, options, &settings, &integrations)
+                evaluate(model, x, target, options, settings, integrations)
                     .map(|e| (e.residuals, e.jacobian))
                     .map_err(Evaluate::Failed)
             });
@@ -493,9 +585,24 @@ pub fn fit_gait<D: Dynamics + Sync>(
             }
             run
         })
-        .collect();
+        .collect()
+}
 
-    let integrations = integrations.into_inner();
+/// The best start's solution, with the tallies over all starts.
+struct Best {
+    solution: Solution<Evaluate>,
+    /// Its residuals are within the tolerance.
+    reached: bool,
+    total_iterations: usize,
+    starts_reached: usize,
+}
+
+/// The best run: the first start that reached the target, else the lowest cost. A QP
+/// failure ends the fit; with no solution at all, the first start's error is reported.
+fn pick_best(
+    runs: Vec<Result<Solution<Evaluate>, TrustRegionError<Evaluate>>>,
+    tolerance: f64,
+) -> Result<Best, FitError> {
     let mut total_iterations = 0;
     // The best: the first start that reached the target, else the lowest cost.
     let mut best: Option<Solution<Evaluate>> = None;
@@ -506,7 +613,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
         match run {
             Ok(sol) => {
                 total_iterations += sol.iterations;
-                let ok = sol.residuals.iter().all(|r| r.abs() <= options.tolerance);
+                let ok = sol.residuals.iter().all(|r| r.abs() <= tolerance);
                 reached += ok as usize;
                 let better = match &best {
                     None => true,
@@ -534,29 +641,41 @@ pub fn fit_gait<D: Dynamics + Sync>(
     let Some(best) = best else {
         return Err(FitError::NoStart(first_error.unwrap_or_default()));
     };
-    let x: [f64; 4] = [best.x[0], best.x[1], best.x[2], best.x[3]];
-    let status = if best.residuals.iter().all(|r| r.abs() <= options.tolerance) {
-        FitStatus::Reached
-    } else {
-        FitStatus::Unreachable
-    };
+    Ok(Best {
+        solution: best,
+        reached: best_reached,
+        total_iterations,
+        starts_reached: reached,
+    })
+}
 
-    // The gait of the fitted state by the same code as `limb gait --swings N`, and the
-    // hyperextended time of that motion (of N swings' duration).
-    let (achieved, hyperextension_fraction) = if options.knee == KneePolicy::Ignore {
-        let s = gait_sensitivities(model, &x, options.swings, &options.definitions, &settings)
+/// The gait of the fitted state by the same code as `limb gait --swings N`, and the
+/// hyperextended time of that motion (of N swings' duration).
+fn check_gait<D: Dynamics>(
+    model: &D,
+    x: &[f64; 4],
+    options: &FitOptions,
+    settings: &SensitivitySettings,
+) -> Result<(GaitReport, f64), FitError> {
+    if options.knee == KneePolicy::Ignore {
+        let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
             .map_err(|e| FitError::NoStart(e.to_string()))?;
-        let check = simulate(model, &x, s.t_end, &SimulationOptions::default()).ok();
-        (
+        let check = simulate(model, x, s.t_end, &SimulationOptions::default()).ok();
+        Ok((
             s.report,
             check
                 .as_ref()
                 .map_or(f64::NAN, |c| c.hyperextension_fraction),
-        )
+        ))
     } else {
-        simulated_gait(model, &x, options, settings.t_max)
-            .map_err(|e| FitError::NoStart(e.to_string()))?
-    };
+        simulated_gait(model, x, options, settings.t_max)
+            .map_err(|e| FitError::NoStart(e.to_string()))
+    }
+}
+
+/// A warning when the swing durations behind the averaged numbers spread by more than
+/// `options.spread_warning` of T1/2.
+fn spread_warnings(achieved: &GaitReport, options: &FitOptions) -> Vec<String> {
     let mut warnings = Vec::new();
     let spread = achieved.half_period_spread_s;
     if spread.max - spread.min > options.spread_warning * achieved.half_period_s {
@@ -568,29 +687,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
             achieved.half_period_s
         ));
     }
-    let blocking = match (&status, &best.active) {
-        (FitStatus::Unreachable, Some(Ok(active))) => describe_active(active),
-        _ => Vec::new(),
-    };
-    let cadence_target = target.cadence_steps_per_min;
-    Ok(FitOutcome {
-        status,
-        initial_state: x,
-        residual_step_length: (achieved.step_length_m - target.step_length_m)
-            / target.step_length_m,
-        residual_cadence: (achieved.cadence_steps_per_min - cadence_target) / cadence_target,
-        achieved,
-        termination: best.termination,
-        iterations: best.iterations,
-        total_iterations,
-        integrations,
-        starts: starts.len(),
-        starts_reached: reached,
-        solve_ms: started.elapsed().as_secs_f64() * 1e3,
-        blocking,
-        hyperextension_fraction,
-        warnings,
-    })
+    warnings
 }
 
 fn describe_active(active: &ActiveSet) -> Vec<Blocking> {
