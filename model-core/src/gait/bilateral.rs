@@ -24,7 +24,7 @@ use crate::analysis::asymmetry::{
 };
 use crate::gait::{merge_turning_points, GaitError, GaitOptions, GaitReport};
 use crate::model::dynamics::Dynamics;
-use crate::simulate::{simulate, SimulateError, Simulation, SimulationOptions};
+use crate::simulate::{simulate, SampledTrajectory, SimulateError, Simulation, SimulationOptions};
 use serde::Serialize;
 
 /// How the right leg's clock relates to the left's.
@@ -130,13 +130,68 @@ fn gait_of<D: Dynamics + ?Sized>(
 }
 
 /// Simulates both legs from `x0` = (theta1, theta2, omega1, omega2) and builds the
-/// signals of the walk (see the module documentation).
+/// signals of the walk (see the module documentation): each leg on its own clock first
+/// for its period and gait numbers, then both sampled on one grid, the right leg
+/// delayed by half a left stride (and its clock stretched for `SameFrequency`).
 pub fn bilateral_gait<L: Dynamics + ?Sized, R: Dynamics + ?Sized>(
     left: &L,
     right: &R,
     x0: &[f64; 4],
     options: &BilateralOptions,
 ) -> Result<BilateralGait, BilateralError> {
+    check_options(options)?;
+    let dt = options.sample_interval;
+    let left_report = gait_of(left, x0, options.t_end, &options.simulation, "left")?;
+    let right_report = gait_of(right, x0, options.t_end, &options.simulation, "right")?;
+    let scale = match options.timing {
+        Timing::SameFrequency => right_report.half_period_s / left_report.half_period_s,
+        Timing::OwnFrequency => 1.0,
+    };
+    // Half a left stride (one swing) later, on the sample grid.
+    let delay_steps = (left_report.half_period_s / dt).round() as usize;
+    let delay = delay_steps as f64 * dt;
+    let total = options.t_end + delay;
+    let n = (total / dt).floor() as usize + 1;
+
+    let left_run = sampled_run(left, x0, total, dt, options, "left")?;
+    // The right leg sampled every dt * scale of its own time is on the left's grid.
+    let right_run = sampled_run(
+        right,
+        x0,
+        options.t_end * scale,
+        dt * scale,
+        options,
+        "right",
+    )?;
+    let (Some(ls), Some(rs)) = (&left_run.samples, &right_run.samples) else {
+        unreachable!("sampling was requested")
+    };
+    let mut gait = joint_signals(ls, rs, delay_steps, n);
+    let m = gait.time_s.len();
+    let (t_first, t_last) = (gait.time_s[0], gait.time_s[m - 1]);
+    gait.left_heel_strikes_s = forward_extremes(&left_run)
+        .into_iter()
+        .filter(|t| *t >= t_first && *t <= t_last)
+        .collect();
+    gait.right_heel_strikes_s = forward_extremes(&right_run)
+        .into_iter()
+        .map(|t| delay + t / scale)
+        .filter(|t| *t >= t_first && *t <= t_last)
+        .collect();
+    let step_lengths =
+        step_length_asymmetry(left_report.step_length_m, right_report.step_length_m)?;
+    Ok(BilateralGait {
+        gait,
+        left: left_report,
+        right: right_report,
+        step_lengths,
+        right_clock_scale: scale,
+        right_delay_s: delay,
+    })
+}
+
+/// A finite sampling interval > 0 s and a run longer than ten of them.
+fn check_options(options: &BilateralOptions) -> Result<(), BilateralError> {
     let dt = options.sample_interval;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(BilateralError::InvalidOption {
@@ -152,44 +207,30 @@ pub fn bilateral_gait<L: Dynamics + ?Sized, R: Dynamics + ?Sized>(
             allowed: "a finite duration longer than ten sampling intervals",
         });
     }
-    // Each leg on its own clock first: its period and gait numbers.
-    let left_report = gait_of(left, x0, options.t_end, &options.simulation, "left")?;
-    let right_report = gait_of(right, x0, options.t_end, &options.simulation, "right")?;
-    let scale = match options.timing {
-        Timing::SameFrequency => right_report.half_period_s / left_report.half_period_s,
-        Timing::OwnFrequency => 1.0,
-    };
-    // Half a left stride (one swing) later, on the sample grid.
-    let delay_steps = (left_report.half_period_s / dt).round() as usize;
-    let delay = delay_steps as f64 * dt;
-    let total = options.t_end + delay;
-    let n = (total / dt).floor() as usize + 1;
+    Ok(())
+}
 
-    let left_run = simulate(
-        left,
-        x0,
-        total,
-        &options.simulation.clone().sample_every(dt),
-    )
-    .map_err(|source| BilateralError::Simulation {
-        side: "left",
-        source,
-    })?;
-    // The right leg sampled every dt * scale of its own time is on the left's grid.
-    let right_len = options.t_end * scale;
-    let right_run = simulate(
-        right,
-        x0,
-        right_len,
-        &options.simulation.clone().sample_every(dt * scale),
-    )
-    .map_err(|source| BilateralError::Simulation {
-        side: "right",
-        source,
-    })?;
-    let (Some(ls), Some(rs)) = (&left_run.samples, &right_run.samples) else {
-        unreachable!("sampling was requested")
-    };
+/// One leg's run to `t_end` (s) sampled every `dt` (s) of its own time.
+fn sampled_run<D: Dynamics + ?Sized>(
+    leg: &D,
+    x0: &[f64; 4],
+    t_end: f64,
+    dt: f64,
+    options: &BilateralOptions,
+    side: &'static str,
+) -> Result<Simulation, BilateralError> {
+    simulate(leg, x0, t_end, &options.simulation.clone().sample_every(dt))
+        .map_err(|source| BilateralError::Simulation { side, source })
+}
+
+/// Hip and knee flexion (deg) of both legs on the left's grid (`n` points), the right
+/// leg's sample k next to the left's k + `delay_steps`; heel strikes left empty.
+fn joint_signals(
+    ls: &SampledTrajectory,
+    rs: &SampledTrajectory,
+    delay_steps: usize,
+    n: usize,
+) -> MeasuredGait {
     let m = (n - delay_steps)
         .min(rs.len())
         .min(ls.len().saturating_sub(delay_steps));
@@ -212,24 +253,5 @@ pub fn bilateral_gait<L: Dynamics + ?Sized, R: Dynamics + ?Sized>(
         gait.right_knee_deg
             .push((rs.theta[0][k] - rs.theta[1][k]).to_degrees());
     }
-    let (t_first, t_last) = (gait.time_s[0], gait.time_s[m - 1]);
-    gait.left_heel_strikes_s = forward_extremes(&left_run)
-        .into_iter()
-        .filter(|t| *t >= t_first && *t <= t_last)
-        .collect();
-    gait.right_heel_strikes_s = forward_extremes(&right_run)
-        .into_iter()
-        .map(|t| delay + t / scale)
-        .filter(|t| *t >= t_first && *t <= t_last)
-        .collect();
-    let step_lengths =
-        step_length_asymmetry(left_report.step_length_m, right_report.step_length_m)?;
-    Ok(BilateralGait {
-        gait,
-        left: left_report,
-        right: right_report,
-        step_lengths,
-        right_clock_scale: scale,
-        right_delay_s: delay,
-    })
+    gait
 }
