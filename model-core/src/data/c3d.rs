@@ -294,156 +294,22 @@ impl C3d {
         C3d::from_bytes(&bytes)
     }
 
-    /// Parses a C3D file held in memory.
+    /// Parses a C3D file held in memory: the header, the parameter section, the frame
+    /// range and point layout they state, the labels, the point data, the events.
     pub fn from_bytes(data: &[u8]) -> Result<C3d, C3dError> {
-        if data.len() < 512 {
-            return Err(C3dError::NotC3d(format!(
-                "{} bytes, shorter than the 512-byte header",
-                data.len()
-            )));
-        }
-        if data[1] != 0x50 {
-            return Err(C3dError::NotC3d(format!(
-                "header key byte is {:#04x}, not 0x50",
-                data[1]
-            )));
-        }
-        let param_block = data[0] as usize;
-        if param_block == 0 {
-            return Err(C3dError::NotC3d("parameter block number is 0".into()));
-        }
-        let pstart = (param_block - 1) * 512;
+        let pstart = parameter_start(data)?;
         let probe = Bytes {
             data,
             proc: Processor::Intel,
         };
         let proc = Processor::from_byte(probe.u8(pstart + 3, "parameter section header")?)?;
         let b = Bytes { data, proc };
-
-        // Header.
-        let word = |n: usize| b.u16(2 * (n - 1), "header");
-        let header_points = word(2)? as usize;
-        let analog_per_frame = word(3)? as usize;
-        let header_first = word(4)? as usize;
-        let header_last = word(5)? as usize;
-        let scale = b.f32(12, "header scale")?;
-        let data_block = word(9)? as usize;
-        let header_rate = b.f32(20, "header frame rate")?;
-
+        let header = Header::read(&b)?;
         let parameters = parse_parameters(&b, pstart)?;
-        let get = |g: &str, n: &str| parameters.get(&key(g, n));
-        let first_number = |g: &str, n: &str| {
-            get(g, n)
-                .and_then(|p| p.numbers())
-                .and_then(|v| v.first().copied())
-        };
-
-        // Frame range: TRIAL:ACTUAL_START/END_FIELD (two 16-bit words, low first) lift
-        // the header's 16-bit limit when present.
-        let field = |n: &str| {
-            get("TRIAL", n).and_then(|p| match &p.data {
-                ParameterData::Int16(v) if v.len() >= 2 => {
-                    Some(v[0] as u16 as usize + 65536 * v[1] as u16 as usize)
-                }
-                _ => None,
-            })
-        };
-        let (first_frame, last_frame) =
-            match (field("ACTUAL_START_FIELD"), field("ACTUAL_END_FIELD")) {
-                (Some(s), Some(e)) if e >= s && s >= 1 => (s, e),
-                _ => (header_first, header_last),
-            };
-        if first_frame == 0 || last_frame < first_frame {
-            return Err(C3dError::BadHeader(format!(
-                "frames {first_frame}..{last_frame} do not form a range"
-            )));
-        }
-        let frames = last_frame - first_frame + 1;
-        let points = match first_number("POINT", "USED") {
-            Some(n) if n >= 0.0 => n as u16 as usize,
-            _ => header_points,
-        };
-        let rate = if header_rate.is_finite() && header_rate > 0.0 {
-            header_rate as f64
-        } else {
-            first_number("POINT", "RATE").unwrap_or(0.0)
-        };
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(C3dError::BadHeader(format!("point rate {rate} Hz")));
-        }
-        if data_block == 0 {
-            return Err(C3dError::BadHeader("data block number is 0".into()));
-        }
-        if !scale.is_finite() || scale == 0.0 {
-            return Err(C3dError::BadHeader(format!("point scale factor {scale}")));
-        }
-
-        // Labels: POINT:LABELS, then LABELS2, LABELS3, ... for more than 255 points.
-        let mut point_labels: Vec<String> = Vec::with_capacity(points);
-        for name in
-            std::iter::once("LABELS".to_string()).chain((2..100).map(|i| format!("LABELS{i}")))
-        {
-            match get("POINT", &name).and_then(|p| p.strings()) {
-                Some(v) => point_labels.extend(v),
-                None => break,
-            }
-            if point_labels.len() >= points {
-                break;
-            }
-        }
-        point_labels.truncate(points);
-        while point_labels.len() < points {
-            point_labels.push(String::new());
-        }
-
-        // Point data.
-        let float = scale < 0.0;
-        let word_size = if float { 4 } else { 2 };
-        let frame_words = 4 * points + analog_per_frame;
-        let dstart = (data_block - 1) * 512;
-        let needed = frames
-            .checked_mul(frame_words * word_size)
-            .and_then(|n| n.checked_add(dstart))
-            .ok_or_else(|| C3dError::BadHeader("point data size overflows".into()))?;
-        if needed > data.len() {
-            return Err(C3dError::Truncated {
-                what: "point data".into(),
-                needed,
-                len: data.len(),
-            });
-        }
-        let abs_scale = scale.abs();
-        let mut coords = Vec::with_capacity(frames * points * 3);
-        let mut residuals = Vec::with_capacity(frames * points);
-        // The size check above makes every slice below in bounds.
-        let frame_bytes = frame_words * word_size;
-        let point_bytes = 4 * word_size;
-        for frame in data[dstart..needed].chunks_exact(frame_bytes) {
-            for pt in frame[..points * point_bytes].chunks_exact(point_bytes) {
-                let (xyz, res) = if float {
-                    let v = |i: usize| {
-                        proc.f32([pt[4 * i], pt[4 * i + 1], pt[4 * i + 2], pt[4 * i + 3]])
-                    };
-                    ([v(0) as f64, v(1) as f64, v(2) as f64], v(3))
-                } else {
-                    let v = |i: usize| proc.i16([pt[2 * i], pt[2 * i + 1]]);
-                    let s = scale as f64;
-                    (
-                        [v(0) as f64 * s, v(1) as f64 * s, v(2) as f64 * s],
-                        v(3) as f32,
-                    )
-                };
-                if res < 0.0 {
-                    coords.extend_from_slice(&[f64::NAN; 3]);
-                    residuals.push(-1.0);
-                } else {
-                    coords.extend_from_slice(&xyz);
-                    // Low byte of the residual word, times |scale|.
-                    residuals.push(((res as i32) & 0xff) as f32 * abs_scale);
-                }
-            }
-        }
-
+        let layout = Layout::new(&header, &parameters)?;
+        let point_labels = point_labels(&parameters, layout.points);
+        let (coords, residuals) = read_points(&b, &layout)?;
+        let (rate, first_frame, frames) = (layout.rate, layout.first_frame, layout.frames);
         let events = read_events(&parameters)?;
         Ok(C3d {
             processor: proc,
@@ -533,6 +399,208 @@ impl C3d {
         t.sort_by(f64::total_cmp);
         t
     }
+}
+
+/// Byte offset of the parameter section, after checking the header's size, key byte
+/// and parameter block number.
+fn parameter_start(data: &[u8]) -> Result<usize, C3dError> {
+    if data.len() < 512 {
+        return Err(C3dError::NotC3d(format!(
+            "{} bytes, shorter than the 512-byte header",
+            data.len()
+        )));
+    }
+    if data[1] != 0x50 {
+        return Err(C3dError::NotC3d(format!(
+            "header key byte is {:#04x}, not 0x50",
+            data[1]
+        )));
+    }
+    let param_block = data[0] as usize;
+    if param_block == 0 {
+        return Err(C3dError::NotC3d("parameter block number is 0".into()));
+    }
+    Ok((param_block - 1) * 512)
+}
+
+/// The header words the reader uses (1-based word numbers in the module notes).
+struct Header {
+    points: usize,
+    analog_per_frame: usize,
+    first_frame: usize,
+    last_frame: usize,
+    /// Point scale factor; negative for float data.
+    scale: f32,
+    data_block: usize,
+    /// Frame rate (Hz).
+    rate: f32,
+}
+
+impl Header {
+    fn read(b: &Bytes<'_>) -> Result<Self, C3dError> {
+        let word = |n: usize| b.u16(2 * (n - 1), "header");
+        Ok(Header {
+            points: word(2)? as usize,
+            analog_per_frame: word(3)? as usize,
+            first_frame: word(4)? as usize,
+            last_frame: word(5)? as usize,
+            scale: b.f32(12, "header scale")?,
+            data_block: word(9)? as usize,
+            rate: b.f32(20, "header frame rate")?,
+        })
+    }
+}
+
+/// Frames, points, rate and data layout from the header and the parameters.
+struct Layout {
+    first_frame: usize,
+    frames: usize,
+    points: usize,
+    /// Point rate (Hz).
+    rate: f64,
+    analog_per_frame: usize,
+    scale: f32,
+    data_block: usize,
+}
+
+impl Layout {
+    fn new(
+        header: &Header,
+        parameters: &BTreeMap<(String, String), Parameter>,
+    ) -> Result<Self, C3dError> {
+        let get = |g: &str, n: &str| parameters.get(&key(g, n));
+        let first_number = |g: &str, n: &str| {
+            get(g, n)
+                .and_then(|p| p.numbers())
+                .and_then(|v| v.first().copied())
+        };
+        // Frame range: TRIAL:ACTUAL_START/END_FIELD (two 16-bit words, low first) lift
+        // the header's 16-bit limit when present.
+        let field = |n: &str| {
+            get("TRIAL", n).and_then(|p| match &p.data {
+                ParameterData::Int16(v) if v.len() >= 2 => {
+                    Some(v[0] as u16 as usize + 65536 * v[1] as u16 as usize)
+                }
+                _ => None,
+            })
+        };
+        let (first_frame, last_frame) =
+            match (field("ACTUAL_START_FIELD"), field("ACTUAL_END_FIELD")) {
+                (Some(s), Some(e)) if e >= s && s >= 1 => (s, e),
+                _ => (header.first_frame, header.last_frame),
+            };
+        if first_frame == 0 || last_frame < first_frame {
+            return Err(C3dError::BadHeader(format!(
+                "frames {first_frame}..{last_frame} do not form a range"
+            )));
+        }
+        let frames = last_frame - first_frame + 1;
+        let points = match first_number("POINT", "USED") {
+            Some(n) if n >= 0.0 => n as u16 as usize,
+            _ => header.points,
+        };
+        let rate = if header.rate.is_finite() && header.rate > 0.0 {
+            header.rate as f64
+        } else {
+            first_number("POINT", "RATE").unwrap_or(0.0)
+        };
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(C3dError::BadHeader(format!("point rate {rate} Hz")));
+        }
+        if header.data_block == 0 {
+            return Err(C3dError::BadHeader("data block number is 0".into()));
+        }
+        let scale = header.scale;
+        if !scale.is_finite() || scale == 0.0 {
+            return Err(C3dError::BadHeader(format!("point scale factor {scale}")));
+        }
+        Ok(Layout {
+            first_frame,
+            frames,
+            points,
+            rate,
+            analog_per_frame: header.analog_per_frame,
+            scale,
+            data_block: header.data_block,
+        })
+    }
+}
+
+/// POINT:LABELS, then LABELS2, LABELS3, ... for more than 255 points; cut or padded
+/// with empty labels to `points`.
+fn point_labels(parameters: &BTreeMap<(String, String), Parameter>, points: usize) -> Vec<String> {
+    let mut point_labels: Vec<String> = Vec::with_capacity(points);
+    for name in std::iter::once("LABELS".to_string()).chain((2..100).map(|i| format!("LABELS{i}")))
+    {
+        match parameters
+            .get(&key("POINT", &name))
+            .and_then(|p| p.strings())
+        {
+            Some(v) => point_labels.extend(v),
+            None => break,
+        }
+        if point_labels.len() >= points {
+            break;
+        }
+    }
+    point_labels.truncate(points);
+    while point_labels.len() < points {
+        point_labels.push(String::new());
+    }
+    point_labels
+}
+
+/// The point data: coordinates (x, y, z per point per frame; NaN where the residual
+/// marks the point invalid) and residuals (-1 for invalid).
+fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>), C3dError> {
+    let (data, proc) = (b.data, b.proc);
+    let (frames, points, scale) = (layout.frames, layout.points, layout.scale);
+    let float = scale < 0.0;
+    let word_size = if float { 4 } else { 2 };
+    let frame_words = 4 * points + layout.analog_per_frame;
+    let dstart = (layout.data_block - 1) * 512;
+    let needed = frames
+        .checked_mul(frame_words * word_size)
+        .and_then(|n| n.checked_add(dstart))
+        .ok_or_else(|| C3dError::BadHeader("point data size overflows".into()))?;
+    if needed > data.len() {
+        return Err(C3dError::Truncated {
+            what: "point data".into(),
+            needed,
+            len: data.len(),
+        });
+    }
+    let abs_scale = scale.abs();
+    let mut coords = Vec::with_capacity(frames * points * 3);
+    let mut residuals = Vec::with_capacity(frames * points);
+    // The size check above makes every slice below in bounds.
+    let frame_bytes = frame_words * word_size;
+    let point_bytes = 4 * word_size;
+    for frame in data[dstart..needed].chunks_exact(frame_bytes) {
+        for pt in frame[..points * point_bytes].chunks_exact(point_bytes) {
+            let (xyz, res) = if float {
+                let v =
+                    |i: usize| proc.f32([pt[4 * i], pt[4 * i + 1], pt[4 * i + 2], pt[4 * i + 3]]);
+                ([v(0) as f64, v(1) as f64, v(2) as f64], v(3))
+            } else {
+                let v = |i: usize| proc.i16([pt[2 * i], pt[2 * i + 1]]);
+                let s = scale as f64;
+                (
+                    [v(0) as f64 * s, v(1) as f64 * s, v(2) as f64 * s],
+                    v(3) as f32,
+                )
+            };
+            if res < 0.0 {
+                coords.extend_from_slice(&[f64::NAN; 3]);
+                residuals.push(-1.0);
+            } else {
+                coords.extend_from_slice(&xyz);
+                // Low byte of the residual word, times |scale|.
+                residuals.push(((res as i32) & 0xff) as f32 * abs_scale);
+            }
+        }
+    }
+    Ok((coords, residuals))
 }
 
 /// Parses the chain of group and parameter records that starts 4 bytes into the
