@@ -27,8 +27,8 @@ pub struct SimulationOptions {
     pub event_time_tolerance: f64,
     /// Sign checks per step for events (sub-intervals, >= 1; default 1: the step ends).
     /// A function crossing zero twice within one sub-interval is still found through the
-    /// zero of its derivative between the crossings (see the notes in the source at
-    /// `PhaseObserver`); more sub-intervals only help when the derivative itself may
+    /// zero of its derivative between the crossings (see the notes of the source file
+    /// `simulate/phase.rs`); more sub-intervals only help when the derivative itself may
     /// cross zero twice in one, i.e. with fixed steps long against the fast mode's
     /// period (about 0.58 s for the paper's leg). Each costs one dense-output
     /// evaluation and one rhs evaluation per step.

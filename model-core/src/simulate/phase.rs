@@ -265,10 +265,13 @@ impl<D: Dynamics + ?Sized> PhaseObserver<'_, '_, D> {
     /// The detector's hits of the step, in time order, with the crossings it missed in
     /// pairs added.
     fn hits(&mut self, step: &Step<'_>) -> Vec<Hit> {
+        let located = self.detector.take_hits();
+        if located.is_empty() {
+            // Most steps: nothing crossed, nothing to pair.
+            return Vec::new();
+        }
         let watches = &self.watches;
-        let mut hits: Vec<Hit> = self
-            .detector
-            .take_hits()
+        let mut hits: Vec<Hit> = located
             .into_iter()
             .map(|h: EventHit| Hit {
                 watch: watches[h.event],
