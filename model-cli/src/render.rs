@@ -4,7 +4,7 @@
 
 use model_core::analysis::asymmetry::{Lead, PdClass};
 use model_core::data::population::PrintedValue;
-use model_core::gait::bilateral::Timing;
+use model_core::analysis::bilateral::Timing;
 use model_core::integrate::Method;
 use model_core::numeric::trust_region::{Stall, StopReason};
 

@@ -9,8 +9,8 @@
 //! - [`integrate`]: RK4, DOPRI5, DOP853, Gauss-Legendre, dense output, events, the
 //!   variational equations;
 //! - [`simulate`]: runs of a leg, the knee constraint, energy checks, output;
-//! - [`gait`]: gait numbers, their sensitivities, the inverse problem, two legs walking;
-//! - [`analysis`]: normal modes, chaos, asymmetry;
+//! - [`gait`]: gait numbers, their sensitivities, the inverse problem;
+//! - [`analysis`]: normal modes, chaos, asymmetry of measured gait and of two model legs;
 //! - [`data`]: units, populations (Table 1), body-segment tables, C3D;
 //! - [`study`]: the paper's study (`limb reproduce`), its results and verdicts as data;
 

@@ -5,7 +5,7 @@
 
 use model_core::analysis::asymmetry::{analyse, AsymmetryOptions};
 use model_core::data::population::{InertiaConvention, PopulationTable};
-use model_core::gait::bilateral::{bilateral_gait, BilateralOptions, Timing};
+use model_core::analysis::bilateral::{bilateral_gait, BilateralOptions, Timing};
 use model_core::model::leg::PaperLeg;
 
 fn bulgarian() -> model_core::ChainParameters {

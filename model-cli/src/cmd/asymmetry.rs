@@ -14,7 +14,7 @@ use model_core::analysis::asymmetry::{
 use model_core::data::c3d::C3d;
 use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::data::units;
-use model_core::gait::bilateral::{bilateral_gait, BilateralOptions, Timing};
+use model_core::analysis::bilateral::{bilateral_gait, BilateralOptions, Timing};
 use model_core::model::leg::PaperLeg;
 use model_core::simulate::SimulationOptions;
 use std::path::PathBuf;

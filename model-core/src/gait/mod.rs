@@ -1,5 +1,5 @@
-//! Gait: the numbers of Section 6 and 7.2 read off a motion, their sensitivities, the
-//! inverse problem, and two legs walking.
+//! Gait: the numbers of Section 6 and 7.2 read off a motion, their sensitivities and
+//! the inverse problem.
 //!
 //! - the gait numbers themselves (turning points, swings, half period, cadence, step
 //!   length, speed) are re-exported here from `numbers`;
@@ -7,10 +7,8 @@
 //!   respect to the initial state (variational equations and the implicit-function
 //!   theorem at the events);
 //! - [`fit`]: the inverse problem, an initial state for a target step length and
-//!   cadence;
-//! - [`bilateral`]: a left and a right model leg walking, through the asymmetry measures.
+//!   cadence.
 
-pub mod bilateral;
 pub mod fit;
 mod numbers;
 pub mod sensitivity;
