@@ -88,7 +88,7 @@ use thiserror::Error;
 use crate::integrate::{
     integrate, Direction, Event, EventDetector, IntegrationError, Method, Options, Stats,
 };
-use crate::model::dynamics::{Dynamics, FirstOrder, OdeSystem};
+use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder, OdeSystem};
 
 /// The integrator unless the caller picks another: DOP853 with rtol = atol = 1e-10
 /// (atol in rad, rad/s, and the same units for the tangent components).
@@ -251,15 +251,6 @@ fn gram_schmidt(v: &mut [f64], n: usize, r: &mut [f64]) -> Option<usize> {
     None
 }
 
-fn add_stats(a: &mut Stats, b: &Stats) {
-    a.rhs_evaluations += b.rhs_evaluations;
-    a.jacobian_evaluations += b.jacobian_evaluations;
-    a.accepted_steps += b.accepted_steps;
-    a.rejected_steps += b.rejected_steps;
-    a.newton_iterations += b.newton_iterations;
-    a.lu_decompositions += b.lu_decompositions;
-}
-
 /// What the Benettin loop produced, before it is dressed as a report.
 struct BenettinRun {
     /// Renormalisation times (s).
@@ -271,15 +262,6 @@ struct BenettinRun {
     t_end: f64,
     energy_drift: f64,
     stats: Stats,
-}
-
-/// Relative energy drift scale: H(0) - V(q = 0), the energy above the hanging rest
-/// state (the convention of [`simulate`](crate::simulate)); never below a tiny floor.
-fn energy_scale<D: Dynamics>(model: &D, x0: &[f64]) -> (f64, f64) {
-    let dof = model.dof();
-    let h0 = model.energy(&x0[..dof], &x0[dof..]);
-    let v_min = model.potential_energy(&vec![0.0; dof]);
-    (h0, (h0 - v_min).abs().max(1e-300))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -314,19 +296,19 @@ fn benettin<D: Dynamics>(
             t: 0.0,
         });
     }
-    let (h0, scale) = energy_scale(model, x0);
+    let energy_scale = EnergyScale::of(model, x0);
     let segments = ((t_end / tau) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
     let mut opts = options.clone();
     let mut stats = Stats::default();
     let mut log_sums = vec![0.0; k];
     let mut times = Vec::with_capacity(segments);
     let mut running = Vec::with_capacity(segments);
-    let mut energy_drift: f64 = 0.0;
+    let mut max_energy_error: f64 = 0.0;
     let mut t = 0.0;
     for i in 1..=segments {
         let t_next = if i == segments { t_end } else { i as f64 * tau };
         let out = integrate(&system, method, t, &y, t_next, &opts, ())?;
-        add_stats(&mut stats, &out.stats);
+        stats += &out.stats;
         y.copy_from_slice(&out.x);
         if out.next_step.is_finite() && out.next_step > 0.0 && method.is_adaptive() {
             opts.initial_step = Some(out.next_step);
@@ -347,14 +329,14 @@ fn benettin<D: Dynamics>(
         running.push(log_sums.iter().map(|s| s / t).collect());
         let dof = n / 2;
         let h = model.energy(&y[..dof], &y[dof..n]);
-        energy_drift = energy_drift.max((h - h0).abs() / scale);
+        max_energy_error = max_energy_error.max((h - energy_scale.initial_j).abs());
     }
     Ok(BenettinRun {
         times,
         running,
         log_sums,
         t_end,
-        energy_drift,
+        energy_drift: energy_scale.relative_drift(max_energy_error),
         stats,
     })
 }
@@ -1120,7 +1102,7 @@ where
         .collect();
     let results = results?;
     let mut stats = Stats::default();
-    results.iter().for_each(|(_, s)| add_stats(&mut stats, s));
+    results.iter().for_each(|(_, s)| stats += s);
     let t_end = sweep.lyapunov.t_end_s;
     Ok(SweepReport {
         sweep: results.into_iter().map(|(row, _)| row).collect(),

@@ -1,5 +1,7 @@
 //! What an integration cost and where it ended.
 
+use std::ops::AddAssign;
+
 use serde::{Deserialize, Serialize};
 
 /// Work counters of one integration.
@@ -20,6 +22,20 @@ pub struct Stats {
     pub newton_iterations: u64,
     /// LU factorisations of the Newton matrix (implicit methods).
     pub lu_decompositions: u64,
+}
+
+/// Adds the counters of another integration: the work of a run made of several
+/// integrations (a simulation's phases, the chaos run's renormalisation intervals, the
+/// points of a sweep) is the sum of theirs.
+impl AddAssign<&Stats> for Stats {
+    fn add_assign(&mut self, other: &Stats) {
+        self.rhs_evaluations += other.rhs_evaluations;
+        self.jacobian_evaluations += other.jacobian_evaluations;
+        self.accepted_steps += other.accepted_steps;
+        self.rejected_steps += other.rejected_steps;
+        self.newton_iterations += other.newton_iterations;
+        self.lu_decompositions += other.lu_decompositions;
+    }
 }
 
 /// Why an integration returned.
@@ -46,4 +62,43 @@ pub struct Outcome {
     /// [`Options::initial_step`](super::Options::initial_step) to restart an adaptive
     /// method without a new step-size search.
     pub next_step: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adding_stats_adds_every_counter() {
+        let a = Stats {
+            rhs_evaluations: 1,
+            jacobian_evaluations: 2,
+            accepted_steps: 3,
+            rejected_steps: 4,
+            newton_iterations: 5,
+            lu_decompositions: 6,
+        };
+        let mut total = a;
+        total += &Stats {
+            rhs_evaluations: 10,
+            jacobian_evaluations: 20,
+            accepted_steps: 30,
+            rejected_steps: 40,
+            newton_iterations: 50,
+            lu_decompositions: 60,
+        };
+        assert_eq!(
+            total,
+            Stats {
+                rhs_evaluations: 11,
+                jacobian_evaluations: 22,
+                accepted_steps: 33,
+                rejected_steps: 44,
+                newton_iterations: 55,
+                lu_decompositions: 66,
+            }
+        );
+        total += &Stats::default();
+        assert_eq!(total.lu_decompositions, 66);
+    }
 }

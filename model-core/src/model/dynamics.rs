@@ -149,3 +149,113 @@ impl<D: Dynamics + ?Sized> Dynamics for &D {
         (**self).gravity()
     }
 }
+
+/// What a relative energy drift is measured against: the energy of the initial state
+/// above the chain hanging at rest, H(x0) - V(q = 0) (J). Relative to |H| alone a
+/// drift would hide behind the large constant in V (its zero level is at the pivot),
+/// so the simulations and the chaos runs both divide by this scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyScale {
+    /// H(x0) = K + V at the initial state (J).
+    pub initial_j: f64,
+    /// V(q = 0): the potential energy of the chain hanging at rest (J), the smallest
+    /// energy the chain can have.
+    pub hanging_potential_j: f64,
+}
+
+impl EnergyScale {
+    /// The scale of a run of `model` from `x0` = (q, w) (rad, rad/s).
+    pub fn of<D: Dynamics + ?Sized>(model: &D, x0: &[f64]) -> Self {
+        let dof = model.dof();
+        EnergyScale {
+            initial_j: model.energy(&x0[..dof], &x0[dof..]),
+            hanging_potential_j: model.potential_energy(&vec![0.0; dof]),
+        }
+    }
+
+    /// H(x0) - V(q = 0) (J): zero only for the chain hanging at rest.
+    pub fn scale_j(&self) -> f64 {
+        self.initial_j - self.hanging_potential_j
+    }
+
+    /// An energy error (J) relative to the scale (dimensionless). At a zero scale (the
+    /// chain at rest, nothing to be relative to) no error gives 0 and any error gives
+    /// infinity, rather than a finite number that would read as a measurement.
+    pub fn relative_drift(&self, error_j: f64) -> f64 {
+        let scale = self.scale_j();
+        if scale > 0.0 {
+            error_j / scale
+        } else if error_j == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point mass m = 2 kg on a massless rod L = 0.5 m, g = 10 m/s^2: K = m L^2 w^2 / 2,
+    /// V = -m g L cos q.
+    struct Pendulum;
+
+    impl Dynamics for Pendulum {
+        fn dof(&self) -> usize {
+            1
+        }
+        fn accelerations(&self, q: &[f64], _w: &[f64], acc: &mut [f64]) {
+            acc[0] = -20.0 * q[0].sin();
+        }
+        fn state_jacobian(&self, q: &[f64], _w: &[f64], jac: &mut [f64]) {
+            jac.copy_from_slice(&[0.0, 1.0, -20.0 * q[0].cos(), 0.0]);
+        }
+        fn mass_matrix(&self, _q: &[f64], mass: &mut [f64]) {
+            mass[0] = 0.5;
+        }
+        fn forces(&self, q: &[f64], _w: &[f64], forces: &mut [f64]) {
+            forces[0] = -10.0 * q[0].sin();
+        }
+        fn kinetic_energy(&self, _q: &[f64], w: &[f64]) -> f64 {
+            0.25 * w[0] * w[0]
+        }
+        fn potential_energy(&self, q: &[f64]) -> f64 {
+            -10.0 * q[0].cos()
+        }
+        fn segment_lengths(&self, lengths: &mut [f64]) {
+            lengths[0] = 0.5;
+        }
+        fn linearisation(&self) -> Linearisation {
+            Linearisation {
+                dof: 1,
+                mass: vec![0.5],
+                stiffness: vec![10.0],
+            }
+        }
+        fn gravity(&self) -> f64 {
+            10.0
+        }
+    }
+
+    #[test]
+    fn energy_scale_is_the_energy_above_hanging_rest() {
+        // Released at rest from 60 deg: H - V(0) = m g L (1 - cos 60 deg) = 5 J.
+        let scale = EnergyScale::of(&Pendulum, &[std::f64::consts::FRAC_PI_3, 0.0]);
+        assert_eq!(scale.hanging_potential_j, -10.0);
+        assert!((scale.scale_j() - 5.0).abs() < 1e-14);
+        assert!((scale.relative_drift(1e-3) - 2e-4).abs() < 1e-18);
+        // Through the bottom at 2 rad/s: K = 1 J above rest.
+        let moving = EnergyScale::of(&Pendulum, &[0.0, 2.0]);
+        assert_eq!(moving.scale_j(), 1.0);
+    }
+
+    #[test]
+    fn drift_at_a_zero_scale_is_zero_or_infinite() {
+        let rest = EnergyScale::of(&Pendulum, &[0.0, 0.0]);
+        assert_eq!(rest.scale_j(), 0.0);
+        assert_eq!(rest.relative_drift(0.0), 0.0);
+        assert_eq!(rest.relative_drift(1e-300), f64::INFINITY);
+        assert!(rest.relative_drift(f64::NAN).is_infinite());
+    }
+}

@@ -71,7 +71,7 @@ use crate::integrate::{
     integrate, Control, Direction, Event, EventDetector, EventHit, IntegrationError, Method,
     Observer, Options, Stats, Step, Termination,
 };
-use crate::model::dynamics::{Dynamics, FirstOrder};
+use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder};
 use crate::numeric::root::locate_crossing;
 
 pub use knee::{
@@ -515,8 +515,8 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
         });
     }
 
-    let h0 = model.energy(&x0[..n], &x0[n..]);
-    let v_min = model.potential_energy(&vec![0.0; n]);
+    let energy_scale = EnergyScale::of(model, x0);
+    let (h0, v_min) = (energy_scale.initial_j, energy_scale.hanging_potential_j);
     let mut rec = Recorder {
         n,
         t_end,
@@ -655,7 +655,7 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
                 return Err(SimulateError::Sink { t, source });
             }
             let outcome = outcome?;
-            add_stats(&mut stats, &outcome.stats);
+            stats += &outcome.stats;
             phases += 1;
             t = outcome.t;
             next_step = Some(outcome.next_step);
@@ -708,15 +708,9 @@ pub fn simulate_with<'a, D: Dynamics + ?Sized>(
     let hyperextended_time =
         hyperextended_time(hyperextended_at_start, &rec.knee_crossings, t_reached);
     let final_energy = model.energy(&final_state[..n], &final_state[n..]);
-    let scale = h0 - v_min;
+    let scale = energy_scale.scale_j();
     let max_error = rec.energy.max_error;
-    let max_drift = if scale > 0.0 {
-        max_error / scale
-    } else if max_error == 0.0 {
-        0.0
-    } else {
-        f64::INFINITY
-    };
+    let max_drift = energy_scale.relative_drift(max_error);
     let mut lengths = vec![0.0; n];
     model.segment_lengths(&mut lengths);
     Ok(Simulation {
@@ -775,15 +769,6 @@ fn hyperextended_time(at_start: bool, crossings: &[KneeCrossing], t_end: f64) ->
         total += (t_end - s).max(0.0);
     }
     total
-}
-
-fn add_stats(total: &mut Stats, s: &Stats) {
-    total.rhs_evaluations += s.rhs_evaluations;
-    total.jacobian_evaluations += s.jacobian_evaluations;
-    total.accepted_steps += s.accepted_steps;
-    total.rejected_steps += s.rejected_steps;
-    total.newton_iterations += s.newton_iterations;
-    total.lu_decompositions += s.lu_decompositions;
 }
 
 /// The full state (q, w) of a phase state: the free state itself, or (theta, theta, W, W)
