@@ -10,7 +10,7 @@
 //! next, t in [0, 1) with t = 0 at the left heel strike (Section 7.2.1 (1)). Both legs'
 //! waveforms are taken over the *same* left-stride window and resampled to M points
 //! t_j = j / M (j = 0..M-1) by cubic Hermite interpolation with central-difference
-//! slopes (Catmull-Rom; exact for cubics, error O(h^3) for sample spacing h). A stride
+//! slopes (Catmull-Rom; exact for quadratics, error O(h^3) for sample spacing h). A stride
 //! is used only when the samples cover it and are finite inside it.
 //!
 //! # The three phase measures
@@ -43,6 +43,7 @@
 //! Stride times and correlation peaks are ordinary (linear) statistics, sample SD.
 
 use crate::gait::{merge_turning_points, GaitError, Sampled};
+use crate::numeric::hermite::CubicHermite;
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -500,14 +501,8 @@ pub fn resample_cycle(
                 index: k,
             });
         }
-        let h = t[i + 1] - t[i];
-        let s = (tq - t[i]) / h;
-        let (s2, s3) = (s * s, s * s * s);
         out.push(
-            (2.0 * s3 - 3.0 * s2 + 1.0) * x[i]
-                + (s3 - 2.0 * s2 + s) * h * slope(i)
-                + (-2.0 * s3 + 3.0 * s2) * x[i + 1]
-                + (s3 - s2) * h * slope(i + 1),
+            CubicHermite::new(t[i], t[i + 1], x[i], x[i + 1], slope(i), slope(i + 1)).value(tq),
         );
     }
     Ok(out)

@@ -21,6 +21,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::numeric::hermite::CubicHermite;
+use crate::numeric::root::bracketed_root;
+
 /// Why gait numbers could not be computed. Every failure on input data is one of these;
 /// nothing in this module panics on bad data.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -234,7 +237,7 @@ impl<'a> Sampled<'a> {
                         let m = (a + b) / 2;
                         (t[m], th[m])
                     } else {
-                        hermite_extremum(t[a], t[b], th[a], th[b], w[a], w[b])
+                        CubicHermite::new(t[a], t[b], th[a], th[b], w[a], w[b]).extremum()
                     };
                     out.push(self.turning_point_at(tp.0, tp.1, a));
                 }
@@ -275,12 +278,7 @@ impl<'a> Sampled<'a> {
                 continue;
             }
             let root = match self.omega1 {
-                Some(w) => {
-                    let (ta, tb) = (t[a], t[b]);
-                    let h = tb - ta;
-                    let f = |x: f64| hermite_value((x - ta) / h, h, th[a], th[b], w[a], w[b]);
-                    bracketed_root(f, ta, tb, th[a], th[b])
-                }
+                Some(w) => CubicHermite::new(t[a], t[b], th[a], th[b], w[a], w[b]).zero(),
                 None => {
                     // Third node on the side where it exists, preferring the nearer.
                     let c = if a == 0 {
@@ -292,7 +290,7 @@ impl<'a> Sampled<'a> {
                     };
                     let (xs, ys) = ([t[a], t[b], t[c]], [th[a], th[b], th[c]]);
                     let f = |x: f64| newton_quadratic(xs, ys, x);
-                    bracketed_root(f, t[a], t[b], th[a], th[b])
+                    bracketed_root(f, t[a], th[a], t[b], th[b])
                 }
             };
             out.push(root);
@@ -318,7 +316,8 @@ impl<'a> Sampled<'a> {
             let h = tb - ta;
             let s = ((tt - ta) / h).clamp(0.0, 1.0);
             match self.omega2 {
-                Some(w2) => hermite_value(s, h, th2[i], th2[i + 1], w2[i], w2[i + 1]),
+                Some(w2) => CubicHermite::new(ta, tb, th2[i], th2[i + 1], w2[i], w2[i + 1])
+                    .value_at_fraction(s),
                 None => th2[i] + s * (th2[i + 1] - th2[i]),
             }
         });
@@ -363,36 +362,6 @@ fn sign_changes(x: &[f64]) -> Vec<(usize, usize)> {
     out
 }
 
-/// The cubic Hermite interpolant on an interval of length h at s in [0, 1], with end
-/// values ya, yb and end derivatives (per unit time) da, db.
-fn hermite_value(s: f64, h: f64, ya: f64, yb: f64, da: f64, db: f64) -> f64 {
-    let s2 = s * s;
-    let s3 = s2 * s;
-    (2.0 * s3 - 3.0 * s2 + 1.0) * ya
-        + (s3 - 2.0 * s2 + s) * h * da
-        + (-2.0 * s3 + 3.0 * s2) * yb
-        + (s3 - s2) * h * db
-}
-
-/// Time derivative of [`hermite_value`] (per unit time).
-fn hermite_derivative(s: f64, h: f64, ya: f64, yb: f64, da: f64, db: f64) -> f64 {
-    let s2 = s * s;
-    ((6.0 * s2 - 6.0 * s) * ya
-        + (3.0 * s2 - 4.0 * s + 1.0) * h * da
-        + (-6.0 * s2 + 6.0 * s) * yb
-        + (3.0 * s2 - 2.0 * s) * h * db)
-        / h
-}
-
-/// The extremum of the Hermite interpolant on [ta, tb] where the end derivatives wa, wb
-/// have opposite signs: (time, value).
-fn hermite_extremum(ta: f64, tb: f64, ya: f64, yb: f64, wa: f64, wb: f64) -> (f64, f64) {
-    let h = tb - ta;
-    let f = |x: f64| hermite_derivative((x - ta) / h, h, ya, yb, wa, wb);
-    let t = bracketed_root(f, ta, tb, wa, wb);
-    (t, hermite_value((t - ta) / h, h, ya, yb, wa, wb))
-}
-
 /// The interpolating parabola through three points (Newton form) evaluated at x.
 fn newton_quadratic(xs: [f64; 3], ys: [f64; 3], x: f64) -> f64 {
     let f01 = (ys[1] - ys[0]) / (xs[1] - xs[0]);
@@ -412,52 +381,6 @@ fn parabola_vertex(xs: [f64; 3], ys: [f64; 3]) -> (f64, f64) {
     }
     let x = (0.5 * (xs[0] + xs[1]) - f01 / (2.0 * a)).clamp(xs[0], xs[2]);
     (x, newton_quadratic(xs, ys, x))
-}
-
-/// A root of f on [a, b] where fa = f(a) and fb = f(b) have opposite signs (or one is
-/// zero): the Illinois variant of regula falsi, which keeps the bracket and converges
-/// superlinearly, to a relative tolerance near machine precision.
-pub(crate) fn bracketed_root<F: Fn(f64) -> f64>(
-    f: F,
-    mut a: f64,
-    mut b: f64,
-    mut fa: f64,
-    mut fb: f64,
-) -> f64 {
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    let mut side = 0i8;
-    let mut c = 0.5 * (a + b);
-    for _ in 0..200 {
-        c = (a * fb - b * fa) / (fb - fa);
-        if !(c > a.min(b) && c < a.max(b)) {
-            c = 0.5 * (a + b);
-        }
-        let fc = f(c);
-        if fc == 0.0 || (b - a).abs() <= 4.0 * f64::EPSILON * c.abs().max(1e-300) {
-            return c;
-        }
-        if (fc > 0.0) == (fb > 0.0) {
-            b = c;
-            fb = fc;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        } else {
-            a = c;
-            fa = fc;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    c
 }
 
 /// Merges consecutive turning points on the same side of the vertical, keeping the one

@@ -1,8 +1,10 @@
 //! General numerics with no notion of a leg or of time integration: dense linear
-//! algebra, root finding, and the trust-region Gauss-Newton solver with its Clarabel QP.
+//! algebra, root finding, cubic Hermite interpolation, and the trust-region
+//! Gauss-Newton solver with its Clarabel QP.
 //!
 //! Depends only on [`model`](crate::model) (for the system traits).
 
+pub mod hermite;
 pub mod linalg;
 pub mod qp;
 pub mod root;

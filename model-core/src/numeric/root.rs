@@ -1,7 +1,13 @@
-//! Bracketing root finding for event location: Brent's method (R. P. Brent,
-//! *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973, Chapter 4):
-//! inverse quadratic interpolation and secant steps, with bisection whenever they do
-//! not shrink the bracket fast enough, so it never does worse than bisection.
+//! Bracketing root finding, the one root finder of the crate: Brent's method (R. P.
+//! Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,
+//! Chapter 4): inverse quadratic interpolation and secant steps, with bisection
+//! whenever they do not shrink the bracket fast enough, so it never does worse than
+//! bisection.
+//!
+//! Every entry point takes the function and the bracket in one order, `(g, a, g(a), b,
+//! g(b), ...)`: [`brent`] itself; [`locate_crossing`] for event location on dense
+//! output (the end of the final bracket past the crossing, to a time tolerance);
+//! [`bracketed_root`] for a zero to machine precision (the gait numbers' interpolants).
 
 /// A bracket [`near`, `far`] (in either order) around a zero, at most about `2 tol`
 /// wide on return, with `g(near)` and `g(far)` of opposite signs or one of them zero.
@@ -126,6 +132,15 @@ pub fn locate_crossing<F: FnMut(f64) -> f64>(
     }
 }
 
+/// The zero of g on [a, b], given g(a) = `ga` and g(b) = `gb` of opposite signs (or one
+/// of them zero), to machine precision: Brent's method until the bracket is a few ulps
+/// of the root wide (at most 200 evaluations), returning the end with the smaller |g|.
+pub fn bracketed_root<F: FnMut(f64) -> f64>(g: F, a: f64, ga: f64, b: f64, gb: f64) -> f64 {
+    // The smallest normal number as the absolute tolerance: zero for all practical
+    // purposes, but never a step of exactly zero near a root at 0.
+    brent(g, a, ga, b, gb, f64::MIN_POSITIVE, 200).best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,5 +159,21 @@ mod tests {
         let g = |t: f64| t.powi(9) - 1e-9;
         let t = locate_crossing(g, 0.0, g(0.0), 1.0, g(1.0), 1e-12);
         assert!((t - 0.1).abs() <= 1e-12, "{t}");
+    }
+
+    #[test]
+    fn bracketed_root_reaches_machine_precision() {
+        // cos has its zero at pi/2; the bracket may be given in either order.
+        let root = std::f64::consts::FRAC_PI_2;
+        let t = bracketed_root(f64::cos, 1.0, 1.0f64.cos(), 2.0, 2.0f64.cos());
+        assert!((t - root).abs() <= 4.0 * f64::EPSILON * root, "{t}");
+        let t = bracketed_root(f64::cos, 2.0, 2.0f64.cos(), 1.0, 1.0f64.cos());
+        assert!((t - root).abs() <= 4.0 * f64::EPSILON * root, "{t}");
+        // An exact zero at an end is returned as it is.
+        assert_eq!(bracketed_root(|x| x - 1.0, 1.0, 0.0, 3.0, 2.0), 1.0);
+        assert_eq!(bracketed_root(|x| x - 3.0, 1.0, -2.0, 3.0, 0.0), 3.0);
+        // A root at zero, where a relative tolerance alone would ask for no width.
+        let t = bracketed_root(|x: f64| x * (1.0 + x * x), -1.0, -2.0, 0.5, 0.625);
+        assert!(t.abs() < 1e-300, "{t}");
     }
 }
