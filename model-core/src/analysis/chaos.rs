@@ -10,10 +10,12 @@
 //! # Method (Benettin et al. 1980)
 //! The state x = (q, w) (rad, rad/s) of a [`Dynamics`] is integrated together with k
 //! tangent vectors v_j obeying the variational equations v_j' = J(x(t)) v_j, where J is
-//! the exact [`Dynamics::state_jacobian`] of the generated mechanics
-//! ([`TangentSystem`], dimension 2N (1 + k)). Every `tau` seconds (the renormalisation
-//! interval) the tangent vectors are orthonormalised by modified Gram-Schmidt (a QR
-//! factorisation V = Q R; for k = 1 simply a normalisation) and ln R_jj is added to the
+//! the exact [`Dynamics::state_jacobian`] of the generated mechanics (the crate's one
+//! system of variational equations, [`Variational`] with k tangent vectors, dimension
+//! 2N (1 + k)). Every `tau` seconds (the renormalisation interval) the tangent vectors
+//! are orthonormalised by modified Gram-Schmidt
+//! ([`gram_schmidt_columns`]: a QR factorisation V = Q R; for k = 1 simply a
+//! normalisation) and ln R_jj is added to the
 //! sum S_j. The running estimates are lambda_j(t) = S_j(t) / t (1/s); with one vector
 //! lambda_1(t) tends to the maximal exponent, with k = 2N to the whole spectrum
 //! ordered from the largest.
@@ -78,24 +80,23 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::cell::RefCell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::integrate::variational::Variational;
 use crate::integrate::{
     integrate, Direction, Event, EventDetector, IntegrationError, Method, Options, Stats,
 };
-use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder, OdeSystem};
+use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder};
+use crate::numeric::linalg::gram_schmidt_columns;
 
-/// The integrator unless the caller picks another: DOP853 with rtol = atol = 1e-10
-/// (atol in rad, rad/s, and the same units for the tangent components).
-pub const DEFAULT_METHOD: Method = Method::Dop853 {
-    rtol: 1e-10,
-    atol: 1e-10,
-};
+/// The integrator unless the caller picks another: the variational equations' default,
+/// DOP853 with rtol = atol = 1e-10 (atol in rad, rad/s, and the same units for the
+/// tangent components), the same as the fit's sensitivities.
+pub use crate::integrate::variational::DEFAULT_METHOD;
 
 /// The integrator of each point of a sweep unless the caller picks another: DOP853 at
 /// rtol = atol = 1e-8. A sweep is a map, and at this tolerance it takes 40 % fewer
@@ -160,97 +161,6 @@ fn invalid(field: &'static str, value: f64, allowed: &'static str) -> ChaosError
     }
 }
 
-// ---------------------------------------------------------------------------------
-// The tangent system
-// ---------------------------------------------------------------------------------
-
-/// The state equations of a [`Dynamics`] together with k tangent vectors obeying the
-/// variational equations v_j' = J(x) v_j: an [`OdeSystem`] of dimension 2N (1 + k),
-/// state layout (x, v_1, ..., v_k), each block of length 2N.
-///
-/// Holds a scratch buffer for J (so `rhs` does not allocate); not `Sync`: build one per
-/// thread (construction is cheap).
-pub struct TangentSystem<D> {
-    model: D,
-    tangents: usize,
-    jac: RefCell<Vec<f64>>,
-}
-
-impl<D: Dynamics> TangentSystem<D> {
-    /// The system of `model` with `tangents` tangent vectors (pass `&model` to borrow).
-    pub fn new(model: D, tangents: usize) -> Self {
-        let n = 2 * model.dof();
-        TangentSystem {
-            model,
-            tangents,
-            jac: RefCell::new(vec![0.0; n * n]),
-        }
-    }
-
-    /// Dimension 2N of the mechanical state.
-    pub fn state_dim(&self) -> usize {
-        2 * self.model.dof()
-    }
-
-    /// Number k of tangent vectors.
-    pub fn tangents(&self) -> usize {
-        self.tangents
-    }
-
-    /// The underlying model.
-    pub fn model(&self) -> &D {
-        &self.model
-    }
-}
-
-impl<D: Dynamics> OdeSystem for TangentSystem<D> {
-    fn dim(&self) -> usize {
-        self.state_dim() * (1 + self.tangents)
-    }
-
-    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
-        let dof = self.model.dof();
-        let n = 2 * dof;
-        let (x, v) = y.split_at(n);
-        let (dx, dv) = dy.split_at_mut(n);
-        let (q, w) = x.split_at(dof);
-        dx[..dof].copy_from_slice(w);
-        self.model.accelerations(q, w, &mut dx[dof..]);
-        let mut jac = self.jac.borrow_mut();
-        self.model.state_jacobian(q, w, &mut jac);
-        for (vj, dvj) in v.chunks_exact(n).zip(dv.chunks_exact_mut(n)) {
-            for (i, out) in dvj.iter_mut().enumerate() {
-                let row = &jac[i * n..(i + 1) * n];
-                *out = row.iter().zip(vj).map(|(a, b)| a * b).sum();
-            }
-        }
-    }
-}
-
-/// Modified Gram-Schmidt on the k vectors of length n stored one after another in `v`:
-/// orthonormalises them in place and writes the diagonal of R (the norms after
-/// orthogonalisation) into `r`. Returns the first index whose pivot is zero or not
-/// finite, if any (the vectors are then left partly processed).
-fn gram_schmidt(v: &mut [f64], n: usize, r: &mut [f64]) -> Option<usize> {
-    let k = v.len() / n;
-    for (j, rj) in r.iter_mut().enumerate().take(k) {
-        let (done, rest) = v.split_at_mut(j * n);
-        let vj = &mut rest[..n];
-        for i in 0..j {
-            let qi = &done[i * n..(i + 1) * n];
-            let dot: f64 = qi.iter().zip(vj.iter()).map(|(a, b)| a * b).sum();
-            vj.iter_mut().zip(qi).for_each(|(x, q)| *x -= dot * q);
-        }
-        let norm = vj.iter().map(|x| x * x).sum::<f64>().sqrt();
-        *rj = norm;
-        if !(norm > 0.0 && norm.is_finite()) {
-            return Some(j);
-        }
-        vj.iter_mut().for_each(|x| *x /= norm);
-    }
-    None
-}
-
 /// What the Benettin loop produced, before it is dressed as a report.
 struct BenettinRun {
     /// Renormalisation times (s).
@@ -264,6 +174,8 @@ struct BenettinRun {
     stats: Stats,
 }
 
+/// Benettin's loop from `x0` with the initial tangent vectors `tangents0`, the columns
+/// of a 2N x k row-major matrix (for k = 1 simply the vector).
 #[allow(clippy::too_many_arguments)]
 fn benettin<D: Dynamics>(
     model: &D,
@@ -284,12 +196,10 @@ fn benettin<D: Dynamics>(
         });
     }
     let k = tangents0.len() / n;
-    let system = TangentSystem::new(model, k);
-    let mut y = Vec::with_capacity(n * (1 + k));
-    y.extend_from_slice(x0);
-    y.extend_from_slice(tangents0);
+    let system = Variational::with_tangents(model, k);
+    let mut y = system.augmented_state(x0, tangents0);
     let mut r = vec![0.0; k];
-    if let Some(index) = gram_schmidt(&mut y[n..], n, &mut r) {
+    if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
         return Err(ChaosError::DegenerateTangent {
             index,
             norm: r[index],
@@ -313,7 +223,7 @@ fn benettin<D: Dynamics>(
         if out.next_step.is_finite() && out.next_step > 0.0 && method.is_adaptive() {
             opts.initial_step = Some(out.next_step);
         }
-        if let Some(index) = gram_schmidt(&mut y[n..], n, &mut r) {
+        if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
             return Err(ChaosError::DegenerateTangent {
                 index,
                 norm: r[index],

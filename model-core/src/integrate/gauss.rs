@@ -13,13 +13,13 @@
 //! dense output, and x1 = u(t0 + h) (so the dense output is continuous across steps).
 
 use super::error::IntegrationError;
-use super::linalg::{lu_factor, lu_solve};
 use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
 use super::scheme::Scheme;
 use super::stats::Stats;
 use super::tableau::gauss::{Collocation, GAUSS2, GAUSS3};
 use crate::model::dynamics::OdeSystem;
+use crate::numeric::linalg::{lu_factor, lu_solve};
 
 /// Selects the tableau of an s-stage method.
 pub(crate) trait GaussTableau<const S: usize> {

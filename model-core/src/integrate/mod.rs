@@ -45,7 +45,6 @@ mod driver;
 mod error;
 mod events;
 mod gauss;
-mod linalg;
 mod observer;
 mod options;
 mod rk4;

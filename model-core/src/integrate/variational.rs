@@ -1,51 +1,76 @@
-//! The variational equations: the flow of a chain together with its sensitivity to the
-//! initial state.
+//! The variational equations: the flow of a chain together with tangent vectors that
+//! follow it, for the fit's sensitivities and for the Lyapunov exponents.
 //!
-//! For x' = f(x) with x = (q, w) of dimension n = 2N (rad, rad/s), the sensitivity
-//! matrix S(t) = d x(t) / d x0 (n x n; entries dimensionless, s or 1/s depending on the
-//! pair of components) obeys S' = J(x(t)) S with S(0) = I, where J = df/dx is the exact
-//! [`Dynamics::state_jacobian`] of the generated mechanics. [`Variational`] is the
-//! augmented [`OdeSystem`] of dimension n + n^2 with state (x, S), S stored row-major
-//! (`S[i * n + j] = d x_i / d x0_j`), so that any of the integrators (and their dense
-//! output and event location) carry the sensitivities along with the state.
+//! For x' = f(x) with x = (q, w) of dimension n = 2N (rad, rad/s), a tangent vector v
+//! (a small change of the state, carried along by the flow) obeys v' = J(x(t)) v, where
+//! J = df/dx is the exact [`Dynamics::state_jacobian`] of the generated mechanics.
+//! [`Variational`] integrates x together with k tangent vectors, the columns of an
+//! n x k matrix V obeying V' = J(x(t)) V: an augmented [`OdeSystem`] of dimension
+//! n (1 + k) with state (x, V), V stored row-major (`V[i * k + j]` = component i of
+//! tangent vector j), so that any of the integrators (and their dense output and event
+//! location) carry the tangents along with the state. Its two uses:
+//!
+//! - **the sensitivity matrix** S(t) = d x(t) / d x0 (n x n; entries dimensionless, s
+//!   or 1/s depending on the pair of components), with k = n and V(0) = I
+//!   ([`Variational::new`], [`Variational::initial_state`], [`Variational::flow`]):
+//!   then V(t) = S(t), row-major, `S[i * n + j] = d x_i / d x0_j`. The gait numbers'
+//!   gradients and the Gauss-Newton Jacobian of the fit are built from it;
+//! - **the Lyapunov exponents** ([`analysis::chaos`](crate::analysis::chaos)), with
+//!   k = 1 (the maximal exponent) or k = n (the spectrum) tangent vectors started from
+//!   any V(0) ([`Variational::with_tangents`], [`Variational::augmented_state`]) and
+//!   re-orthonormalised between integrations by
+//!   [`gram_schmidt_columns`](crate::numeric::linalg::gram_schmidt_columns).
 //!
 //! **Error control.** The adaptive integrators measure the local error of the whole
-//! augmented state, so S is in the error norm. That is deliberate: the sensitivities are
-//! the product this system exists for (the Gauss-Newton Jacobian of the fit is built
-//! from them), and with S excluded nothing would bound their error; the cost is a few
-//! more steps where S grows (it does, roughly linearly in time, on the pendulum's
-//! non-isochronous orbits). The norm is the RMS over all n + n^2 components, so the
-//! state's own error weighs 1/(n + 1) of it: use tolerances a little tighter than for a
-//! plain run ([`DEFAULT_METHOD`] is DOP853 at 1e-10).
+//! augmented state, so V is in the error norm. That is deliberate: the tangents are the
+//! product this system exists for (the fit's Jacobian, the exponents' growth rates),
+//! and with V excluded nothing would bound their error; the cost is a few more steps
+//! where V grows (it does, roughly linearly in time on the pendulum's non-isochronous
+//! orbits, exponentially on chaotic ones). The norm is the RMS over all n (1 + k)
+//! components, so the state's own error weighs 1/(1 + k) of it: use tolerances a little
+//! tighter than for a plain run ([`DEFAULT_METHOD`] is DOP853 at 1e-10, for both uses).
 
 use std::cell::RefCell;
 
 use crate::integrate::{integrate, IntegrationError, Method, Observer, Options, Stats};
 use crate::model::dynamics::{Dynamics, OdeSystem};
 
-/// The integrator used for sensitivities unless the caller picks another: DOP853 with
-/// rtol = atol = 1e-10 (atol in the units of each component: rad, rad/s, and those of S).
+/// The integrator of the variational equations unless the caller picks another, for
+/// the fit's sensitivities and the Lyapunov exponents alike: DOP853 with rtol = atol =
+/// 1e-10 (atol in the units of each component: rad, rad/s, and those of the tangents).
+/// An eighth-order method because the tangents are wanted to many digits over long
+/// runs (1000 s for an exponent), at a tolerance two orders below a plain run's since
+/// the state's error is only part of the norm (see the module documentation).
 pub const DEFAULT_METHOD: Method = Method::Dop853 {
     rtol: 1e-10,
     atol: 1e-10,
 };
 
-/// The state equations of a [`Dynamics`] augmented with the variational equations
-/// S' = J(x) S; an [`OdeSystem`] of dimension 2N + (2N)^2.
+/// The state equations of a [`Dynamics`] augmented with k tangent vectors obeying the
+/// variational equations V' = J(x) V; an [`OdeSystem`] of dimension 2N (1 + k).
 ///
 /// Holds one scratch buffer for J (so `rhs` does not allocate); not `Sync`: build one
 /// per thread (construction is free).
 pub struct Variational<D> {
     model: D,
+    tangents: usize,
     jac: RefCell<Vec<f64>>,
 }
 
 impl<D: Dynamics> Variational<D> {
-    /// The variational system of `model` (pass `&model` to borrow it).
+    /// The system for the full sensitivity matrix S = d x / d x0: k = n = 2N tangent
+    /// vectors (pass `&model` to borrow the model).
     pub fn new(model: D) -> Self {
+        let n = 2 * model.dof();
+        Self::with_tangents(model, n)
+    }
+
+    /// The system with `tangents` (k) tangent vectors.
+    pub fn with_tangents(model: D, tangents: usize) -> Self {
         let n = 2 * model.dof();
         Variational {
             model,
+            tangents,
             jac: RefCell::new(vec![0.0; n * n]),
         }
     }
@@ -60,29 +85,51 @@ impl<D: Dynamics> Variational<D> {
         2 * self.model.dof()
     }
 
-    /// The augmented initial state (x0, I): S(0) = I.
+    /// Number k of tangent vectors.
+    pub fn tangents(&self) -> usize {
+        self.tangents
+    }
+
+    /// The augmented initial state (x0, V0) with V0 = the first k columns of the
+    /// identity; for k = n, S(0) = I.
     ///
     /// # Panics
     /// If `x0.len()` is not [`Variational::state_dim`] (a programming error).
     pub fn initial_state(&self, x0: &[f64]) -> Vec<f64> {
-        let n = self.state_dim();
+        let (n, k) = (self.state_dim(), self.tangents);
         assert_eq!(x0.len(), n, "initial state must have 2N components");
-        let mut y = vec![0.0; n + n * n];
+        let mut y = vec![0.0; n + n * k];
         y[..n].copy_from_slice(x0);
-        for i in 0..n {
-            y[n + i * n + i] = 1.0;
+        for j in 0..k.min(n) {
+            y[n + j * k + j] = 1.0;
         }
         y
     }
 
-    /// Splits an augmented state into x (length n) and S (n x n row-major).
+    /// The augmented state (x0, V0) for given initial tangents `v0` (n x k row-major:
+    /// `v0[i * k + j]` is component i of tangent vector j; for k = 1 simply the vector).
+    ///
+    /// # Panics
+    /// If `x0` does not have n components or `v0` n k (a programming error).
+    pub fn augmented_state(&self, x0: &[f64], v0: &[f64]) -> Vec<f64> {
+        let (n, k) = (self.state_dim(), self.tangents);
+        assert_eq!(x0.len(), n, "initial state must have 2N components");
+        assert_eq!(v0.len(), n * k, "initial tangents must be 2N x k");
+        let mut y = Vec::with_capacity(n + n * k);
+        y.extend_from_slice(x0);
+        y.extend_from_slice(v0);
+        y
+    }
+
+    /// Splits an augmented state into x (length n) and V (n x k row-major).
     pub fn split<'y>(&self, y: &'y [f64]) -> (&'y [f64], &'y [f64]) {
         y.split_at(self.state_dim())
     }
 
-    /// Integrates the state and its sensitivity from t = 0 to `t_end` (s) with `method`,
-    /// showing each step to `observer` (`()` for none). A convenience over
-    /// [`integrate`] for callers who want x(t_end) and S(t_end) only.
+    /// Integrates the state and its tangents from (x0, V0 = first k columns of I) at
+    /// t = 0 to `t_end` (s) with `method`, showing each step to `observer` (`()` for
+    /// none). A convenience over [`integrate`] for callers who want x(t_end) and
+    /// S(t_end) only.
     pub fn flow<O: Observer>(
         &self,
         x0: &[f64],
@@ -116,7 +163,7 @@ pub struct Flow {
     pub t: f64,
     /// State x(t) = (q, w) (rad, rad/s).
     pub x: Vec<f64>,
-    /// S(t) = d x(t) / d x0, n x n row-major.
+    /// S(t) = d x(t) / d x0, n x k row-major (n x n for [`Variational::new`]).
     pub sensitivity: Vec<f64>,
     /// Work of the integration.
     pub stats: Stats,
@@ -124,32 +171,109 @@ pub struct Flow {
 
 impl<D: Dynamics> OdeSystem for Variational<D> {
     fn dim(&self) -> usize {
-        let n = self.state_dim();
-        n + n * n
+        self.state_dim() * (1 + self.tangents)
     }
 
     fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
         let dof = self.model.dof();
-        let n = 2 * dof;
-        let (x, s) = y.split_at(n);
-        let (dx, ds) = dy.split_at_mut(n);
+        let (n, k) = (2 * dof, self.tangents);
+        let (x, v) = y.split_at(n);
+        let (dx, dv) = dy.split_at_mut(n);
         let (q, w) = x.split_at(dof);
         dx[..dof].copy_from_slice(w);
         self.model.accelerations(q, w, &mut dx[dof..]);
         let mut jac = self.jac.borrow_mut();
         self.model.state_jacobian(q, w, &mut jac);
-        // S' = J S, both n x n row-major.
+        // V' = J V (n x n times n x k, row-major), row by row; J's zeros (half of its
+        // top rows, d q' / d q = 0) are skipped.
         for i in 0..n {
             let row = &jac[i * n..(i + 1) * n];
-            let out = &mut ds[i * n..(i + 1) * n];
-            out.iter_mut().for_each(|v| *v = 0.0);
-            for (k, &jik) in row.iter().enumerate() {
-                if jik != 0.0 {
-                    let sk = &s[k * n..(k + 1) * n];
-                    for (o, &skj) in out.iter_mut().zip(sk) {
-                        *o += jik * skj;
+            let out = &mut dv[i * k..(i + 1) * k];
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for (m, &jim) in row.iter().enumerate() {
+                if jim != 0.0 {
+                    let vm = &v[m * k..(m + 1) * k];
+                    for (o, &vmj) in out.iter_mut().zip(vm) {
+                        *o += jim * vmj;
                     }
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::leg::{PaperLeg, PaperLegParams};
+
+    /// The point-mass double pendulum: two 1 kg masses on 1 m rods, g = 9.81 m/s^2.
+    fn pendulum() -> PaperLeg {
+        PaperLeg::new(PaperLegParams {
+            g: 9.81,
+            L1: 1.0,
+            m1: 1.0,
+            C1: 1.0,
+            I1: 1.0,
+            L2: 1.0,
+            m2: 1.0,
+            C2: 1.0,
+            I2: 1.0,
+        })
+    }
+
+    #[test]
+    fn tangents_are_the_columns_of_a_row_major_block() {
+        let sys = Variational::with_tangents(pendulum(), 2);
+        assert_eq!((sys.state_dim(), sys.tangents(), sys.dim()), (4, 2, 12));
+        let x0 = [0.1, -0.2, 0.3, -0.4];
+        let y0 = sys.initial_state(&x0);
+        // V0 = the first two columns of I, row-major 4 x 2.
+        assert_eq!(y0[4..], [1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], "{y0:?}");
+        let v0 = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
+        let y = sys.augmented_state(&x0, &v0);
+        assert_eq!(sys.split(&y), (&x0[..], &v0[..]));
+    }
+
+    /// Linearity: k tangent vectors started from V0 end at S(t) V0, S from the full
+    /// system (two different integrations, so to the tolerance only).
+    #[test]
+    fn tangent_vectors_follow_the_sensitivity_matrix() {
+        let model = pendulum();
+        let x0 = [1.2, 0.4, 0.0, -0.5];
+        let t_end = 2.0;
+        let method = Method::Dop853 {
+            rtol: 1e-12,
+            atol: 1e-12,
+        };
+        let options = Options::default();
+        let full = Variational::new(&model)
+            .flow(&x0, t_end, method, &options, ())
+            .expect("full flow");
+        let s = &full.sensitivity;
+        let v0 = [0.5, -1.0, 0.25, 2.0, 0.0, 1.0, -0.5, 0.0]; // 4 x 2 row-major
+        let sys = Variational::with_tangents(&model, 2);
+        let out = integrate(
+            &sys,
+            method,
+            0.0,
+            &sys.augmented_state(&x0, &v0),
+            t_end,
+            &options,
+            (),
+        )
+        .expect("tangent flow");
+        let (x, v) = sys.split(&out.x);
+        let scale = s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for i in 0..4 {
+            assert!((x[i] - full.x[i]).abs() < 1e-9, "x[{i}]");
+            for j in 0..2 {
+                let expected: f64 = (0..4).map(|m| s[i * 4 + m] * v0[m * 2 + j]).sum();
+                assert!(
+                    (v[i * 2 + j] - expected).abs() < 1e-8 * scale,
+                    "V[{i}, {j}] = {} vs (S V0) = {expected}",
+                    v[i * 2 + j]
+                );
             }
         }
     }
