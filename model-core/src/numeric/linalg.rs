@@ -16,6 +16,10 @@
 //! matrices built once per call) uses nalgebra's `DMatrix` / `DVector`: it is tested,
 //! general, and not on a hot path.
 
+// `!(a > b)` is deliberate: it is also true for NaN, which must take the failure
+// branch. Index loops run over rows and columns of the same buffers.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 /// Cholesky factor L of a symmetric positive-definite N x N matrix, M = L L^T.
 ///
 /// A matrix that is not positive definite (impossible for a physical chain) yields NaN
