@@ -2,9 +2,8 @@
 //! hand-computed values.
 
 use model_core::gait::{
-    gait_numbers, hyperextension_fraction, hyperextension_fraction_from_crossings,
-    merge_turning_points, swings, uniform_times, GaitError, GaitEvents, GaitOptions,
-    HalfPeriodDefinition, Sampled, StepDefinition, TurningPoint,
+    gait_numbers, hyperextension_fraction, merge_turning_points, swings, uniform_times, GaitError,
+    GaitEvents, GaitOptions, HalfPeriodDefinition, Sampled, StepDefinition, TurningPoint,
 };
 use std::f64::consts::PI;
 
@@ -398,8 +397,13 @@ fn hyperextension() {
     let th2: Vec<f64> = t.iter().map(|t| t - 0.3 + 0.05).collect(); // crossing mid-interval
     let f = hyperextension_fraction(&t, &th1, &th2).unwrap();
     assert!(close(f, 0.75, 1e-12), "{f}");
-    let f = hyperextension_fraction_from_crossings(0.0, 2.0, true, &[0.5, 1.5]).unwrap();
+    // Hyperextended at the start, flexing through 0.5 s, hyperextending again at 1.5 s
+    // (theta2 - theta1 = 1, -1, 1 at t = 0, 1, 2): half the time. (The exactly located
+    // crossings of a simulation are summed by `simulate`, checked against this in
+    // tests/simulate.rs.)
+    let f = hyperextension_fraction(&[0.0, 1.0, 2.0], &[0.0; 3], &[1.0, -1.0, 1.0]).unwrap();
     assert!(close(f, 0.5, 1e-15));
-    let f = hyperextension_fraction_from_crossings(0.0, 2.0, false, &[0.5]).unwrap();
+    // Flexed at the start, hyperextended from 0.5 s on: three quarters.
+    let f = hyperextension_fraction(&[0.0, 1.0, 2.0], &[0.0; 3], &[-1.0, 1.0, 3.0]).unwrap();
     assert!(close(f, 0.75, 1e-15));
 }

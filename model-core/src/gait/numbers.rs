@@ -21,6 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::units::{m_per_s_to_km_per_h, per_s_to_per_h, per_s_to_per_min, S_PER_MIN};
 use crate::numeric::hermite::CubicHermite;
 use crate::numeric::root::bracketed_root;
 
@@ -755,7 +756,7 @@ pub fn gait_numbers(
         _ => mean(&steps),
     };
 
-    let cadence_items: Vec<f64> = durations.iter().map(|d| 60.0 / d).collect();
+    let cadence_items: Vec<f64> = durations.iter().map(|d| S_PER_MIN / d).collect();
     let speed_items: Vec<f64> = match options.half_period {
         HalfPeriodDefinition::Swings => steps.iter().zip(&durations).map(|(s, d)| s / d).collect(),
         HalfPeriodDefinition::ZeroCrossings => steps.iter().map(|s| s / half_period).collect(),
@@ -789,13 +790,13 @@ pub fn gait_numbers(
         theta1_max_rad: theta1_max,
         theta1_max_spread_rad: Spread::of(&amplitudes),
         cadence_steps_per_s: cadence,
-        cadence_steps_per_min: 60.0 * cadence,
-        cadence_steps_per_h: 3600.0 * cadence,
+        cadence_steps_per_min: per_s_to_per_min(cadence),
+        cadence_steps_per_h: per_s_to_per_h(cadence),
         cadence_spread_steps_per_min: Spread::of(&cadence_items),
         step_length_m: step_length,
         step_length_spread_m: Spread::of(&steps),
         speed_m_s: speed,
-        speed_km_h: 3.6 * speed,
+        speed_km_h: m_per_s_to_km_per_h(speed),
         speed_spread_m_s: Spread::of(&speed_items),
         turning_points_s: merged.iter().map(|tp| tp.t).collect(),
         zero_crossings_s: events.zero_crossings.clone(),
@@ -846,37 +847,4 @@ pub fn hyperextension_fraction(
         };
     }
     Ok(hyper / (t[n - 1] - t[0]))
-}
-
-/// Fraction of [t_start, t_end] with the knee hyperextended, from exactly located sign
-/// changes of theta2 - theta1 (`crossings`, s, increasing, inside the interval) and the
-/// state at the start: the form the event-locating simulation produces.
-pub fn hyperextension_fraction_from_crossings(
-    t_start: f64,
-    t_end: f64,
-    hyperextended_at_start: bool,
-    crossings: &[f64],
-) -> Result<f64, GaitError> {
-    check_finite("crossing", crossings)?;
-    check_increasing("crossing", crossings)?;
-    if !(t_start.is_finite() && t_end.is_finite() && t_end > t_start) {
-        return Err(GaitError::NotIncreasing {
-            what: "interval",
-            index: 1,
-        });
-    }
-    let mut hyper = 0.0;
-    let mut state = hyperextended_at_start;
-    let mut from = t_start;
-    for &c in crossings.iter().filter(|&&c| c > t_start && c < t_end) {
-        if state {
-            hyper += c - from;
-        }
-        state = !state;
-        from = c;
-    }
-    if state {
-        hyper += t_end - from;
-    }
-    Ok(hyper / (t_end - t_start))
 }
