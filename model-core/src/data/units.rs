@@ -2,7 +2,8 @@
 //!
 //! limb computes in SI (m, kg, kg m^2, s, rad). Table 1 of the paper is in cm, kg,
 //! % and kg cm^2, and people type angles in degrees and cadences in steps per minute;
-//! this module is the one place where such numbers become SI.
+//! this module is the one place where such numbers become SI, and where the gait
+//! numbers' cadence and speed are converted back to steps/min, steps/h and km/h.
 //!
 //! The parser ([`parse_quantity`] and the `parse_*` shorthands) insists on a unit:
 //! a bare `9` is rejected, because it could equally be 9 rad or 9 degrees, and the
@@ -31,55 +32,23 @@ pub const S_PER_MIN: f64 = 60.0;
 pub const S_PER_H: f64 = 3600.0;
 /// m/s per km/h.
 pub const M_PER_S_PER_KM_PER_H: f64 = 1000.0 / 3600.0;
+/// km/h per m/s (exactly the double nearest 3.6, so that a speed in km/h is the same
+/// number whether written `3.6 * v` or converted here).
+pub const KM_PER_H_PER_M_PER_S: f64 = 3.6;
 
-/// Length: cm to m.
-pub fn cm_to_m(cm: f64) -> f64 {
-    cm * M_PER_CM
+/// Rate (a cadence): per second to per minute (steps/s to steps/min).
+pub fn per_s_to_per_min(per_s: f64) -> f64 {
+    per_s * S_PER_MIN
 }
 
-/// Length: m to cm.
-pub fn m_to_cm(m: f64) -> f64 {
-    m / M_PER_CM
-}
-
-/// Moment of inertia: kg cm^2 to kg m^2.
-pub fn kg_cm2_to_kg_m2(kg_cm2: f64) -> f64 {
-    kg_cm2 * KG_M2_PER_KG_CM2
-}
-
-/// Moment of inertia: kg m^2 to kg cm^2.
-pub fn kg_m2_to_kg_cm2(kg_m2: f64) -> f64 {
-    kg_m2 / KG_M2_PER_KG_CM2
-}
-
-/// Percent to fraction (41.4 % -> 0.414).
-pub fn percent_to_fraction(percent: f64) -> f64 {
-    percent / 100.0
-}
-
-/// Fraction to percent (0.414 -> 41.4 %).
-pub fn fraction_to_percent(fraction: f64) -> f64 {
-    fraction * 100.0
-}
-
-/// Angle: degrees to radians.
-pub fn deg_to_rad(deg: f64) -> f64 {
-    deg.to_radians()
-}
-
-/// Angle: radians to degrees.
-pub fn rad_to_deg(rad: f64) -> f64 {
-    rad.to_degrees()
-}
-
-/// Speed: km/h to m/s.
-pub fn km_per_h_to_m_per_s(km_per_h: f64) -> f64 {
-    km_per_h * M_PER_S_PER_KM_PER_H
+/// Rate (a cadence): per second to per hour (steps/s to steps/h).
+pub fn per_s_to_per_h(per_s: f64) -> f64 {
+    per_s * S_PER_H
 }
 
 /// Speed: m/s to km/h.
 pub fn m_per_s_to_km_per_h(m_per_s: f64) -> f64 {
-    m_per_s / M_PER_S_PER_KM_PER_H
+    m_per_s * KM_PER_H_PER_M_PER_S
 }
 
 /// The kind of a quantity, which fixes its SI unit and the units accepted for it.
@@ -498,16 +467,28 @@ mod tests {
 
     #[test]
     fn conversions() {
-        assert!(close(cm_to_m(51.0), 0.51));
-        assert!(close(m_to_cm(0.51), 51.0));
-        assert!(close(kg_cm2_to_kg_m2(1564.0), 0.1564));
-        assert!(close(kg_m2_to_kg_cm2(0.1564), 1564.0));
-        assert!(close(percent_to_fraction(41.4), 0.414));
-        assert!(close(fraction_to_percent(0.414), 41.4));
-        assert!(close(deg_to_rad(180.0), std::f64::consts::PI));
-        assert!(close(rad_to_deg(std::f64::consts::PI), 180.0));
-        assert!(close(km_per_h_to_m_per_s(3.6), 1.0));
+        use std::f64::consts::PI;
+        assert!(close(51.0 * M_PER_CM, 0.51));
+        assert!(close(0.51 / M_PER_CM, 51.0));
+        assert!(close(1564.0 * KG_M2_PER_KG_CM2, 0.1564));
+        assert!(close(0.1564 / KG_M2_PER_KG_CM2, 1564.0));
+        let deg = QuantityKind::Angle.factor("deg").unwrap_or(f64::NAN);
+        assert!(close(180.0 * deg, PI));
+        assert!(close(PI / deg, 180.0));
+        assert!(close(
+            QuantityKind::Speed.to_si(3.6, "km/h").unwrap_or(f64::NAN),
+            1.0
+        ));
         assert!(close(m_per_s_to_km_per_h(1.0), 3.6));
+        assert_eq!(m_per_s_to_km_per_h(0.7), 3.6 * 0.7);
+        assert!(close(M_PER_S_PER_KM_PER_H * KM_PER_H_PER_M_PER_S, 1.0));
+        // 1.4 steps/s = 84 steps/min = 5040 steps/h, and back through the parser.
+        assert!(close(per_s_to_per_min(1.4), 84.0));
+        assert!(close(per_s_to_per_h(1.4), 5040.0));
+        assert!(close(
+            parse_cadence("5040/h").unwrap_or(f64::NAN),
+            per_s_to_per_h(1.4) / S_PER_H
+        ));
     }
 
     #[test]
