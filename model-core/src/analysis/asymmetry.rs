@@ -290,17 +290,26 @@ fn check_times(what: &'static str, t: &[f64]) -> Result<(), AsymmetryError> {
     }
 }
 
-/// Parses a CSV table with a header; returns the named columns in the order asked.
-fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryError> {
+/// The header of a CSV text and the rows after it, each with its line number (from 1);
+/// blank lines and `#` comments are skipped, fields are not split.
+fn csv_lines(
+    text: &str,
+) -> Result<((usize, &str), impl Iterator<Item = (usize, &str)>), AsymmetryError> {
     let mut lines = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines.next().ok_or(AsymmetryError::Csv {
+    let header = lines.next().ok_or(AsymmetryError::Csv {
         line: 0,
         reason: "no header row".into(),
     })?;
+    Ok((header, lines))
+}
+
+/// Parses a CSV table with a header; returns the named columns in the order asked.
+fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryError> {
+    let ((hline, header), lines) = csv_lines(text)?;
     let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
     let index: Vec<usize> = wanted
         .iter()
@@ -340,15 +349,7 @@ fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryErro
 }
 
 fn parse_heel_strikes(text: &str) -> Result<(Vec<f64>, Vec<f64>), AsymmetryError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines.next().ok_or(AsymmetryError::Csv {
-        line: 0,
-        reason: "no header row".into(),
-    })?;
+    let ((hline, header), lines) = csv_lines(text)?;
     let names: Vec<String> = header
         .split(',')
         .map(|s| s.trim().to_ascii_lowercase())
