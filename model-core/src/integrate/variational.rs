@@ -184,18 +184,36 @@ impl<D: Dynamics> OdeSystem for Variational<D> {
         self.model.accelerations(q, w, &mut dx[dof..]);
         let mut jac = self.jac.borrow_mut();
         self.model.state_jacobian(q, w, &mut jac);
-        // V' = J V (n x n times n x k, row-major), row by row; J's zeros (half of its
-        // top rows, d q' / d q = 0) are skipped.
-        for i in 0..n {
-            let row = &jac[i * n..(i + 1) * n];
-            let out = &mut dv[i * k..(i + 1) * k];
-            out.iter_mut().for_each(|o| *o = 0.0);
-            for (m, &jim) in row.iter().enumerate() {
-                if jim != 0.0 {
-                    let vm = &v[m * k..(m + 1) * k];
-                    for (o, &vmj) in out.iter_mut().zip(vm) {
-                        *o += jim * vmj;
-                    }
+        // The two shapes in use get their own copies of the product, in which k is a
+        // constant as n (from the model's dof) is: the loops then unroll, which is most
+        // of the cost of these equations beyond the model's own right-hand side. One
+        // vector is a plain matrix-vector product (row times vector, no branches).
+        match k {
+            _ if k == n => multiply_tangents(&jac, v, dv, n, n),
+            1 => {
+                for (i, out) in dv.iter_mut().enumerate() {
+                    let row = &jac[i * n..(i + 1) * n];
+                    *out = row.iter().zip(v).map(|(a, b)| a * b).sum();
+                }
+            }
+            _ => multiply_tangents(&jac, v, dv, n, k),
+        }
+    }
+}
+
+/// dv = J v for J n x n and v n x k, all row-major, row by row; J's zeros (half of its
+/// top rows: d q' / d q = 0) are skipped.
+#[inline(always)]
+fn multiply_tangents(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize) {
+    for i in 0..n {
+        let row = &jac[i * n..(i + 1) * n];
+        let out = &mut dv[i * k..(i + 1) * k];
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for (m, &jim) in row.iter().enumerate() {
+            if jim != 0.0 {
+                let vm = &v[m * k..(m + 1) * k];
+                for (o, &vmj) in out.iter_mut().zip(vm) {
+                    *o += jim * vmj;
                 }
             }
         }
