@@ -3,8 +3,8 @@
 //! through here; its contract is the serde names.
 
 use model_core::analysis::asymmetry::{Lead, PdClass};
-use model_core::data::population::PrintedValue;
 use model_core::analysis::bilateral::Timing;
+use model_core::data::population::PrintedValue;
 use model_core::integrate::Method;
 use model_core::numeric::trust_region::{Stall, StopReason};
 

@@ -10,7 +10,7 @@
 //! next, t in [0, 1) with t = 0 at the left heel strike (Section 7.2.1 (1)). Both legs'
 //! waveforms are taken over the *same* left-stride window and resampled to M points
 //! t_j = j / M (j = 0..M-1) by cubic Hermite interpolation with central-difference
-//! slopes (Catmull-Rom; exact for cubics, error O(h^3) for sample spacing h). A stride
+//! slopes (Catmull-Rom; exact for quadratics, error O(h^3) for sample spacing h). A stride
 //! is used only when the samples cover it and are finite inside it.
 //!
 //! # The three phase measures
@@ -43,6 +43,7 @@
 //! Stride times and correlation peaks are ordinary (linear) statistics, sample SD.
 
 use crate::gait::{merge_turning_points, GaitError, Sampled};
+use crate::numeric::hermite::CubicHermite;
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -289,17 +290,26 @@ fn check_times(what: &'static str, t: &[f64]) -> Result<(), AsymmetryError> {
     }
 }
 
-/// Parses a CSV table with a header; returns the named columns in the order asked.
-fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryError> {
+/// The header of a CSV text and the rows after it, each with its line number (from 1);
+/// blank lines and `#` comments are skipped, fields are not split.
+fn csv_lines(
+    text: &str,
+) -> Result<((usize, &str), impl Iterator<Item = (usize, &str)>), AsymmetryError> {
     let mut lines = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines.next().ok_or(AsymmetryError::Csv {
+    let header = lines.next().ok_or(AsymmetryError::Csv {
         line: 0,
         reason: "no header row".into(),
     })?;
+    Ok((header, lines))
+}
+
+/// Parses a CSV table with a header; returns the named columns in the order asked.
+fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryError> {
+    let ((hline, header), lines) = csv_lines(text)?;
     let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
     let index: Vec<usize> = wanted
         .iter()
@@ -339,15 +349,7 @@ fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryErro
 }
 
 fn parse_heel_strikes(text: &str) -> Result<(Vec<f64>, Vec<f64>), AsymmetryError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines.next().ok_or(AsymmetryError::Csv {
-        line: 0,
-        reason: "no header row".into(),
-    })?;
+    let ((hline, header), lines) = csv_lines(text)?;
     let names: Vec<String> = header
         .split(',')
         .map(|s| s.trim().to_ascii_lowercase())
@@ -500,14 +502,8 @@ pub fn resample_cycle(
                 index: k,
             });
         }
-        let h = t[i + 1] - t[i];
-        let s = (tq - t[i]) / h;
-        let (s2, s3) = (s * s, s * s * s);
         out.push(
-            (2.0 * s3 - 3.0 * s2 + 1.0) * x[i]
-                + (s3 - 2.0 * s2 + s) * h * slope(i)
-                + (-2.0 * s3 + 3.0 * s2) * x[i + 1]
-                + (s3 - s2) * h * slope(i + 1),
+            CubicHermite::new(t[i], t[i + 1], x[i], x[i + 1], slope(i), slope(i + 1)).value(tq),
         );
     }
     Ok(out)

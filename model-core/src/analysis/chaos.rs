@@ -10,10 +10,12 @@
 //! # Method (Benettin et al. 1980)
 //! The state x = (q, w) (rad, rad/s) of a [`Dynamics`] is integrated together with k
 //! tangent vectors v_j obeying the variational equations v_j' = J(x(t)) v_j, where J is
-//! the exact [`Dynamics::state_jacobian`] of the generated mechanics
-//! ([`TangentSystem`], dimension 2N (1 + k)). Every `tau` seconds (the renormalisation
-//! interval) the tangent vectors are orthonormalised by modified Gram-Schmidt (a QR
-//! factorisation V = Q R; for k = 1 simply a normalisation) and ln R_jj is added to the
+//! the exact [`Dynamics::state_jacobian`] of the generated mechanics (the crate's one
+//! system of variational equations, [`Variational`] with k tangent vectors, dimension
+//! 2N (1 + k)). Every `tau` seconds (the renormalisation interval) the tangent vectors
+//! are orthonormalised by modified Gram-Schmidt
+//! ([`gram_schmidt_columns`]: a QR factorisation V = Q R; for k = 1 simply a
+//! normalisation) and ln R_jj is added to the
 //! sum S_j. The running estimates are lambda_j(t) = S_j(t) / t (1/s); with one vector
 //! lambda_1(t) tends to the maximal exponent, with k = 2N to the whole spectrum
 //! ordered from the largest.
@@ -78,24 +80,23 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::cell::RefCell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::integrate::variational::Variational;
 use crate::integrate::{
     integrate, Direction, Event, EventDetector, IntegrationError, Method, Options, Stats,
 };
-use crate::model::dynamics::{Dynamics, FirstOrder, OdeSystem};
+use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder};
+use crate::numeric::linalg::gram_schmidt_columns;
 
-/// The integrator unless the caller picks another: DOP853 with rtol = atol = 1e-10
-/// (atol in rad, rad/s, and the same units for the tangent components).
-pub const DEFAULT_METHOD: Method = Method::Dop853 {
-    rtol: 1e-10,
-    atol: 1e-10,
-};
+/// The integrator unless the caller picks another: the variational equations' default,
+/// DOP853 with rtol = atol = 1e-10 (atol in rad, rad/s, and the same units for the
+/// tangent components), the same as the fit's sensitivities.
+pub use crate::integrate::variational::DEFAULT_METHOD;
 
 /// The integrator of each point of a sweep unless the caller picks another: DOP853 at
 /// rtol = atol = 1e-8. A sweep is a map, and at this tolerance it takes 40 % fewer
@@ -160,106 +161,6 @@ fn invalid(field: &'static str, value: f64, allowed: &'static str) -> ChaosError
     }
 }
 
-// ---------------------------------------------------------------------------------
-// The tangent system
-// ---------------------------------------------------------------------------------
-
-/// The state equations of a [`Dynamics`] together with k tangent vectors obeying the
-/// variational equations v_j' = J(x) v_j: an [`OdeSystem`] of dimension 2N (1 + k),
-/// state layout (x, v_1, ..., v_k), each block of length 2N.
-///
-/// Holds a scratch buffer for J (so `rhs` does not allocate); not `Sync`: build one per
-/// thread (construction is cheap).
-pub struct TangentSystem<D> {
-    model: D,
-    tangents: usize,
-    jac: RefCell<Vec<f64>>,
-}
-
-impl<D: Dynamics> TangentSystem<D> {
-    /// The system of `model` with `tangents` tangent vectors (pass `&model` to borrow).
-    pub fn new(model: D, tangents: usize) -> Self {
-        let n = 2 * model.dof();
-        TangentSystem {
-            model,
-            tangents,
-            jac: RefCell::new(vec![0.0; n * n]),
-        }
-    }
-
-    /// Dimension 2N of the mechanical state.
-    pub fn state_dim(&self) -> usize {
-        2 * self.model.dof()
-    }
-
-    /// Number k of tangent vectors.
-    pub fn tangents(&self) -> usize {
-        self.tangents
-    }
-
-    /// The underlying model.
-    pub fn model(&self) -> &D {
-        &self.model
-    }
-}
-
-impl<D: Dynamics> OdeSystem for TangentSystem<D> {
-    fn dim(&self) -> usize {
-        self.state_dim() * (1 + self.tangents)
-    }
-
-    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
-        let dof = self.model.dof();
-        let n = 2 * dof;
-        let (x, v) = y.split_at(n);
-        let (dx, dv) = dy.split_at_mut(n);
-        let (q, w) = x.split_at(dof);
-        dx[..dof].copy_from_slice(w);
-        self.model.accelerations(q, w, &mut dx[dof..]);
-        let mut jac = self.jac.borrow_mut();
-        self.model.state_jacobian(q, w, &mut jac);
-        for (vj, dvj) in v.chunks_exact(n).zip(dv.chunks_exact_mut(n)) {
-            for (i, out) in dvj.iter_mut().enumerate() {
-                let row = &jac[i * n..(i + 1) * n];
-                *out = row.iter().zip(vj).map(|(a, b)| a * b).sum();
-            }
-        }
-    }
-}
-
-/// Modified Gram-Schmidt on the k vectors of length n stored one after another in `v`:
-/// orthonormalises them in place and writes the diagonal of R (the norms after
-/// orthogonalisation) into `r`. Returns the first index whose pivot is zero or not
-/// finite, if any (the vectors are then left partly processed).
-fn gram_schmidt(v: &mut [f64], n: usize, r: &mut [f64]) -> Option<usize> {
-    let k = v.len() / n;
-    for (j, rj) in r.iter_mut().enumerate().take(k) {
-        let (done, rest) = v.split_at_mut(j * n);
-        let vj = &mut rest[..n];
-        for i in 0..j {
-            let qi = &done[i * n..(i + 1) * n];
-            let dot: f64 = qi.iter().zip(vj.iter()).map(|(a, b)| a * b).sum();
-            vj.iter_mut().zip(qi).for_each(|(x, q)| *x -= dot * q);
-        }
-        let norm = vj.iter().map(|x| x * x).sum::<f64>().sqrt();
-        *rj = norm;
-        if !(norm > 0.0 && norm.is_finite()) {
-            return Some(j);
-        }
-        vj.iter_mut().for_each(|x| *x /= norm);
-    }
-    None
-}
-
-fn add_stats(a: &mut Stats, b: &Stats) {
-    a.rhs_evaluations += b.rhs_evaluations;
-    a.jacobian_evaluations += b.jacobian_evaluations;
-    a.accepted_steps += b.accepted_steps;
-    a.rejected_steps += b.rejected_steps;
-    a.newton_iterations += b.newton_iterations;
-    a.lu_decompositions += b.lu_decompositions;
-}
-
 /// What the Benettin loop produced, before it is dressed as a report.
 struct BenettinRun {
     /// Renormalisation times (s).
@@ -273,15 +174,8 @@ struct BenettinRun {
     stats: Stats,
 }
 
-/// Relative energy drift scale: H(0) - V(q = 0), the energy above the hanging rest
-/// state (the convention of [`simulate`](crate::simulate)); never below a tiny floor.
-fn energy_scale<D: Dynamics>(model: &D, x0: &[f64]) -> (f64, f64) {
-    let dof = model.dof();
-    let h0 = model.energy(&x0[..dof], &x0[dof..]);
-    let v_min = model.potential_energy(&vec![0.0; dof]);
-    (h0, (h0 - v_min).abs().max(1e-300))
-}
-
+/// Benettin's loop from `x0` with the initial tangent vectors `tangents0`, the columns
+/// of a 2N x k row-major matrix (for k = 1 simply the vector).
 #[allow(clippy::too_many_arguments)]
 fn benettin<D: Dynamics>(
     model: &D,
@@ -302,36 +196,34 @@ fn benettin<D: Dynamics>(
         });
     }
     let k = tangents0.len() / n;
-    let system = TangentSystem::new(model, k);
-    let mut y = Vec::with_capacity(n * (1 + k));
-    y.extend_from_slice(x0);
-    y.extend_from_slice(tangents0);
+    let system = Variational::with_tangents(model, k);
+    let mut y = system.augmented_state(x0, tangents0);
     let mut r = vec![0.0; k];
-    if let Some(index) = gram_schmidt(&mut y[n..], n, &mut r) {
+    if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
         return Err(ChaosError::DegenerateTangent {
             index,
             norm: r[index],
             t: 0.0,
         });
     }
-    let (h0, scale) = energy_scale(model, x0);
+    let energy_scale = EnergyScale::of(model, x0);
     let segments = ((t_end / tau) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
     let mut opts = options.clone();
     let mut stats = Stats::default();
     let mut log_sums = vec![0.0; k];
     let mut times = Vec::with_capacity(segments);
     let mut running = Vec::with_capacity(segments);
-    let mut energy_drift: f64 = 0.0;
+    let mut max_energy_error: f64 = 0.0;
     let mut t = 0.0;
     for i in 1..=segments {
         let t_next = if i == segments { t_end } else { i as f64 * tau };
         let out = integrate(&system, method, t, &y, t_next, &opts, ())?;
-        add_stats(&mut stats, &out.stats);
+        stats += &out.stats;
         y.copy_from_slice(&out.x);
         if out.next_step.is_finite() && out.next_step > 0.0 && method.is_adaptive() {
             opts.initial_step = Some(out.next_step);
         }
-        if let Some(index) = gram_schmidt(&mut y[n..], n, &mut r) {
+        if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
             return Err(ChaosError::DegenerateTangent {
                 index,
                 norm: r[index],
@@ -347,14 +239,14 @@ fn benettin<D: Dynamics>(
         running.push(log_sums.iter().map(|s| s / t).collect());
         let dof = n / 2;
         let h = model.energy(&y[..dof], &y[dof..n]);
-        energy_drift = energy_drift.max((h - h0).abs() / scale);
+        max_energy_error = max_energy_error.max((h - energy_scale.initial_j).abs());
     }
     Ok(BenettinRun {
         times,
         running,
         log_sums,
         t_end,
-        energy_drift,
+        energy_drift: energy_scale.relative_drift(max_energy_error),
         stats,
     })
 }
@@ -1120,7 +1012,7 @@ where
         .collect();
     let results = results?;
     let mut stats = Stats::default();
-    results.iter().for_each(|(_, s)| add_stats(&mut stats, s));
+    results.iter().for_each(|(_, s)| stats += s);
     let t_end = sweep.lyapunov.t_end_s;
     Ok(SweepReport {
         sweep: results.into_iter().map(|(row, _)| row).collect(),

@@ -3,6 +3,7 @@
 //! integration; knee impacts lose energy by physics and move the reference (see the
 //! [module](super) notes, "Energy drift").
 
+use crate::model::dynamics::EnergyScale;
 use serde::{Deserialize, Serialize};
 
 /// Energy bookkeeping of a run (J, and the dimensionless drift).
@@ -72,22 +73,17 @@ impl EnergyTracker {
     /// The report of a run whose leg hangs at rest with potential energy `v_min` (J) and
     /// ends with energy `final_j` (J): the drift is max_error / (H(0) - V_min).
     pub(super) fn report(&self, v_min: f64, final_j: f64) -> EnergyReport {
-        let scale = self.initial - v_min;
-        let max_error = self.max_error;
-        let max_drift = if scale > 0.0 {
-            max_error / scale
-        } else if max_error == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
+        let scale = EnergyScale {
+            initial_j: self.initial,
+            hanging_potential_j: v_min,
         };
         EnergyReport {
             initial_j: self.initial,
             hanging_potential_j: v_min,
-            scale_j: scale,
+            scale_j: scale.scale_j(),
             final_j,
-            max_error_j: max_error,
-            max_drift,
+            max_error_j: self.max_error,
+            max_drift: scale.relative_drift(self.max_error),
             lost_at_impacts_j: self.lost,
             checks: self.checks,
         }

@@ -196,7 +196,7 @@ impl<'s> PhaseLoop<'s> {
                 return Err(SimulateError::Sink { t, source });
             }
             let outcome = outcome?;
-            add_stats(&mut self.stats, &outcome.stats);
+            self.stats += &outcome.stats;
             self.phases += 1;
             self.t = outcome.t;
             self.next_step = Some(outcome.next_step);
@@ -314,13 +314,4 @@ fn finish<D: Dynamics + ?Sized>(
         phases: phases.phases,
         samples: None,
     }
-}
-
-fn add_stats(total: &mut Stats, s: &Stats) {
-    total.rhs_evaluations += s.rhs_evaluations;
-    total.jacobian_evaluations += s.jacobian_evaluations;
-    total.accepted_steps += s.accepted_steps;
-    total.rejected_steps += s.rejected_steps;
-    total.newton_iterations += s.newton_iterations;
-    total.lu_decompositions += s.lu_decompositions;
 }
