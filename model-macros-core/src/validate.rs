@@ -2,8 +2,9 @@
 //! `model-symbolic`. Every mistake is a `syn::Error` at the offending token, saying
 //! what is allowed; all errors are collected and reported together.
 
-use crate::ast::{ModelDecl, Value};
+use crate::ast::{ModelDecl, SegmentDecl, Value};
 use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec, Symbol};
+use proc_macro2::Span;
 use std::collections::HashMap;
 use syn::Ident;
 
@@ -31,6 +32,8 @@ pub struct Validated {
     pub segment_names: Vec<Ident>,
 }
 
+/// Whether a parameter name would clash with a generated symbol: theta1.., omega1..,
+/// p1.. (coordinates, velocities, momenta), Delta0, or `self`.
 fn reserved(name: &str) -> bool {
     let stem_digits = |stem: &str| {
         name.strip_prefix(stem)
@@ -43,85 +46,123 @@ fn reserved(name: &str) -> bool {
         || name == "self"
 }
 
-struct Collector {
-    errors: Option<syn::Error>,
+/// Checks the declaration and builds the specification: the gravity, that there are
+/// segments, then each segment in order. Every error is collected, in the order of the
+/// checks, and reported together.
+pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
+    let mut checker = Checker::default();
+    let gravity = checker.gravity(decl);
+    checker.has_segments(decl);
+    let mut segment_names: Vec<Ident> = Vec::new();
+    let mut segments = Vec::new();
+    for (i, seg) in decl.segments.iter().enumerate() {
+        checker.unique_segment_name(seg, &segment_names);
+        segment_names.push(seg.name.clone());
+        segments.push(checker.segment(i, seg));
+    }
+    let params = checker.finish()?;
+    Ok(Validated {
+        spec: ChainSpec {
+            name: decl.name.to_string(),
+            gravity,
+            segments,
+        },
+        params,
+        segment_names,
+    })
 }
 
-impl Collector {
+/// A segment's fields by key (`inertia` and `inertia_cm` apart), each key at most once.
+type Fields<'d> = HashMap<&'static str, &'d Value>;
+
+/// The state of a check: the errors so far and the parameters met so far.
+#[derive(Default)]
+struct Checker {
+    errors: Option<syn::Error>,
+    /// Parameter names in first-use order, each with its roles.
+    params: Vec<(Ident, Vec<Role>)>,
+}
+
+impl Checker {
     fn push(&mut self, e: syn::Error) {
         match &mut self.errors {
             Some(all) => all.combine(e),
             None => self.errors = Some(e),
         }
     }
-}
 
-/// Checks the declaration and builds the specification.
-pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
-    let mut errs = Collector { errors: None };
-    let mut params: Vec<(Ident, Vec<Role>)> = Vec::new();
-    let use_value = |v: &Value,
-                     role: Role,
-                     params: &mut Vec<(Ident, Vec<Role>)>,
-                     errs: &mut Collector|
-     -> Expr {
+    /// The parameters, or all errors combined.
+    fn finish(self) -> syn::Result<Vec<(Ident, Vec<Role>)>> {
+        match self.errors {
+            Some(e) => Err(e),
+            None => Ok(self.params),
+        }
+    }
+
+    /// A value as an expression: a literal as it is, a symbol as a parameter filling
+    /// `role`, recorded in first-use order; a reserved name is refused.
+    fn value(&mut self, v: &Value, role: Role) -> Expr {
         match v {
             Value::Literal(x, _) => Expr::float(*x),
             Value::Symbol(id) => {
                 let name = id.to_string();
                 if reserved(&name) {
-                    errs.push(syn::Error::new(
+                    self.push(syn::Error::new(
                         id.span(),
                         format!("`{name}` is reserved for the generated coordinates, velocities, momenta and Delta0; choose another parameter name"),
                     ));
                 }
-                match params.iter_mut().find(|(p, _)| *p == *id) {
+                match self.params.iter_mut().find(|(p, _)| *p == *id) {
                     Some((_, roles)) => roles.push(role),
-                    None => params.push((id.clone(), vec![role])),
+                    None => self.params.push((id.clone(), vec![role])),
                 }
                 Expr::sym(Symbol::param(&name))
             }
         }
-    };
-
-    let gravity = match decl.gravity.as_slice() {
-        [] => {
-            errs.push(syn::Error::new(
-                decl.name.span(),
-                format!("model `{}` has no gravity: add `gravity: g;` (a parameter) or `gravity: 9.81;` (m/s^2)", decl.name),
-            ));
-            Expr::zero()
-        }
-        [(_, v), rest @ ..] => {
-            for (kw, _) in rest {
-                errs.push(syn::Error::new(
-                    kw.span(),
-                    "`gravity` is given more than once",
-                ));
-            }
-            if let Value::Literal(x, span) = v {
-                if !(*x > 0.0 && x.is_finite()) {
-                    errs.push(syn::Error::new(
-                        *span,
-                        format!("gravity must be positive (m/s^2), got {x}"),
-                    ));
-                }
-            }
-            use_value(v, Role::Gravity, &mut params, &mut errs)
-        }
-    };
-
-    if decl.segments.is_empty() {
-        errs.push(syn::Error::new(
-            decl.name.span(),
-            format!("model `{}` has no segments: add at least one `segment NAME {{ length: .., mass: .., com: .., inertia: .. }}`", decl.name),
-        ));
     }
 
-    let mut segment_names: Vec<Ident> = Vec::new();
-    let mut segments = Vec::new();
-    for (i, seg) in decl.segments.iter().enumerate() {
-        if let Some(first) = segment_names.iter().find(|n| **n == seg.name) {
+    /// g: given exactly once, positive if a literal (m/s^2).
+    fn gravity(&mut self, decl: &ModelDecl) -> Expr {
+        match decl.gravity.as_slice() {
+            [] => {
+                self.push(syn::Error::new(
+                    decl.name.span(),
+                    format!("model `{}` has no gravity: add `gravity: g;` (a parameter) or `gravity: 9.81;` (m/s^2)", decl.name),
+                ));
+                Expr::zero()
+            }
+            [(_, v), rest @ ..] => {
+                for (kw, _) in rest {
+                    self.push(syn::Error::new(
+                        kw.span(),
+                        "`gravity` is given more than once",
+                    ));
+                }
+                if let Value::Literal(x, span) = v {
+                    if !(*x > 0.0 && x.is_finite()) {
+                        self.push(syn::Error::new(
+                            *span,
+                            format!("gravity must be positive (m/s^2), got {x}"),
+                        ));
+                    }
+                }
+                self.value(v, Role::Gravity)
+            }
+        }
+    }
+
+    fn has_segments(&mut self, decl: &ModelDecl) {
+        if decl.segments.is_empty() {
+            self.push(syn::Error::new(
+                decl.name.span(),
+                format!("model `{}` has no segments: add at least one `segment NAME {{ length: .., mass: .., com: .., inertia: .. }}`", decl.name),
+            ));
+        }
+    }
+
+    /// A segment's name differs from the names of the segments before it.
+    fn unique_segment_name(&mut self, seg: &SegmentDecl, earlier: &[Ident]) {
+        if let Some(first) = earlier.iter().find(|n| **n == seg.name) {
             let mut e = syn::Error::new(
                 seg.name.span(),
                 format!(
@@ -130,21 +171,35 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 ),
             );
             e.combine(syn::Error::new(first.span(), "first used here"));
-            errs.push(e);
+            self.push(e);
         }
-        segment_names.push(seg.name.clone());
+    }
+
+    /// Segment `i`: its keys, that none is missing, the ranges of its literals, then its
+    /// specification.
+    fn segment(&mut self, i: usize, seg: &SegmentDecl) -> SegmentSpec {
+        let fields = self.segment_fields(seg);
+        self.required_fields(seg, &fields);
+        self.positive_length_and_mass(seg, &fields);
+        self.inertia_in_range(seg, &fields);
+        self.com_within_segment(seg, &fields);
+        self.segment_spec(i, seg, &fields)
+    }
+
+    /// The fields of a segment by key; unknown keys and keys given twice are refused
+    /// (`inertia` and `inertia_cm` are one field given two ways).
+    fn segment_fields<'d>(&mut self, seg: &'d SegmentDecl) -> Fields<'d> {
         let mut seen: HashMap<String, &Ident> = HashMap::new();
-        let mut get: HashMap<&'static str, &Value> = HashMap::new();
+        let mut fields: Fields<'d> = HashMap::new();
         for field in &seg.fields {
             let key = field.key.to_string();
             let Some(&known) = SEGMENT_KEYS.iter().find(|k| **k == key) else {
-                errs.push(syn::Error::new(
+                self.push(syn::Error::new(
                     field.key.span(),
                     format!("unknown key `{key}` in segment `{}`; allowed keys: length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)", seg.name),
                 ));
                 continue;
             };
-            // inertia and inertia_cm are one field given two ways.
             let slot = if known == "inertia_cm" {
                 "inertia"
             } else {
@@ -156,37 +211,42 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 } else {
                     format!("`{key}` conflicts with `{prev}`: give the moment of inertia once, about the proximal joint (`inertia`) or about the centre of mass (`inertia_cm`)")
                 };
-                errs.push(syn::Error::new(
+                self.push(syn::Error::new(
                     field.key.span(),
                     format!("{what} in segment `{}`", seg.name),
                 ));
                 continue;
             }
             seen.insert(slot.to_string(), &field.key);
-            get.insert(known, &field.value);
+            fields.insert(known, &field.value);
         }
+        fields
+    }
+
+    /// length, mass, com and one of inertia and inertia_cm are given.
+    fn required_fields(&mut self, seg: &SegmentDecl, fields: &Fields) {
         for required in ["length", "mass", "com"] {
-            if !get.contains_key(required) {
-                errs.push(syn::Error::new(
+            if !fields.contains_key(required) {
+                self.push(syn::Error::new(
                     seg.name.span(),
                     format!("segment `{}` is missing `{required}`", seg.name),
                 ));
             }
         }
-        if !get.contains_key("inertia") && !get.contains_key("inertia_cm") {
-            errs.push(syn::Error::new(
+        if !fields.contains_key("inertia") && !fields.contains_key("inertia_cm") {
+            self.push(syn::Error::new(
                 seg.name.span(),
                 format!("segment `{}` is missing `inertia` (about the proximal joint) or `inertia_cm` (about the centre of mass)", seg.name),
             ));
         }
-        let literal = |k: &str| match get.get(k) {
-            Some(Value::Literal(x, s)) => Some((*x, *s)),
-            _ => None,
-        };
+    }
+
+    /// A literal length (m) or mass (kg) is positive and finite.
+    fn positive_length_and_mass(&mut self, seg: &SegmentDecl, fields: &Fields) {
         for (k, what) in [("length", "length (m)"), ("mass", "mass (kg)")] {
-            if let Some((x, span)) = literal(k) {
+            if let Some((x, span)) = literal(fields, k) {
                 if !(x > 0.0 && x.is_finite()) {
-                    errs.push(syn::Error::new(
+                    self.push(syn::Error::new(
                         span,
                         format!(
                             "the {what} of segment `{}` must be positive, got {x}",
@@ -196,11 +256,16 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 }
             }
         }
+    }
+
+    /// A literal moment of inertia (kg m^2) is finite, positive about the proximal joint
+    /// and non-negative about the centre of mass (a point mass has none).
+    fn inertia_in_range(&mut self, seg: &SegmentDecl, fields: &Fields) {
         for k in ["inertia", "inertia_cm"] {
-            if let Some((x, span)) = literal(k) {
+            if let Some((x, span)) = literal(fields, k) {
                 let ok = if k == "inertia" { x > 0.0 } else { x >= 0.0 };
                 if !ok || !x.is_finite() {
-                    errs.push(syn::Error::new(
+                    self.push(syn::Error::new(
                         span,
                         format!(
                             "the moment of inertia (kg m^2) of segment `{}` must be {}, got {x}",
@@ -215,27 +280,37 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 }
             }
         }
-        if let Some((c, span)) = literal("com") {
-            let length = literal("length").map(|(l, _)| l);
+    }
+
+    /// A literal com (m, from the proximal joint) lies on the segment: at least 0 and,
+    /// if the length is a literal too, at most the length.
+    fn com_within_segment(&mut self, seg: &SegmentDecl, fields: &Fields) {
+        if let Some((c, span)) = literal(fields, "com") {
+            let length = literal(fields, "length").map(|(l, _)| l);
             let outside = c < 0.0 || !c.is_finite() || length.is_some_and(|l| c > l);
             if outside {
                 let range = match length {
                     Some(l) => format!("between 0 and the segment's length {l} m"),
                     None => "at least 0 m (and at most the segment's length)".to_string(),
                 };
-                errs.push(syn::Error::new(span, format!("the centre of mass of segment `{}` lies outside the segment: `com` is measured from the proximal joint and must be {range}, got {c}", seg.name)));
+                self.push(syn::Error::new(span, format!("the centre of mass of segment `{}` lies outside the segment: `com` is measured from the proximal joint and must be {range}, got {c}", seg.name)));
             }
         }
+    }
+
+    /// The specification of segment `i`, its parameters recorded in the order length,
+    /// mass, com, inertia; a missing field (already an error) stands in as 1.
+    fn segment_spec(&mut self, i: usize, seg: &SegmentDecl, fields: &Fields) -> SegmentSpec {
         let mut expr = |k: &str, role: Role| -> Expr {
-            match get.get(k) {
-                Some(v) => use_value(v, role, &mut params, &mut errs),
+            match fields.get(k) {
+                Some(v) => self.value(v, role),
                 None => Expr::one(),
             }
         };
         let length = expr("length", Role::Length(i));
         let mass = expr("mass", Role::Mass(i));
         let com = expr("com", Role::Com(i));
-        let (inertia, reference) = if get.contains_key("inertia_cm") {
+        let (inertia, inertia_reference) = if fields.contains_key("inertia_cm") {
             (
                 expr("inertia_cm", Role::InertiaCm(i)),
                 InertiaReference::CentreOfMass,
@@ -246,28 +321,23 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 InertiaReference::ProximalJoint,
             )
         };
-        segments.push(SegmentSpec {
+        SegmentSpec {
             name: seg.name.to_string(),
             length,
             mass,
             com,
             inertia,
-            inertia_reference: reference,
-        });
+            inertia_reference,
+        }
     }
+}
 
-    if let Some(e) = errs.errors {
-        return Err(e);
+/// The literal given for `key`, with its span, if it is a literal.
+fn literal(fields: &Fields, key: &str) -> Option<(f64, Span)> {
+    match fields.get(key) {
+        Some(Value::Literal(x, s)) => Some((*x, *s)),
+        _ => None,
     }
-    Ok(Validated {
-        spec: ChainSpec {
-            name: decl.name.to_string(),
-            gravity,
-            segments,
-        },
-        params,
-        segment_names,
-    })
 }
 
 #[cfg(test)]
