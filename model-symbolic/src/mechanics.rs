@@ -148,156 +148,37 @@ impl ChainSpec {
 }
 
 /// Derives the mechanics of a chain. N = spec.segments.len() must be >= 1.
+///
+/// The steps of the Lagrangian mechanics, in order: the state symbols; the moments of
+/// inertia about the joints; K and V (Eq. 16, 21); L = K - V (Eq. 22) and E = K + V
+/// (Eq. 23); the momenta (Eq. 26); the Euler-Lagrange equations (Eq. 28-29); M(q) and
+/// f with f split into its gravity and velocity-squared parts; the parts of the
+/// Jacobian; the linearisation (Eq. 33-34); and for N <= 2 the explicit forms
+/// (Eq. 25, 30-31).
 pub fn derive(spec: &ChainSpec) -> Mechanics {
     let n = spec.segments.len();
     assert!(n >= 1, "a chain needs at least one segment");
-    let coordinates: Vec<Symbol> = (0..n)
-        .map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Coordinate, i))
-        .collect();
-    let velocities: Vec<Symbol> = (0..n)
-        .map(|i| Symbol::new(&format!("omega{}", i + 1), SymbolKind::Velocity, i))
-        .collect();
-    let accelerations: Vec<Symbol> = (0..n)
-        .map(|i| Symbol::new(&format!("theta{}", i + 1), SymbolKind::Acceleration, i))
-        .collect();
-    let momenta: Vec<Symbol> = (0..n)
-        .map(|i| Symbol::new(&format!("p{}", i + 1), SymbolKind::Momentum, i))
-        .collect();
-    let th: Vec<Expr> = coordinates.iter().cloned().map(Expr::sym).collect();
-    let w: Vec<Expr> = velocities.iter().cloned().map(Expr::sym).collect();
-    let g = spec.gravity.clone();
-
-    let joint_inertia: Vec<Expr> = spec
-        .segments
-        .iter()
-        .map(|s| match s.inertia_reference {
-            InertiaReference::ProximalJoint => s.inertia.clone(),
-            InertiaReference::CentreOfMass => &s.inertia + &(&s.mass * &s.com.powi(2)),
-        })
-        .collect();
-
-    // Kinematics: velocity of each segment's proximal joint, as (x, y) components,
-    // and its height; the chain hangs from the pivot at the origin.
-    let mut kinetic_parts = Vec::new();
-    let mut potential_parts = Vec::new();
-    let mut joint_vx: Vec<Expr> = Vec::new();
-    let mut joint_vy: Vec<Expr> = Vec::new();
-    let mut joint_y: Vec<Expr> = Vec::new();
-    for (i, seg) in spec.segments.iter().enumerate() {
-        let vx = Expr::add_all(joint_vx.iter().cloned());
-        let vy = Expr::add_all(joint_vy.iter().cloned());
-        let y = Expr::add_all(joint_y.iter().cloned());
-        let (ci, si) = (th[i].cos(), th[i].sin());
-        // |v_P|^2 and v_P . e_i, simplified.
-        let vp2 = combine_trig(&(&vx.powi(2) + &vy.powi(2)));
-        let vp_dot_e = combine_trig(&(&(&vx * &ci) + &(&vy * &si)));
-        kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), seg.mass.clone(), vp2]));
-        kinetic_parts.push(Expr::mul_all([
-            seg.mass.clone(),
-            seg.com.clone(),
-            w[i].clone(),
-            vp_dot_e,
-        ]));
-        kinetic_parts.push(Expr::mul_all([
-            Expr::rat(1, 2),
-            joint_inertia[i].clone(),
-            w[i].powi(2),
-        ]));
-        // V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i)  (y up).
-        let y_com = &y - &(&seg.com * &ci);
-        potential_parts.push(Expr::mul_all([g.clone(), seg.mass.clone(), y_com]));
-        // The next joint: distal end of this segment.
-        joint_vx.push(Expr::mul_all([
-            seg.length.clone(),
-            ci.clone(),
-            w[i].clone(),
-        ]));
-        joint_vy.push(Expr::mul_all([
-            seg.length.clone(),
-            si.clone(),
-            w[i].clone(),
-        ]));
-        joint_y.push((&seg.length * &ci).neg());
-    }
-    let kinetic = combine_trig(&Expr::add_all(kinetic_parts));
-    let potential = Expr::add_all(potential_parts);
-    let lagrangian = &kinetic - &potential;
-    let energy = &kinetic + &potential;
-
-    // Euler-Lagrange: d/dt (dL/dw_i) - dL/dtheta_i, with d/dt by the chain rule.
-    let momentum_defs: Vec<Expr> = velocities.iter().map(|v| diff(&lagrangian, v)).collect();
-    let euler_lagrange: Vec<Expr> = (0..n)
-        .map(|i| {
-            let p = &momentum_defs[i];
-            let mut parts = Vec::new();
-            for j in 0..n {
-                parts.push(&diff(p, &coordinates[j]) * &w[j]);
-                parts.push(&diff(p, &velocities[j]) * &Expr::sym(accelerations[j].clone()));
-            }
-            parts.push(diff(&lagrangian, &coordinates[i]).neg());
-            combine_trig(&Expr::add_all(parts))
-        })
-        .collect();
-
-    // M q'' = f.
-    let no_acc: HashMap<Symbol, Expr> = accelerations
-        .iter()
-        .map(|a| (a.clone(), Expr::zero()))
-        .collect();
-    let mass_matrix: Vec<Vec<Expr>> = euler_lagrange
-        .iter()
-        .map(|el| accelerations.iter().map(|a| diff(el, a)).collect())
-        .collect();
-    let forces: Vec<Expr> = euler_lagrange
-        .iter()
-        .map(|el| substitute(el, &no_acc).neg())
-        .collect();
-    let mut forces_gravity = Vec::new();
-    let mut forces_velocity_squared = Vec::new();
-    for f in &forces {
-        let split = split_quadratic(f, &velocities);
-        debug_assert!(split.linear.iter().all(Expr::is_zero) && split.cross.is_empty());
-        forces_gravity.push(split.constant);
-        forces_velocity_squared.push(split.square);
-    }
-
-    let dforces_dq: Vec<Vec<Expr>> = forces
-        .iter()
-        .map(|f| coordinates.iter().map(|c| diff(f, c)).collect())
-        .collect();
-    let dforces_dw: Vec<Vec<Expr>> = forces
-        .iter()
-        .map(|f| velocities.iter().map(|v| diff(f, v)).collect())
-        .collect();
-    let dmass_dq: Vec<Vec<Vec<Expr>>> = coordinates
-        .iter()
-        .map(|c| {
-            mass_matrix
-                .iter()
-                .map(|row| row.iter().map(|m| diff(m, c)).collect())
-                .collect()
-        })
-        .collect();
-
-    // Linearisation about q = 0, w = 0 (Eq. 33-34).
-    let at_rest: HashMap<Symbol, Expr> = coordinates
-        .iter()
-        .map(|c| (c.clone(), Expr::zero()))
-        .collect();
-    let linear_mass: Vec<Vec<Expr>> = mass_matrix
-        .iter()
-        .map(|row| row.iter().map(|m| substitute(m, &at_rest)).collect())
-        .collect();
-    let linear_stiffness: Vec<Vec<Expr>> = coordinates
-        .iter()
-        .map(|ci| {
-            let dv = diff(&potential, ci);
-            coordinates
-                .iter()
-                .map(|cj| substitute(&diff(&dv, cj), &at_rest))
-                .collect()
-        })
-        .collect();
+    let state = StateSymbols::new(n);
+    let joint_inertia = joint_inertias(spec);
+    let (kinetic, potential) = energies(spec, &joint_inertia, &state);
+    let lagrangian = &kinetic - &potential; // Eq. 22
+    let energy = &kinetic + &potential; // Eq. 23
+    let momentum_defs = momentum_definitions(&lagrangian, &state);
+    let euler_lagrange = euler_lagrange(&lagrangian, &momentum_defs, &state);
+    let (mass_matrix, forces) = mass_matrix_and_forces(&euler_lagrange, &state);
+    let (forces_gravity, forces_velocity_squared) = split_forces(&forces, &state);
+    let JacobianParts {
+        dforces_dq,
+        dforces_dw,
+        dmass_dq,
+    } = jacobian_parts(&mass_matrix, &forces, &state);
+    let (linear_mass, linear_stiffness) = linearisation(&mass_matrix, &potential, &state);
+    let StateSymbols {
+        coordinates,
+        velocities,
+        accelerations,
+        momenta,
+    } = state;
 
     let mut mech = Mechanics {
         spec: spec.clone(),
@@ -334,6 +215,240 @@ pub fn derive(spec: &ChainSpec) -> Mechanics {
         _ => {}
     }
     mech
+}
+
+/// The symbols of an N-segment chain's state and of its derivatives, 1-based in names.
+struct StateSymbols {
+    /// theta_i (rad).
+    coordinates: Vec<Symbol>,
+    /// omega_i (rad/s).
+    velocities: Vec<Symbol>,
+    /// theta_i'' (rad/s^2).
+    accelerations: Vec<Symbol>,
+    /// p_i (kg m^2/s).
+    momenta: Vec<Symbol>,
+}
+
+impl StateSymbols {
+    fn new(n: usize) -> StateSymbols {
+        let named = |stem: &str, kind: SymbolKind| -> Vec<Symbol> {
+            (0..n)
+                .map(|i| Symbol::new(&format!("{stem}{}", i + 1), kind, i))
+                .collect()
+        };
+        StateSymbols {
+            coordinates: named("theta", SymbolKind::Coordinate),
+            velocities: named("omega", SymbolKind::Velocity),
+            accelerations: named("theta", SymbolKind::Acceleration),
+            momenta: named("p", SymbolKind::Momentum),
+        }
+    }
+}
+
+/// Each segment's moment of inertia about its proximal joint: as declared, or by
+/// Steiner's theorem I_joint = I_cm + m C^2.
+fn joint_inertias(spec: &ChainSpec) -> Vec<Expr> {
+    spec.segments
+        .iter()
+        .map(|s| match s.inertia_reference {
+            InertiaReference::ProximalJoint => s.inertia.clone(),
+            InertiaReference::CentreOfMass => &s.inertia + &(&s.mass * &s.com.powi(2)),
+        })
+        .collect()
+}
+
+/// The kinetic energy K (Eq. 8-16, simplified) and the potential energy V (Eq. 21).
+///
+/// Walks the chain from the pivot at the origin outwards, keeping the velocity (x, y)
+/// and height of each segment's proximal joint: segment i adds
+/// K_i = m_i |v_P|^2 / 2 + m_i C_i w_i (v_P . e_i) + I_i w_i^2 / 2 and
+/// V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i) (y up).
+fn energies(spec: &ChainSpec, joint_inertia: &[Expr], state: &StateSymbols) -> (Expr, Expr) {
+    let th: Vec<Expr> = state.coordinates.iter().cloned().map(Expr::sym).collect();
+    let w: Vec<Expr> = state.velocities.iter().cloned().map(Expr::sym).collect();
+    let g = spec.gravity.clone();
+    let mut kinetic_parts = Vec::new();
+    let mut potential_parts = Vec::new();
+    let mut joint_vx: Vec<Expr> = Vec::new();
+    let mut joint_vy: Vec<Expr> = Vec::new();
+    let mut joint_y: Vec<Expr> = Vec::new();
+    for (i, seg) in spec.segments.iter().enumerate() {
+        let vx = Expr::add_all(joint_vx.iter().cloned());
+        let vy = Expr::add_all(joint_vy.iter().cloned());
+        let y = Expr::add_all(joint_y.iter().cloned());
+        let (ci, si) = (th[i].cos(), th[i].sin());
+        // |v_P|^2 and v_P . e_i, simplified.
+        let vp2 = combine_trig(&(&vx.powi(2) + &vy.powi(2)));
+        let vp_dot_e = combine_trig(&(&(&vx * &ci) + &(&vy * &si)));
+        kinetic_parts.push(Expr::mul_all([Expr::rat(1, 2), seg.mass.clone(), vp2]));
+        kinetic_parts.push(Expr::mul_all([
+            seg.mass.clone(),
+            seg.com.clone(),
+            w[i].clone(),
+            vp_dot_e,
+        ]));
+        kinetic_parts.push(Expr::mul_all([
+            Expr::rat(1, 2),
+            joint_inertia[i].clone(),
+            w[i].powi(2),
+        ]));
+        let y_com = &y - &(&seg.com * &ci);
+        potential_parts.push(Expr::mul_all([g.clone(), seg.mass.clone(), y_com]));
+        // The next joint: distal end of this segment.
+        joint_vx.push(Expr::mul_all([
+            seg.length.clone(),
+            ci.clone(),
+            w[i].clone(),
+        ]));
+        joint_vy.push(Expr::mul_all([
+            seg.length.clone(),
+            si.clone(),
+            w[i].clone(),
+        ]));
+        joint_y.push((&seg.length * &ci).neg());
+    }
+    let kinetic = combine_trig(&Expr::add_all(kinetic_parts));
+    let potential = Expr::add_all(potential_parts);
+    (kinetic, potential)
+}
+
+/// The momenta p_i = dL/dw_i (Eq. 26).
+fn momentum_definitions(lagrangian: &Expr, state: &StateSymbols) -> Vec<Expr> {
+    state
+        .velocities
+        .iter()
+        .map(|v| diff(lagrangian, v))
+        .collect()
+}
+
+/// The Euler-Lagrange expressions d/dt (dL/dw_i) - dL/dtheta_i (= 0; Eq. 28-29), the
+/// time derivative by the chain rule: d/dt p_i = sum_j dp_i/dtheta_j w_j +
+/// dp_i/dw_j theta_j''.
+fn euler_lagrange(lagrangian: &Expr, momentum_defs: &[Expr], state: &StateSymbols) -> Vec<Expr> {
+    let n = momentum_defs.len();
+    let w: Vec<Expr> = state.velocities.iter().cloned().map(Expr::sym).collect();
+    (0..n)
+        .map(|i| {
+            let p = &momentum_defs[i];
+            let mut parts = Vec::new();
+            for (j, wj) in w.iter().enumerate() {
+                parts.push(&diff(p, &state.coordinates[j]) * wj);
+                parts.push(
+                    &diff(p, &state.velocities[j]) * &Expr::sym(state.accelerations[j].clone()),
+                );
+            }
+            parts.push(diff(lagrangian, &state.coordinates[i]).neg());
+            combine_trig(&Expr::add_all(parts))
+        })
+        .collect()
+}
+
+/// The Euler-Lagrange equations as M(q) q'' = f(q, w): M_ij is the coefficient of
+/// theta_j'' in equation i, f_i minus the rest.
+fn mass_matrix_and_forces(
+    euler_lagrange: &[Expr],
+    state: &StateSymbols,
+) -> (Vec<Vec<Expr>>, Vec<Expr>) {
+    let no_acc: HashMap<Symbol, Expr> = state
+        .accelerations
+        .iter()
+        .map(|a| (a.clone(), Expr::zero()))
+        .collect();
+    let mass_matrix = euler_lagrange
+        .iter()
+        .map(|el| state.accelerations.iter().map(|a| diff(el, a)).collect())
+        .collect();
+    let forces = euler_lagrange
+        .iter()
+        .map(|el| substitute(el, &no_acc).neg())
+        .collect();
+    (mass_matrix, forces)
+}
+
+/// f = f0(q) + sum_j F_j(q) w_j^2: the gravity part f0 and the coefficients F[i][j] of
+/// w_j^2 (f has no terms linear in the velocities and no cross terms).
+fn split_forces(forces: &[Expr], state: &StateSymbols) -> (Vec<Expr>, Vec<Vec<Expr>>) {
+    let mut forces_gravity = Vec::new();
+    let mut forces_velocity_squared = Vec::new();
+    for f in forces {
+        let split = split_quadratic(f, &state.velocities);
+        debug_assert!(split.linear.iter().all(Expr::is_zero) && split.cross.is_empty());
+        forces_gravity.push(split.constant);
+        forces_velocity_squared.push(split.square);
+    }
+    (forces_gravity, forces_velocity_squared)
+}
+
+/// The derivatives the Jacobian dq''/dx = M^-1 (df/dx - dM/dx q'') is built from, for
+/// any N.
+struct JacobianParts {
+    /// df_i/dtheta_k ([i][k]).
+    dforces_dq: Vec<Vec<Expr>>,
+    /// df_i/dw_k ([i][k]).
+    dforces_dw: Vec<Vec<Expr>>,
+    /// dM_ij/dtheta_k ([k][i][j]).
+    dmass_dq: Vec<Vec<Vec<Expr>>>,
+}
+
+fn jacobian_parts(
+    mass_matrix: &[Vec<Expr>],
+    forces: &[Expr],
+    state: &StateSymbols,
+) -> JacobianParts {
+    let dforces_dq = forces
+        .iter()
+        .map(|f| state.coordinates.iter().map(|c| diff(f, c)).collect())
+        .collect();
+    let dforces_dw = forces
+        .iter()
+        .map(|f| state.velocities.iter().map(|v| diff(f, v)).collect())
+        .collect();
+    let dmass_dq = state
+        .coordinates
+        .iter()
+        .map(|c| {
+            mass_matrix
+                .iter()
+                .map(|row| row.iter().map(|m| diff(m, c)).collect())
+                .collect()
+        })
+        .collect();
+    JacobianParts {
+        dforces_dq,
+        dforces_dw,
+        dmass_dq,
+    }
+}
+
+/// The linearisation about the hanging rest position q = 0, w = 0 (Eq. 33-34): the mass
+/// matrix M(0) and the stiffness d^2 V / dq^2 at q = 0.
+fn linearisation(
+    mass_matrix: &[Vec<Expr>],
+    potential: &Expr,
+    state: &StateSymbols,
+) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+    let at_rest: HashMap<Symbol, Expr> = state
+        .coordinates
+        .iter()
+        .map(|c| (c.clone(), Expr::zero()))
+        .collect();
+    let linear_mass = mass_matrix
+        .iter()
+        .map(|row| row.iter().map(|m| substitute(m, &at_rest)).collect())
+        .collect();
+    let linear_stiffness = state
+        .coordinates
+        .iter()
+        .map(|ci| {
+            let dv = diff(potential, ci);
+            state
+                .coordinates
+                .iter()
+                .map(|cj| substitute(&diff(&dv, cj), &at_rest))
+                .collect()
+        })
+        .collect();
+    (linear_mass, linear_stiffness)
 }
 
 /// The explicit acceleration f/M, H(q, p) = p^2/(2M) + V and the Jacobian for N = 1.
