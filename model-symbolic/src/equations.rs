@@ -47,63 +47,129 @@ fn note(
     }
 }
 
-/// All equations of a model in derivation order (1-based indices in names).
+/// All equations of a model in derivation order (1-based indices in names), group by
+/// group.
 pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
-    let n = m.dof;
-    let mut out = Vec::new();
-    out.push(eq("K".into(), "K".into(), "energy", &m.kinetic));
-    out.push(eq("V".into(), "V".into(), "energy", &m.potential));
-    out.push(eq(
-        "L".into(),
-        "\\mathcal{L}".into(),
-        "energy",
-        &m.lagrangian,
-    ));
-    out.push(eq("E".into(), "E = K + V".into(), "energy", &m.energy));
-    match &m.hamiltonian {
-        Some(h) => out.push(eq("H".into(), "H".into(), "energy", h)),
-        None => out.push(note(
+    let state = StateNames::new(m.dof);
+    [
+        energy(m),
+        momenta(m),
+        euler_lagrange(m),
+        mass_matrix(m),
+        forces(m),
+        accelerations(m),
+        paper_form(m),
+        forces_split(m),
+        jacobian(m, &state),
+        linearisation(m),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// The names of the state variables (theta1..thetaN, omega1..omegaN) in text and
+/// LaTeX, the columns of the Jacobian.
+struct StateNames {
+    text: Vec<String>,
+    latex: Vec<String>,
+}
+
+impl StateNames {
+    fn new(n: usize) -> StateNames {
+        StateNames {
+            text: (0..n)
+                .map(|i| format!("theta{}", i + 1))
+                .chain((0..n).map(|i| format!("omega{}", i + 1)))
+                .collect(),
+            latex: (0..n)
+                .map(|i| format!("\\theta_{{{}}}", i + 1))
+                .chain((0..n).map(|i| format!("\\dot{{\\theta}}_{{{}}}", i + 1)))
+                .collect(),
+        }
+    }
+}
+
+/// K, V, L, E and H; H as a formula where M has no explicit inverse (N >= 3).
+fn energy(m: &Mechanics) -> Vec<PrintedEquation> {
+    let hamiltonian = match &m.hamiltonian {
+        Some(h) => eq("H".into(), "H".into(), "energy", h),
+        None => note(
             "H".into(),
             "H".into(),
             "energy",
             "p^T M(q)^-1 p/2 + V (M(q) below; evaluated numerically)",
             "\\tfrac{1}{2} p^{T} M(q)^{-1} p + V",
-        )),
-    }
-    for i in 0..n {
-        out.push(eq(
-            format!("p{}", i + 1),
-            format!("p_{{{}}}", i + 1),
-            "momenta",
-            &m.momentum_defs[i],
-        ));
-    }
-    for i in 0..n {
-        out.push(eq(
-            format!("EL{}", i + 1),
-            format!("\\mathrm{{EL}}_{{{}}}", i + 1),
-            "euler_lagrange",
-            &m.euler_lagrange[i],
-        ));
-    }
-    for i in 0..n {
-        for j in 0..n {
-            out.push(eq(
+        ),
+    };
+    vec![
+        eq("K".into(), "K".into(), "energy", &m.kinetic),
+        eq("V".into(), "V".into(), "energy", &m.potential),
+        eq("L".into(), "\\mathcal{L}".into(), "energy", &m.lagrangian),
+        eq("E".into(), "E = K + V".into(), "energy", &m.energy),
+        hamiltonian,
+    ]
+}
+
+/// p_i = dL/domega_i.
+fn momenta(m: &Mechanics) -> Vec<PrintedEquation> {
+    (0..m.dof)
+        .map(|i| {
+            eq(
+                format!("p{}", i + 1),
+                format!("p_{{{}}}", i + 1),
+                "momenta",
+                &m.momentum_defs[i],
+            )
+        })
+        .collect()
+}
+
+/// EL_i = d/dt dL/domega_i - dL/dtheta_i.
+fn euler_lagrange(m: &Mechanics) -> Vec<PrintedEquation> {
+    (0..m.dof)
+        .map(|i| {
+            eq(
+                format!("EL{}", i + 1),
+                format!("\\mathrm{{EL}}_{{{}}}", i + 1),
+                "euler_lagrange",
+                &m.euler_lagrange[i],
+            )
+        })
+        .collect()
+}
+
+/// M[i][j], row by row.
+fn mass_matrix(m: &Mechanics) -> Vec<PrintedEquation> {
+    square(m.dof)
+        .map(|(i, j)| {
+            eq(
                 format!("M[{}][{}]", i + 1, j + 1),
                 format!("M_{{{}{}}}", i + 1, j + 1),
                 "mass_matrix",
                 &m.mass_matrix[i][j],
-            ));
-        }
-    }
-    for i in 0..n {
-        out.push(eq(
-            format!("f{}", i + 1),
-            format!("f_{{{}}}", i + 1),
-            "forces",
-            &m.forces[i],
-        ));
-    }
+            )
+        })
+        .collect()
+}
+
+/// f_i.
+fn forces(m: &Mechanics) -> Vec<PrintedEquation> {
+    (0..m.dof)
+        .map(|i| {
+            eq(
+                format!("f{}", i + 1),
+                format!("f_{{{}}}", i + 1),
+                "forces",
+                &m.forces[i],
+            )
+        })
+        .collect()
+}
+
+/// Delta0 (N = 2) and theta_i'' in explicit form, or how they are solved (N >= 3).
+fn accelerations(m: &Mechanics) -> Vec<PrintedEquation> {
+    let mut out = Vec::new();
     if let Some((sym, def)) = &m.delta0 {
         out.push(eq(
             sym.name.to_string(),
@@ -131,31 +197,46 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
             "M(q)^{-1} f(q, \\dot{\\theta})",
         )),
     }
-    if let Some(pf) = &m.paper_form {
-        out.push(note(
+    out
+}
+
+/// The paper's form of theta'' with a1..a6 (N = 2 only; Eq. 30-31).
+fn paper_form(m: &Mechanics) -> Vec<PrintedEquation> {
+    let Some(pf) = &m.paper_form else {
+        return Vec::new();
+    };
+    let mut out = vec![
+        note(
             "theta1''".into(),
             "\\ddot{\\theta}_{1}".into(),
             "paper_form",
             "a1 - a2*omega1^2 - a3*omega2^2",
             "a_{1} - a_{2} \\dot{\\theta}_{1}^{2} - a_{3} \\dot{\\theta}_{2}^{2}",
-        ));
-        out.push(note(
+        ),
+        note(
             "theta2''".into(),
             "\\ddot{\\theta}_{2}".into(),
             "paper_form",
             "a4 + a5*omega1^2 + a6*omega2^2",
             "a_{4} + a_{5} \\dot{\\theta}_{1}^{2} + a_{6} \\dot{\\theta}_{2}^{2}",
+        ),
+    ];
+    for (k, a) in pf.a.iter().enumerate() {
+        out.push(eq(
+            format!("a{}", k + 1),
+            format!("a_{{{}}}", k + 1),
+            "paper_form",
+            a,
         ));
-        for (k, a) in pf.a.iter().enumerate() {
-            out.push(eq(
-                format!("a{}", k + 1),
-                format!("a_{{{}}}", k + 1),
-                "paper_form",
-                a,
-            ));
-        }
     }
-    // The general form theta_i'' = a_i0 + sum_j a_ij w_j^2 through f = f0 + sum_j F_j w_j^2.
+    out
+}
+
+/// The general form theta_i'' = a_i0 + sum_j a_ij w_j^2 through
+/// f = f0 + sum_j F_j w_j^2: f0[i] followed by its row F[i][..].
+fn forces_split(m: &Mechanics) -> Vec<PrintedEquation> {
+    let n = m.dof;
+    let mut out = Vec::new();
     for i in 0..n {
         out.push(eq(
             format!("f0[{}]", i + 1),
@@ -172,24 +253,77 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
             ));
         }
     }
-    let state_names: Vec<String> = (0..n)
-        .map(|i| format!("theta{}", i + 1))
-        .chain((0..n).map(|i| format!("omega{}", i + 1)))
-        .collect();
-    let state_latex: Vec<String> = (0..n)
-        .map(|i| format!("\\theta_{{{}}}", i + 1))
-        .chain((0..n).map(|i| format!("\\dot{{\\theta}}_{{{}}}", i + 1)))
-        .collect();
+    out
+}
+
+/// The acceleration rows of the state Jacobian: explicit (N <= 2), or the formula and
+/// the parts it is built from.
+fn jacobian(m: &Mechanics, state: &StateNames) -> Vec<PrintedEquation> {
     match &m.jacobian_explicit {
-        Some(block) => {
-            for (i, row) in block.iter().enumerate() {
-                for (k, e) in row.iter().enumerate() {
+        Some(block) => explicit_jacobian(block, state),
+        None => jacobian_from_parts(m, state),
+    }
+}
+
+/// d(theta_i'')/dx_k, row by row.
+fn explicit_jacobian(block: &[Vec<Expr>], state: &StateNames) -> Vec<PrintedEquation> {
+    let mut out = Vec::new();
+    for (i, row) in block.iter().enumerate() {
+        for (k, e) in row.iter().enumerate() {
+            out.push(eq(
+                format!("d(theta{}'')/d({})", i + 1, state.text[k]),
+                format!(
+                    "\\partial \\ddot{{\\theta}}_{{{}}} / \\partial {}",
+                    i + 1,
+                    state.latex[k]
+                ),
+                "jacobian",
+                e,
+            ));
+        }
+    }
+    out
+}
+
+/// d theta''/dx = M^-1 (df/dx - (dM/dx) theta''), then df_i/dtheta_k and df_i/domega_k
+/// row by row, then the non-zero dM_ij/dtheta_k of the upper triangle (M is symmetric).
+fn jacobian_from_parts(m: &Mechanics, state: &StateNames) -> Vec<PrintedEquation> {
+    let n = m.dof;
+    let mut out = vec![note(
+        "d(theta'')/dx".into(),
+        "\\partial \\ddot{\\theta} / \\partial x".into(),
+        "jacobian",
+        "M^-1 (df/dx - (dM/dx) theta''), with df/dq, df/domega and dM/dq below",
+        "M^{-1} \\left(\\partial f/\\partial x - (\\partial M/\\partial x) \\ddot{\\theta}\\right)",
+    )];
+    let dforce = |i: usize, x: usize, e: &Expr| {
+        eq(
+            format!("d(f{})/d({})", i + 1, state.text[x]),
+            format!("\\partial f_{{{}}} / \\partial {}", i + 1, state.latex[x]),
+            "jacobian",
+            e,
+        )
+    };
+    for i in 0..n {
+        for k in 0..n {
+            out.push(dforce(i, k, &m.dforces_dq[i][k]));
+        }
+        for k in 0..n {
+            out.push(dforce(i, n + k, &m.dforces_dw[i][k]));
+        }
+    }
+    for k in 0..n {
+        for i in 0..n {
+            for j in i..n {
+                let e = &m.dmass_dq[k][i][j];
+                if !e.is_zero() {
                     out.push(eq(
-                        format!("d(theta{}'')/d({})", i + 1, state_names[k]),
+                        format!("d(M[{}][{}])/d({})", i + 1, j + 1, state.text[k]),
                         format!(
-                            "\\partial \\ddot{{\\theta}}_{{{}}} / \\partial {}",
+                            "\\partial M_{{{}{}}} / \\partial {}",
                             i + 1,
-                            state_latex[k]
+                            j + 1,
+                            state.latex[k]
                         ),
                         "jacobian",
                         e,
@@ -197,79 +331,35 @@ pub fn printed_equations(m: &Mechanics) -> Vec<PrintedEquation> {
                 }
             }
         }
-        None => {
-            out.push(note(
-                "d(theta'')/dx".into(),
-                "\\partial \\ddot{\\theta} / \\partial x".into(),
-                "jacobian",
-                "M^-1 (df/dx - (dM/dx) theta''), with df/dq, df/domega and dM/dq below",
-                "M^{-1} \\left(\\partial f/\\partial x - (\\partial M/\\partial x) \\ddot{\\theta}\\right)",
-            ));
-            for i in 0..n {
-                for k in 0..n {
-                    out.push(eq(
-                        format!("d(f{})/d({})", i + 1, state_names[k]),
-                        format!("\\partial f_{{{}}} / \\partial {}", i + 1, state_latex[k]),
-                        "jacobian",
-                        &m.dforces_dq[i][k],
-                    ));
-                }
-                for k in 0..n {
-                    out.push(eq(
-                        format!("d(f{})/d({})", i + 1, state_names[n + k]),
-                        format!(
-                            "\\partial f_{{{}}} / \\partial {}",
-                            i + 1,
-                            state_latex[n + k]
-                        ),
-                        "jacobian",
-                        &m.dforces_dw[i][k],
-                    ));
-                }
-            }
-            for k in 0..n {
-                for i in 0..n {
-                    for j in i..n {
-                        let e = &m.dmass_dq[k][i][j];
-                        if !e.is_zero() {
-                            out.push(eq(
-                                format!("d(M[{}][{}])/d({})", i + 1, j + 1, state_names[k]),
-                                format!(
-                                    "\\partial M_{{{}{}}} / \\partial {}",
-                                    i + 1,
-                                    j + 1,
-                                    state_latex[k]
-                                ),
-                                "jacobian",
-                                e,
-                            ));
-                        }
-                    }
-                }
-            }
-        }
-    }
-    for i in 0..n {
-        for j in 0..n {
-            out.push(eq(
-                format!("M0[{}][{}]", i + 1, j + 1),
-                format!("M^{{(0)}}_{{{}{}}}", i + 1, j + 1),
-                "linearisation",
-                &m.linear_mass[i][j],
-            ));
-        }
-    }
-    for i in 0..n {
-        for j in 0..n {
-            out.push(eq(
-                format!("K0[{}][{}]", i + 1, j + 1),
-                format!("K^{{(0)}}_{{{}{}}}", i + 1, j + 1),
-                "linearisation",
-                &m.linear_stiffness[i][j],
-            ));
-        }
     }
     out
+}
+
+/// M0[i][j] = M(0) and K0[i][j] = d^2 V/dq^2 at rest (Eq. 33-34), each row by row.
+fn linearisation(m: &Mechanics) -> Vec<PrintedEquation> {
+    let n = m.dof;
+    let mass = square(n).map(|(i, j)| {
+        eq(
+            format!("M0[{}][{}]", i + 1, j + 1),
+            format!("M^{{(0)}}_{{{}{}}}", i + 1, j + 1),
+            "linearisation",
+            &m.linear_mass[i][j],
+        )
+    });
+    let stiffness = square(n).map(|(i, j)| {
+        eq(
+            format!("K0[{}][{}]", i + 1, j + 1),
+            format!("K^{{(0)}}_{{{}{}}}", i + 1, j + 1),
+            "linearisation",
+            &m.linear_stiffness[i][j],
+        )
+    });
+    mass.chain(stiffness).collect()
+}
+
+/// All (i, j) with i, j < n, row by row.
+fn square(n: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).flat_map(move |i| (0..n).map(move |j| (i, j)))
 }
 
 /// The equations as plain text, one `name = text` per line, grouped with headings.
