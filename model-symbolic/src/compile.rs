@@ -6,86 +6,136 @@
 //! linearisation, lengths, gravity), which fixes the numbering of the shared prelude and
 //! so the generated code, operation for operation.
 
-use crate::expr::Expr;
-use crate::lower::{FunctionBuilder, Lowering};
+use crate::expr::{Expr, Symbol};
+use crate::lower::Lowering;
 use crate::mechanics::Mechanics;
 use crate::program::{
     ExplicitJacobianLayout, ExplicitPrograms, Function, JacobianPartsLayout, LinearisationLayout,
     MassForcesLayout, ModelPrograms, PerSegmentLayout, Program, ScalarLayout,
 };
+use std::collections::HashMap;
 
 /// The number of segments up to which accelerations are generated in explicit form.
 pub const MAX_EXPLICIT_DOF: usize = 2;
 
-/// Lowers `entries` (each with its position) as the outputs of a function whose layout
-/// has `len` positions, in the order of the positions.
-fn outputs_at<'e>(
-    mut f: FunctionBuilder<'_>,
-    len: usize,
-    entries: impl IntoIterator<Item = (usize, &'e Expr)>,
-) -> Function {
-    let mut slots: Vec<Option<&Expr>> = vec![None; len];
-    for (at, e) in entries {
-        assert!(slots[at].is_none(), "output {at} given twice");
-        slots[at] = Some(e);
-    }
-    for (at, e) in slots.into_iter().enumerate() {
-        f.output(e.unwrap_or_else(|| panic!("output {at} not given")));
-    }
-    f.finish()
-}
-
-/// All (i, j) with i, j < n, row by row.
-fn square(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
-    (0..n).flat_map(move |i| (0..n).map(move |j| (i, j)))
-}
-
 /// Builds the programs of all functions of a model.
+///
+/// The functions are lowered one after another against one shared prelude, in this
+/// order, which numbers the prelude and so fixes the generated code.
 pub fn build_programs(mech: &Mechanics) -> ModelPrograms {
-    let defs = mech.definitions();
-    let n = mech.dof;
-    let mut lowering = Lowering::new();
+    let mut compiler = Compiler::new(mech);
+    let explicit = compiler.explicit();
+    let mass_forces = compiler.mass_forces();
+    let jacobian_parts = compiler.jacobian_parts();
+    let kinetic_energy = compiler.scalar("kinetic_energy", &mech.kinetic);
+    let potential_energy = compiler.scalar("potential_energy", &mech.potential);
+    let linearisation = compiler.linearisation();
+    let lengths = compiler.lengths();
+    let gravity = compiler.scalar("gravity", &mech.spec.gravity);
+    ModelPrograms {
+        dof: mech.dof,
+        prelude: compiler.lowering.into_prelude(),
+        explicit,
+        mass_forces,
+        jacobian_parts,
+        kinetic_energy,
+        potential_energy,
+        linearisation,
+        lengths,
+        gravity,
+    }
+}
 
-    let explicit = match (&mech.explicit_accelerations, &mech.jacobian_explicit) {
-        (Some(acc), Some(jac)) if n <= MAX_EXPLICIT_DOF => {
-            let layout = PerSegmentLayout { dof: n };
-            let function = outputs_at(
-                lowering.function("accelerations", &defs),
-                layout.len(),
-                (0..n).map(|i| (layout.segment(i), &acc[i])),
-            );
-            let accelerations = Program { function, layout };
-            let layout = ExplicitJacobianLayout { dof: n };
-            let function = outputs_at(
-                lowering.function("jacobian", &defs),
-                layout.len(),
-                (0..n).flat_map(|i| (0..2 * n).map(move |k| (layout.entry(i, k), &jac[i][k]))),
-            );
-            let jacobian = Program { function, layout };
-            Some(ExplicitPrograms {
-                accelerations,
-                jacobian,
-            })
+/// The lowering of one model's functions: the mechanics, the definitions of its derived
+/// symbols (Delta0) and the shared prelude so far.
+struct Compiler<'m> {
+    mech: &'m Mechanics,
+    defs: HashMap<Symbol, Expr>,
+    lowering: Lowering,
+}
+
+impl<'m> Compiler<'m> {
+    fn new(mech: &'m Mechanics) -> Self {
+        Compiler {
+            mech,
+            defs: mech.definitions(),
+            lowering: Lowering::new(),
         }
-        _ => None,
-    };
+    }
 
-    let mass_forces = {
+    /// Lowers `entries` (each with its position) as the outputs of the function `name`,
+    /// whose layout has `len` positions, in the order of the positions.
+    fn function<'e>(
+        &mut self,
+        name: &str,
+        len: usize,
+        entries: impl IntoIterator<Item = (usize, &'e Expr)>,
+    ) -> Function {
+        let mut slots: Vec<Option<&Expr>> = vec![None; len];
+        for (at, e) in entries {
+            assert!(slots[at].is_none(), "output {at} given twice");
+            slots[at] = Some(e);
+        }
+        let mut f = self.lowering.function(name, &self.defs);
+        for (at, e) in slots.into_iter().enumerate() {
+            f.output(e.unwrap_or_else(|| panic!("output {at} not given")));
+        }
+        f.finish()
+    }
+
+    /// theta'' and its Jacobian block in explicit form, for chains of up to
+    /// [`MAX_EXPLICIT_DOF`] segments.
+    fn explicit(&mut self) -> Option<ExplicitPrograms> {
+        let mech = self.mech;
+        let n = mech.dof;
+        let (Some(acc), Some(jac)) = (&mech.explicit_accelerations, &mech.jacobian_explicit) else {
+            return None;
+        };
+        if n > MAX_EXPLICIT_DOF {
+            return None;
+        }
+        let layout = PerSegmentLayout { dof: n };
+        let function = self.function(
+            "accelerations",
+            layout.len(),
+            (0..n).map(|i| (layout.segment(i), &acc[i])),
+        );
+        let accelerations = Program { function, layout };
+        let layout = ExplicitJacobianLayout { dof: n };
+        let function = self.function(
+            "jacobian",
+            layout.len(),
+            (0..n).flat_map(|i| (0..2 * n).map(move |k| (layout.entry(i, k), &jac[i][k]))),
+        );
+        let jacobian = Program { function, layout };
+        Some(ExplicitPrograms {
+            accelerations,
+            jacobian,
+        })
+    }
+
+    /// M (row-major) and f.
+    fn mass_forces(&mut self) -> Program<MassForcesLayout> {
+        let mech = self.mech;
+        let n = mech.dof;
         let layout = MassForcesLayout { dof: n };
-        let function = outputs_at(
-            lowering.function("mass_forces", &defs),
+        let function = self.function(
+            "mass_forces",
             layout.len(),
             square(n)
                 .map(|(i, j)| (layout.mass(i, j), &mech.mass_matrix[i][j]))
                 .chain((0..n).map(|i| (layout.force(i), &mech.forces[i]))),
         );
         Program { function, layout }
-    };
+    }
 
-    let jacobian_parts = {
+    /// M, f, df/dtheta, df/domega and dM/dtheta: what the Jacobian is solved from.
+    fn jacobian_parts(&mut self) -> Program<JacobianPartsLayout> {
+        let mech = self.mech;
+        let n = mech.dof;
         let layout = JacobianPartsLayout { dof: n };
-        let function = outputs_at(
-            lowering.function("jacobian_parts", &defs),
+        let function = self.function(
+            "jacobian_parts",
             layout.len(),
             square(n)
                 .map(|(i, j)| (layout.mass(i, j), &mech.mass_matrix[i][j]))
@@ -97,23 +147,23 @@ pub fn build_programs(mech: &Mechanics) -> ModelPrograms {
                 })),
         );
         Program { function, layout }
-    };
+    }
 
-    let mut scalar = |name: &str, e: &Expr| Program {
-        function: outputs_at(
-            lowering.function(name, &defs),
-            1,
-            [(ScalarLayout.value(), e)],
-        ),
-        layout: ScalarLayout,
-    };
-    let kinetic_energy = scalar("kinetic_energy", &mech.kinetic);
-    let potential_energy = scalar("potential_energy", &mech.potential);
+    /// A function of one value.
+    fn scalar(&mut self, name: &str, e: &Expr) -> Program<ScalarLayout> {
+        Program {
+            function: self.function(name, 1, [(ScalarLayout.value(), e)]),
+            layout: ScalarLayout,
+        }
+    }
 
-    let linearisation = {
+    /// M(0) and the stiffness at rest.
+    fn linearisation(&mut self) -> Program<LinearisationLayout> {
+        let mech = self.mech;
+        let n = mech.dof;
         let layout = LinearisationLayout { dof: n };
-        let function = outputs_at(
-            lowering.function("linearisation", &defs),
+        let function = self.function(
+            "linearisation",
             layout.len(),
             square(n)
                 .map(|(i, j)| (layout.mass(i, j), &mech.linear_mass[i][j]))
@@ -122,12 +172,14 @@ pub fn build_programs(mech: &Mechanics) -> ModelPrograms {
                 ),
         );
         Program { function, layout }
-    };
+    }
 
-    let lengths = {
-        let layout = PerSegmentLayout { dof: n };
-        let function = outputs_at(
-            lowering.function("lengths", &defs),
+    /// The segments' lengths.
+    fn lengths(&mut self) -> Program<PerSegmentLayout> {
+        let mech = self.mech;
+        let layout = PerSegmentLayout { dof: mech.dof };
+        let function = self.function(
+            "lengths",
             layout.len(),
             mech.spec
                 .segments
@@ -136,29 +188,12 @@ pub fn build_programs(mech: &Mechanics) -> ModelPrograms {
                 .map(|(i, s)| (layout.segment(i), &s.length)),
         );
         Program { function, layout }
-    };
-
-    let gravity = Program {
-        function: outputs_at(
-            lowering.function("gravity", &defs),
-            1,
-            [(ScalarLayout.value(), &mech.spec.gravity)],
-        ),
-        layout: ScalarLayout,
-    };
-
-    ModelPrograms {
-        dof: n,
-        prelude: lowering.into_prelude(),
-        explicit,
-        mass_forces,
-        jacobian_parts,
-        kinetic_energy,
-        potential_energy,
-        linearisation,
-        lengths,
-        gravity,
     }
+}
+
+/// All (i, j) with i, j < n, row by row.
+fn square(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
+    (0..n).flat_map(move |i| (0..n).map(move |j| (i, j)))
 }
 
 #[cfg(test)]
