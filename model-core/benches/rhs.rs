@@ -58,7 +58,7 @@ impl HandLeg {
     }
 
     /// The same formulas in the shape of the generated straight-line program (printed
-    /// with `model_symbolic::codegen::build_program`): sin and cos of theta1 - theta2 as
+    /// with `model_symbolic::compile::build_programs`): sin and cos of theta1 - theta2 as
     /// two calls, the explicit accelerations expanded into 5 and 7 terms each divided by
     /// the determinant (12 divisions), and like terms left apart (a coefficient such as
     /// d k1 appears as two prelude constants, split here 1:3 so that the compiler cannot
