@@ -169,28 +169,19 @@ fn linearisation_method(model: &Model) -> TokenStream {
     }
 }
 
-/// `impl Dynamics for <Name>`.
+/// `impl Dynamics for <Name>`: each method from its program, `accelerations` through
+/// the inherent [`accelerations_method`].
 pub fn dynamics_impl(model: &Model) -> TokenStream {
     let n = model.n;
     let name = &model.name;
-    let programs = model.programs;
-    let idx: Vec<usize> = (0..n).collect();
-    let jacobian = jacobian_rows(model);
-    let MassForces {
-        stmts: mf_stmts,
-        mass: mass_entries,
-        forces: force_entries,
-    } = mass_forces(model);
-    let (ke_stmts, ke_out) = body(&programs.kinetic_energy.function);
-    let ke = &ke_out[programs.kinetic_energy.layout.value()];
-    let (pe_stmts, pe_out) = body(&programs.potential_energy.function);
-    let pe = &pe_out[programs.potential_energy.layout.value()];
-    let (_, len_out) = body(&programs.lengths.function);
-    let lengths = (0..n).map(|i| &len_out[programs.lengths.layout.segment(i)]);
-    let (_, g_out) = body(&programs.gravity.function);
-    let g_val = &g_out[programs.gravity.layout.value()];
+    let state_jacobian = state_jacobian_method(model);
+    let mass_matrix = mass_matrix_method(model);
+    let forces = forces_method(model);
+    let kinetic_energy = kinetic_energy_method(model);
+    let potential_energy = potential_energy_method(model);
+    let segment_lengths = segment_lengths_method(model);
     let linearisation = linearisation_method(model);
-
+    let gravity = gravity_method(model);
     quote! {
         impl ::model_core::__private::Dynamics for #name {
             fn dof(&self) -> usize { #n }
@@ -202,69 +193,133 @@ pub fn dynamics_impl(model: &Model) -> TokenStream {
                 acc[..#n].copy_from_slice(&self.accelerations_fixed(q, w));
             }
 
-            fn state_jacobian(&self, q: &[f64], w: &[f64], jac: &mut [f64]) {
-                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
-                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
-                let _ = (q, w);
-                let jac = &mut jac[..4 * #n * #n];
-                jac.fill(0.0);
-                #( jac[#idx * 2 * #n + #n + #idx] = 1.0; )*
-                #jacobian
-            }
-
-            fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
-                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
-                let w = [0.0f64; #n];
-                let _ = (q, w);
-                let c = &self.consts;
-                let _ = c;
-                #mf_stmts
-                let entries: [f64; #n * #n] = [#(#mass_entries),*];
-                mass[..#n * #n].copy_from_slice(&entries);
-            }
-
-            fn forces(&self, q: &[f64], w: &[f64], forces: &mut [f64]) {
-                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
-                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
-                let c = &self.consts;
-                let _ = c;
-                #mf_stmts
-                let entries: [f64; #n] = [#(#force_entries),*];
-                forces[..#n].copy_from_slice(&entries);
-            }
-
-            fn kinetic_energy(&self, q: &[f64], w: &[f64]) -> f64 {
-                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
-                let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
-                let _ = (q, w);
-                let c = &self.consts;
-                let _ = c;
-                #ke_stmts
-                #ke
-            }
-
-            fn potential_energy(&self, q: &[f64]) -> f64 {
-                let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
-                let _ = q;
-                let c = &self.consts;
-                let _ = c;
-                #pe_stmts
-                #pe
-            }
-
-            fn segment_lengths(&self, lengths: &mut [f64]) {
-                let c = &self.consts;
-                let _ = c;
-                lengths[..#n].copy_from_slice(&[#(#lengths),*]);
-            }
-
+            #state_jacobian
+            #mass_matrix
+            #forces
+            #kinetic_energy
+            #potential_energy
+            #segment_lengths
             #linearisation
+            #gravity
+        }
+    }
+}
 
-            fn gravity(&self) -> f64 {
-                let c = &self.consts;
-                let _ = c;
-                #g_val
-            }
+/// The 2N x 2N state Jacobian: d theta / d omega = I, then the acceleration rows.
+fn state_jacobian_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let idx: Vec<usize> = (0..n).collect();
+    let rows = jacobian_rows(model);
+    quote! {
+        fn state_jacobian(&self, q: &[f64], w: &[f64], jac: &mut [f64]) {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+            let _ = (q, w);
+            let jac = &mut jac[..4 * #n * #n];
+            jac.fill(0.0);
+            #( jac[#idx * 2 * #n + #n + #idx] = 1.0; )*
+            #rows
+        }
+    }
+}
+
+/// M(q), row-major, from the mass-and-forces program at w = 0.
+fn mass_matrix_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let MassForces { stmts, mass, .. } = mass_forces(model);
+    quote! {
+        fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let w = [0.0f64; #n];
+            let _ = (q, w);
+            let c = &self.consts;
+            let _ = c;
+            #stmts
+            let entries: [f64; #n * #n] = [#(#mass),*];
+            mass[..#n * #n].copy_from_slice(&entries);
+        }
+    }
+}
+
+/// f(q, w), from the mass-and-forces program.
+fn forces_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let MassForces { stmts, forces, .. } = mass_forces(model);
+    quote! {
+        fn forces(&self, q: &[f64], w: &[f64], forces: &mut [f64]) {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+            let c = &self.consts;
+            let _ = c;
+            #stmts
+            let entries: [f64; #n] = [#(#forces),*];
+            forces[..#n].copy_from_slice(&entries);
+        }
+    }
+}
+
+/// K(q, w) (J).
+fn kinetic_energy_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let p = &model.programs.kinetic_energy;
+    let (stmts, out) = body(&p.function);
+    let value = &out[p.layout.value()];
+    quote! {
+        fn kinetic_energy(&self, q: &[f64], w: &[f64]) -> f64 {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+            let _ = (q, w);
+            let c = &self.consts;
+            let _ = c;
+            #stmts
+            #value
+        }
+    }
+}
+
+/// V(q) (J).
+fn potential_energy_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let p = &model.programs.potential_energy;
+    let (stmts, out) = body(&p.function);
+    let value = &out[p.layout.value()];
+    quote! {
+        fn potential_energy(&self, q: &[f64]) -> f64 {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let _ = q;
+            let c = &self.consts;
+            let _ = c;
+            #stmts
+            #value
+        }
+    }
+}
+
+/// The segments' lengths (m), parameter-only (all prelude).
+fn segment_lengths_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let p = &model.programs.lengths;
+    let (_, out) = body(&p.function);
+    let lengths = (0..n).map(|i| &out[p.layout.segment(i)]);
+    quote! {
+        fn segment_lengths(&self, lengths: &mut [f64]) {
+            let c = &self.consts;
+            let _ = c;
+            lengths[..#n].copy_from_slice(&[#(#lengths),*]);
+        }
+    }
+}
+
+/// g (m/s^2), parameter-only (all prelude).
+fn gravity_method(model: &Model) -> TokenStream {
+    let p = &model.programs.gravity;
+    let (_, out) = body(&p.function);
+    let value = &out[p.layout.value()];
+    quote! {
+        fn gravity(&self) -> f64 {
+            let c = &self.consts;
+            let _ = c;
+            #value
         }
     }
 }
