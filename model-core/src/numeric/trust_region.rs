@@ -277,6 +277,28 @@ pub fn solve<R: Residuals>(
     options: &TrustRegionOptions,
 ) -> Result<Solution<R::Error>, TrustRegionError<R::Error>> {
     let clock = Instant::now();
+    check_input(start, constraints, free, options)?;
+    let scale = scale_of(constraints, options, start.len())?;
+    let problem = Problem {
+        constraints,
+        free,
+        scale: &scale,
+        options,
+    };
+    let mut fit = Fit::at_projected_start(residuals, start, &problem)?;
+    let termination = fit.iterate(residuals, &problem)?;
+    let active = fit.active_set(termination, &problem);
+    Ok(fit.into_solution(termination, active, clock))
+}
+
+/// The lengths agree, the start is finite, the fixed unknowns lie in their bounds and
+/// the options are consistent.
+fn check_input<E>(
+    start: &[f64],
+    constraints: &Constraints,
+    free: &[bool],
+    o: &TrustRegionOptions,
+) -> Result<(), TrustRegionError<E>> {
     let n = start.len();
     let invalid = |s: String| Err(TrustRegionError::InvalidInput(s));
     constraints
@@ -300,7 +322,6 @@ pub fn solve<R: Residuals>(
             ));
         }
     }
-    let o = options;
     if !(o.tolerance >= 0.0
         && o.initial_radius > 0.0
         && o.max_radius >= o.initial_radius
@@ -313,141 +334,286 @@ pub fn solve<R: Residuals>(
     {
         return invalid(format!("inconsistent trust-region options: {o:?}"));
     }
-    let scale = match &o.scale {
-        Some(s) if s.len() == n && s.iter().all(|d| d.is_finite() && *d > 0.0) => s.clone(),
-        Some(_) => return invalid("scale needs one positive finite factor per unknown".into()),
-        None => default_scale(constraints),
-    };
+    Ok(())
+}
 
-    let mut x =
-        project(start, constraints, free, &scale).map_err(|error| TrustRegionError::Qp {
-            iteration: 0,
-            error,
-        })?;
-    let start_projected = x != start;
-    let (mut r, mut jac) = residuals.evaluate(&x).map_err(TrustRegionError::Residual)?;
-    check_evaluation(&r, &jac, None, n).map_err(TrustRegionError::InvalidInput)?;
-    let m = r.len();
-    let mut evaluations = 1;
-    let mut iterations = 0;
-    let mut rejected_steps = 0;
-    let mut failed_evaluations = 0;
-    let mut last_failure = None;
-    let mut radius = o.initial_radius;
-    let cost_of = |r: &DVector<f64>| 0.5 * r.norm_squared();
-    let mut cost = cost_of(&r);
-    let mut history = Vec::new();
+/// D: the options' scale when it has one positive finite factor per unknown, else
+/// [`default_scale`].
+fn scale_of<E>(
+    constraints: &Constraints,
+    options: &TrustRegionOptions,
+    n: usize,
+) -> Result<Vec<f64>, TrustRegionError<E>> {
+    match &options.scale {
+        Some(s) if s.len() == n && s.iter().all(|d| d.is_finite() && *d > 0.0) => Ok(s.clone()),
+        Some(_) => Err(TrustRegionError::InvalidInput(
+            "scale needs one positive finite factor per unknown".into(),
+        )),
+        None => Ok(default_scale(constraints)),
+    }
+}
 
-    let termination = loop {
-        if r.iter().all(|v| v.abs() <= o.tolerance) {
-            break StopReason::Converged;
-        }
-        if iterations >= o.max_iterations {
-            break StopReason::MaxIterations;
-        }
-        let trust = TrustRegion {
+/// What stays fixed during a fit: the constraints, the free flags, D and the options.
+struct Problem<'a> {
+    constraints: &'a Constraints,
+    free: &'a [bool],
+    scale: &'a [f64],
+    options: &'a TrustRegionOptions,
+}
+
+impl Problem<'_> {
+    /// The trust box ||D d||_inf <= `radius`.
+    fn trust(&self, radius: f64) -> TrustRegion<'_> {
+        TrustRegion {
             radius,
-            scale: &scale,
-        };
-        let step = gauss_newton_step(&x, &r, &jac, constraints, free, &trust).map_err(|error| {
+            scale: self.scale,
+        }
+    }
+
+    /// Every |r_i| <= tolerance.
+    fn converged(&self, r: &DVector<f64>) -> bool {
+        r.iter().all(|v| v.abs() <= self.options.tolerance)
+    }
+}
+
+/// A successful trial evaluation: residuals, Jacobian and cost at x + d.
+struct Candidate {
+    residuals: DVector<f64>,
+    jacobian: DMatrix<f64>,
+    cost: f64,
+}
+
+/// The cost F = 0.5 ||r||^2.
+fn cost_of(r: &DVector<f64>) -> f64 {
+    0.5 * r.norm_squared()
+}
+
+/// The state of a running fit: the current point with its residuals and Jacobian, the
+/// trust radius, the counters and the history.
+struct Fit<E> {
+    x: Vec<f64>,
+    r: DVector<f64>,
+    jac: DMatrix<f64>,
+    cost: f64,
+    /// Number of unknowns.
+    n: usize,
+    /// Number of residuals, fixed by the start.
+    m: usize,
+    radius: f64,
+    evaluations: usize,
+    iterations: usize,
+    rejected_steps: usize,
+    failed_evaluations: usize,
+    last_failure: Option<E>,
+    start_projected: bool,
+    history: Vec<Iteration>,
+}
+
+impl<E> Fit<E> {
+    /// Moves the start into the feasible set and evaluates the residuals there.
+    fn at_projected_start<R: Residuals<Error = E>>(
+        residuals: &mut R,
+        start: &[f64],
+        p: &Problem,
+    ) -> Result<Self, TrustRegionError<E>> {
+        let n = start.len();
+        let x = project(start, p.constraints, p.free, p.scale).map_err(|error| {
             TrustRegionError::Qp {
-                iteration: iterations + 1,
+                iteration: 0,
                 error,
             }
         })?;
-        iterations += 1;
-        let pred = step.predicted_reduction;
-        let progress_possible = pred > o.stationarity_tolerance * cost;
-        if !progress_possible {
-            break StopReason::Stalled(Stall::NoPredictedReduction);
+        let start_projected = x != start;
+        let (r, jac) = residuals.evaluate(&x).map_err(TrustRegionError::Residual)?;
+        check_evaluation(&r, &jac, None, n).map_err(TrustRegionError::InvalidInput)?;
+        Ok(Fit {
+            n,
+            m: r.len(),
+            cost: cost_of(&r),
+            x,
+            r,
+            jac,
+            radius: p.options.initial_radius,
+            evaluations: 1,
+            iterations: 0,
+            rejected_steps: 0,
+            failed_evaluations: 0,
+            last_failure: None,
+            start_projected,
+            history: Vec::new(),
+        })
+    }
+
+    /// The trust-region loop: converged or out of iterations? -> QP step -> evaluate the
+    /// candidate -> ratio test and radius update -> take or reject it -> stall checks.
+    fn iterate<R: Residuals<Error = E>>(
+        &mut self,
+        residuals: &mut R,
+        p: &Problem,
+    ) -> Result<StopReason, TrustRegionError<E>> {
+        let o = p.options;
+        loop {
+            if p.converged(&self.r) {
+                return Ok(StopReason::Converged);
+            }
+            if self.iterations >= o.max_iterations {
+                return Ok(StopReason::MaxIterations);
+            }
+            let step = gauss_newton_step(
+                &self.x,
+                &self.r,
+                &self.jac,
+                p.constraints,
+                p.free,
+                &p.trust(self.radius),
+            )
+            .map_err(|error| TrustRegionError::Qp {
+                iteration: self.iterations + 1,
+                error,
+            })?;
+            self.iterations += 1;
+            let pred = step.predicted_reduction;
+            if !(pred > o.stationarity_tolerance * self.cost) {
+                return Ok(StopReason::Stalled(Stall::NoPredictedReduction));
+            }
+            let trial = p.constraints.clamp(
+                &self
+                    .x
+                    .iter()
+                    .zip(&step.step)
+                    .map(|(a, b)| a + b)
+                    .collect::<Vec<_>>(),
+            );
+            let candidate = self.evaluate_candidate(residuals, &trial);
+            let ratio = match &candidate {
+                Some(c) => (self.cost - c.cost) / pred,
+                None => f64::NEG_INFINITY,
+            };
+            let accepted = candidate.is_some() && ratio > o.accept_ratio;
+            self.history.push(Iteration {
+                cost: self.cost,
+                radius: self.radius,
+                step_norm: step.scaled_norm,
+                predicted: pred,
+                ratio,
+                accepted,
+            });
+            self.update_radius(ratio, step.scaled_norm, o);
+            match candidate {
+                Some(c) if accepted => {
+                    self.take(trial, c);
+                    if step.scaled_norm <= o.step_tolerance && !p.converged(&self.r) {
+                        return Ok(StopReason::Stalled(Stall::StepBelowTolerance));
+                    }
+                }
+                _ => self.rejected_steps += 1,
+            }
+            if let Some(stall) = self.stalled(o) {
+                return Ok(StopReason::Stalled(stall));
+            }
         }
-        let trial: Vec<f64> = constraints.clamp(
-            &x.iter()
-                .zip(&step.step)
-                .map(|(a, b)| a + b)
-                .collect::<Vec<_>>(),
-        );
-        let evaluated = residuals.evaluate(&trial);
-        evaluations += 1;
-        let outcome = match evaluated {
-            Ok((rt, jt)) if check_evaluation(&rt, &jt, Some(m), n).is_ok() => Some((rt, jt)),
+    }
+
+    /// Residuals, Jacobian and cost at the trial point, or `None` (counted as a failed
+    /// evaluation) when they cannot be evaluated or are inconsistent or not finite.
+    fn evaluate_candidate<R: Residuals<Error = E>>(
+        &mut self,
+        residuals: &mut R,
+        trial: &[f64],
+    ) -> Option<Candidate> {
+        let evaluated = residuals.evaluate(trial);
+        self.evaluations += 1;
+        match evaluated {
+            Ok((rt, jt)) if check_evaluation(&rt, &jt, Some(self.m), self.n).is_ok() => {
+                let cost = cost_of(&rt);
+                Some(Candidate {
+                    residuals: rt,
+                    jacobian: jt,
+                    cost,
+                })
+            }
             Ok(_) => {
-                failed_evaluations += 1;
+                self.failed_evaluations += 1;
                 None
             }
             Err(e) => {
-                failed_evaluations += 1;
-                last_failure = Some(e);
+                self.failed_evaluations += 1;
+                self.last_failure = Some(e);
                 None
             }
-        };
-        let (ratio, new) = match outcome {
-            Some((rt, jt)) => {
-                let ct = cost_of(&rt);
-                ((cost - ct) / pred, Some((rt, jt, ct)))
-            }
-            None => (f64::NEG_INFINITY, None),
-        };
-        history.push(Iteration {
-            cost,
-            radius,
-            step_norm: step.scaled_norm,
-            predicted: pred,
-            ratio,
-            accepted: new.is_some() && ratio > o.accept_ratio,
-        });
+        }
+    }
+
+    /// Shrinks the radius to 0.25 min(Delta, ||D d||_inf) when rho < 0.25; doubles it (up
+    /// to the largest) when rho > 0.75 with the step on the trust boundary.
+    fn update_radius(&mut self, ratio: f64, step_norm: f64, o: &TrustRegionOptions) {
         if ratio < 0.25 {
-            radius = 0.25 * radius.min(step.scaled_norm);
-        } else if ratio > 0.75 && step.scaled_norm >= 0.99 * radius {
-            radius = (2.0 * radius).min(o.max_radius);
+            self.radius = 0.25 * self.radius.min(step_norm);
+        } else if ratio > 0.75 && step_norm >= 0.99 * self.radius {
+            self.radius = (2.0 * self.radius).min(o.max_radius);
         }
-        match new {
-            Some((rt, jt, ct)) if ratio > o.accept_ratio => {
-                x = trial;
-                r = rt;
-                jac = jt;
-                cost = ct;
-                if step.scaled_norm <= o.step_tolerance && !r.iter().all(|v| v.abs() <= o.tolerance)
-                {
-                    break StopReason::Stalled(Stall::StepBelowTolerance);
-                }
-            }
-            _ => rejected_steps += 1,
-        }
-        if radius < o.radius_floor {
-            break StopReason::Stalled(Stall::RadiusBelowFloor);
-        }
-        if o.progress_window > 0 && history.len() >= o.progress_window {
-            let before = history[history.len() - o.progress_window].cost;
-            if before - cost <= o.progress_tolerance * before {
-                break StopReason::Stalled(Stall::NoProgress);
-            }
-        }
-    };
+    }
 
-    let active = (termination != StopReason::Converged).then(|| {
-        let trust = TrustRegion {
-            radius: o.initial_radius.max(radius),
-            scale: &scale,
-        };
-        gauss_newton_step(&x, &r, &jac, constraints, free, &trust).map(|s| s.active)
-    });
+    /// Moves to the accepted trial point.
+    fn take(&mut self, trial: Vec<f64>, c: Candidate) {
+        self.x = trial;
+        self.r = c.residuals;
+        self.jac = c.jacobian;
+        self.cost = c.cost;
+    }
 
-    Ok(Solution {
-        x,
-        residuals: r,
-        jacobian: jac,
-        cost,
-        termination,
-        iterations,
-        evaluations,
-        rejected_steps,
-        failed_evaluations,
-        last_failure,
-        trust_radius: radius,
-        start_projected,
-        elapsed_ms: clock.elapsed().as_secs_f64() * 1e3,
-        history,
-        active,
-    })
+    /// The radius fell below its floor, or the cost stopped falling over the last
+    /// `progress_window` iterations.
+    fn stalled(&self, o: &TrustRegionOptions) -> Option<Stall> {
+        if self.radius < o.radius_floor {
+            return Some(Stall::RadiusBelowFloor);
+        }
+        if o.progress_window > 0 && self.history.len() >= o.progress_window {
+            let before = self.history[self.history.len() - o.progress_window].cost;
+            if before - self.cost <= o.progress_tolerance * before {
+                return Some(Stall::NoProgress);
+            }
+        }
+        None
+    }
+
+    /// When not converged: the bounds and rows blocking the Gauss-Newton step at the
+    /// final point, from one QP with (at least) the initial radius.
+    fn active_set(
+        &self,
+        termination: StopReason,
+        p: &Problem,
+    ) -> Option<Result<ActiveSet, QpError>> {
+        (termination != StopReason::Converged).then(|| {
+            let trust = p.trust(p.options.initial_radius.max(self.radius));
+            gauss_newton_step(&self.x, &self.r, &self.jac, p.constraints, p.free, &trust)
+                .map(|s| s.active)
+        })
+    }
+
+    /// The [`Solution`] at the final point; the wall time is measured from `clock`.
+    fn into_solution(
+        self,
+        termination: StopReason,
+        active: Option<Result<ActiveSet, QpError>>,
+        clock: Instant,
+    ) -> Solution<E> {
+        Solution {
+            x: self.x,
+            residuals: self.r,
+            jacobian: self.jac,
+            cost: self.cost,
+            termination,
+            iterations: self.iterations,
+            evaluations: self.evaluations,
+            rejected_steps: self.rejected_steps,
+            failed_evaluations: self.failed_evaluations,
+            last_failure: self.last_failure,
+            trust_radius: self.radius,
+            start_projected: self.start_projected,
+            elapsed_ms: clock.elapsed().as_secs_f64() * 1e3,
+            history: self.history,
+            active,
+        }
+    }
 }
