@@ -676,6 +676,72 @@ pub fn gait_numbers(
     l2: f64,
     options: &GaitOptions,
 ) -> Result<GaitReport, GaitError> {
+    check_gait_input(events, l1, l2, options)?;
+    let tps = &events.turning_points;
+    let merged = merge_turning_points(tps);
+    let all = swings(tps, &events.zero_crossings);
+    if all.is_empty() {
+        return Err(GaitError::TooFewSwings {
+            turning_points: tps.len(),
+            merged: merged.len(),
+            swings: 0,
+        });
+    }
+    let limit = options.max_swings.unwrap_or(usize::MAX);
+    let used: Vec<Swing> = all.iter().copied().take(limit).collect();
+
+    let durations = half_period_items(&used, &events.zero_crossings, options.half_period, limit)?;
+    let half_period = mean(&durations);
+    let amplitudes: Vec<f64> = forward_extremes(&used).iter().map(|e| e.theta1).collect();
+    let theta1_max = mean(&amplitudes);
+    let steps: Vec<f64> = used
+        .iter()
+        .map(|sw| swing_step_length(sw, l1, l2, options.step))
+        .collect::<Result<_, _>>()?;
+    let step_length = match options.step {
+        StepDefinition::Paper => paper_step_length(l1, l2, theta1_max),
+        _ => mean(&steps),
+    };
+    let cadence_items: Vec<f64> = durations.iter().map(|d| S_PER_MIN / d).collect();
+    let speed_items = speed_items(&steps, &durations, half_period, options.half_period);
+    let cadence = 1.0 / half_period;
+    let speed = step_length / half_period;
+
+    Ok(GaitReport {
+        half_period_definition: options.half_period,
+        step_definition: options.step,
+        max_swings: options.max_swings,
+        leg_lengths_m: [l1, l2],
+        swings: used.len(),
+        swings_available: all.len(),
+        raw_turning_points: tps.len(),
+        half_period_s: half_period,
+        half_period_spread_s: Spread::of(&durations),
+        theta1_max_rad: theta1_max,
+        theta1_max_spread_rad: Spread::of(&amplitudes),
+        cadence_steps_per_s: cadence,
+        cadence_steps_per_min: per_s_to_per_min(cadence),
+        cadence_steps_per_h: per_s_to_per_h(cadence),
+        cadence_spread_steps_per_min: Spread::of(&cadence_items),
+        step_length_m: step_length,
+        step_length_spread_m: Spread::of(&steps),
+        speed_m_s: speed,
+        speed_km_h: m_per_s_to_km_per_h(speed),
+        speed_spread_m_s: Spread::of(&speed_items),
+        turning_points_s: merged.iter().map(|tp| tp.t).collect(),
+        zero_crossings_s: events.zero_crossings.clone(),
+        swing_list: swing_records(&used, &steps),
+    })
+}
+
+/// The input of [`gait_numbers`] is usable: positive finite lengths, a non-zero swing
+/// limit, finite turning points and zero crossings, each in increasing time.
+fn check_gait_input(
+    events: &GaitEvents,
+    l1: f64,
+    l2: f64,
+    options: &GaitOptions,
+) -> Result<(), GaitError> {
     for (what, value) in [("L1", l1), ("L2", l2)] {
         if !(value.is_finite() && value > 0.0) {
             return Err(GaitError::BadLength { what, value });
@@ -708,65 +774,61 @@ pub fn gait_numbers(
     let tp_times: Vec<f64> = tps.iter().map(|tp| tp.t).collect();
     check_increasing("turning point", &tp_times)?;
     check_finite("zero crossing", &events.zero_crossings)?;
-    check_increasing("zero crossing", &events.zero_crossings)?;
+    check_increasing("zero crossing", &events.zero_crossings)
+}
 
-    let merged = merge_turning_points(tps);
-    let all = swings(tps, &events.zero_crossings);
-    if all.is_empty() {
-        return Err(GaitError::TooFewSwings {
-            turning_points: tps.len(),
-            merged: merged.len(),
-            swings: 0,
-        });
-    }
-    let limit = options.max_swings.unwrap_or(usize::MAX);
-    let used: Vec<Swing> = all.iter().copied().take(limit).collect();
-
-    // Half period items.
-    let durations: Vec<f64> = match options.half_period {
+/// The items averaged into T1/2 (s): each used swing's duration, or the intervals
+/// between successive zero crossings (at most `limit` of them).
+fn half_period_items(
+    used: &[Swing],
+    zero_crossings: &[f64],
+    definition: HalfPeriodDefinition,
+    limit: usize,
+) -> Result<Vec<f64>, GaitError> {
+    Ok(match definition {
         HalfPeriodDefinition::Swings => used.iter().map(Swing::duration).collect(),
         HalfPeriodDefinition::ZeroCrossings => {
-            let zc = &events.zero_crossings;
+            let zc = zero_crossings;
             if zc.len() < 2 {
                 return Err(GaitError::TooFewZeroCrossings { found: zc.len() });
             }
             zc.windows(2).map(|p| p[1] - p[0]).take(limit).collect()
         }
-    };
-    let half_period = mean(&durations);
+    })
+}
 
-    // Forward extremes: the distinct endpoints with theta1 > 0 of the swings used.
+/// The forward extremes: the distinct endpoints with theta1 > 0 of the swings used, in
+/// time order.
+fn forward_extremes(used: &[Swing]) -> Vec<TurningPoint> {
     let mut extremes: Vec<TurningPoint> = Vec::new();
-    for sw in &used {
+    for sw in used {
         for tp in [sw.start, sw.end] {
             if tp.theta1 > 0.0 && !matches!(extremes.last(), Some(e) if e.t == tp.t) {
                 extremes.push(tp);
             }
         }
     }
-    let amplitudes: Vec<f64> = extremes.iter().map(|e| e.theta1).collect();
-    let theta1_max = mean(&amplitudes);
+    extremes
+}
 
-    let steps: Vec<f64> = used
-        .iter()
-        .map(|sw| swing_step_length(sw, l1, l2, options.step))
-        .collect::<Result<_, _>>()?;
-    let step_length = match options.step {
-        StepDefinition::Paper => paper_step_length(l1, l2, theta1_max),
-        _ => mean(&steps),
-    };
-
-    let cadence_items: Vec<f64> = durations.iter().map(|d| S_PER_MIN / d).collect();
-    let speed_items: Vec<f64> = match options.half_period {
-        HalfPeriodDefinition::Swings => steps.iter().zip(&durations).map(|(s, d)| s / d).collect(),
+/// The items of the speed's spread (m/s): each swing's step over its own duration, or
+/// over the mean T1/2 for the zero-crossing half period.
+fn speed_items(
+    steps: &[f64],
+    durations: &[f64],
+    half_period: f64,
+    definition: HalfPeriodDefinition,
+) -> Vec<f64> {
+    match definition {
+        HalfPeriodDefinition::Swings => steps.iter().zip(durations).map(|(s, d)| s / d).collect(),
         HalfPeriodDefinition::ZeroCrossings => steps.iter().map(|s| s / half_period).collect(),
-    };
-    let cadence = 1.0 / half_period;
-    let speed = step_length / half_period;
+    }
+}
 
-    let swing_list = used
-        .iter()
-        .zip(&steps)
+/// One [`SwingRecord`] per used swing with its step length (m).
+fn swing_records(used: &[Swing], steps: &[f64]) -> Vec<SwingRecord> {
+    used.iter()
+        .zip(steps)
         .map(|(sw, &step)| SwingRecord {
             start_s: sw.start.t,
             end_s: sw.end.t,
@@ -775,33 +837,7 @@ pub fn gait_numbers(
             theta1_end_rad: sw.end.theta1,
             step_length_m: step,
         })
-        .collect();
-
-    Ok(GaitReport {
-        half_period_definition: options.half_period,
-        step_definition: options.step,
-        max_swings: options.max_swings,
-        leg_lengths_m: [l1, l2],
-        swings: used.len(),
-        swings_available: all.len(),
-        raw_turning_points: tps.len(),
-        half_period_s: half_period,
-        half_period_spread_s: Spread::of(&durations),
-        theta1_max_rad: theta1_max,
-        theta1_max_spread_rad: Spread::of(&amplitudes),
-        cadence_steps_per_s: cadence,
-        cadence_steps_per_min: per_s_to_per_min(cadence),
-        cadence_steps_per_h: per_s_to_per_h(cadence),
-        cadence_spread_steps_per_min: Spread::of(&cadence_items),
-        step_length_m: step_length,
-        step_length_spread_m: Spread::of(&steps),
-        speed_m_s: speed,
-        speed_km_h: m_per_s_to_km_per_h(speed),
-        speed_spread_m_s: Spread::of(&speed_items),
-        turning_points_s: merged.iter().map(|tp| tp.t).collect(),
-        zero_crossings_s: events.zero_crossings.clone(),
-        swing_list,
-    })
+        .collect()
 }
 
 /// Fraction of the sampled time with the knee hyperextended, theta2 > theta1
