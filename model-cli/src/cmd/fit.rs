@@ -158,36 +158,72 @@ struct Residuals {
 
 /// Runs the command; returns the exit code (0 reached, 3 unreachable).
 pub fn run(args: &FitArgs) -> CliResult<i32> {
+    let target = parse_target(args)?;
+    let mut bounds = FitBounds::default();
+    for b in &args.bound {
+        parse_bound(b, &mut bounds)?;
+    }
+    let free = parse_free(args.free.as_deref())?;
+    let start =
+        crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
+    let options = fit_options(args, free);
+    let leg = args.data.leg_for(&args.population)?;
+    let outcome = fit_gait(&leg, &target, &start, &bounds, &options).map_err(|e| match e {
+        model_core::gait::fit::FitError::InvalidInput { .. } => CliError::input(e.to_string()),
+        other => CliError::failure(other.to_string()),
+    })?;
+    let population = if args.data.height.is_some() {
+        "individual"
+    } else {
+        args.population.as_str()
+    };
+    let inertia = args.data.inertia.as_str();
+    if args.json {
+        let json = FitJson::new(&outcome, &target, population, inertia, args.swings);
+        print_stdout(&json_text(&json)?)?;
+    } else {
+        print_stdout(&render(population, inertia, &target, &options, &outcome))?;
+    }
+    Ok(match outcome.status {
+        FitStatus::Reached => 0,
+        FitStatus::Unreachable => EXIT_UNREACHABLE,
+    })
+}
+
+/// The target of `--step-length` (m) and `--cadence` (steps/min).
+fn parse_target(args: &FitArgs) -> CliResult<GaitTarget> {
     let step = units::parse_length(&args.step_length)
         .map_err(|e| CliError::input(format!("--step-length: {e}")))?;
     let cadence = units::per_s_to_per_min(
         units::parse_cadence(&args.cadence)
             .map_err(|e| CliError::input(format!("--cadence: {e}")))?,
     );
-    let target = GaitTarget {
+    Ok(GaitTarget {
         step_length_m: step,
         cadence_steps_per_min: cadence,
+    })
+}
+
+/// The free flags of `--free` (names from [`UNKNOWNS`]); all four when it is absent.
+fn parse_free(names: Option<&[String]>) -> CliResult<[bool; 4]> {
+    let Some(names) = names else {
+        return Ok([true; 4]);
     };
-    let mut bounds = FitBounds::default();
-    for b in &args.bound {
-        parse_bound(b, &mut bounds)?;
+    let mut free = [false; 4];
+    for n in names {
+        let i = UNKNOWNS.iter().position(|u| u == n).ok_or_else(|| {
+            CliError::input(format!(
+                "--free: unknown name `{n}`; allowed: theta1, theta2, omega1, omega2"
+            ))
+        })?;
+        free[i] = true;
     }
-    let mut free = [true; 4];
-    if let Some(names) = &args.free {
-        free = [false; 4];
-        for n in names {
-            let i = UNKNOWNS.iter().position(|u| u == n).ok_or_else(|| {
-                CliError::input(format!(
-                    "--free: unknown name `{n}`; allowed: theta1, theta2, omega1, omega2"
-                ))
-            })?;
-            free[i] = true;
-        }
-    }
-    let start =
-        crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
-    let knee = args.knee.policy();
-    let options = FitOptions {
+    Ok(free)
+}
+
+/// The fit's options from the arguments: swings, definitions, tolerance, starts, knee.
+fn fit_options(args: &FitArgs, free: [bool; 4]) -> FitOptions {
+    FitOptions {
         swings: args.swings,
         definitions: GaitDefinitions {
             half_period: match args.half_period {
@@ -203,22 +239,22 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
         free,
         tolerance: args.tol,
         starts: args.starts,
-        knee,
+        knee: args.knee.policy(),
         ..FitOptions::default()
-    };
-    let leg = args.data.leg_for(&args.population)?;
-    let outcome = fit_gait(&leg, &target, &start, &bounds, &options).map_err(|e| match e {
-        model_core::gait::fit::FitError::InvalidInput { .. } => CliError::input(e.to_string()),
-        other => CliError::failure(other.to_string()),
-    })?;
-    let population = if args.data.height.is_some() {
-        "individual"
-    } else {
-        args.population.as_str()
-    };
-    if args.json {
+    }
+}
+
+impl<'a> FitJson<'a> {
+    /// The JSON of an outcome, for `population` and `inertia`, averaged over `swings`.
+    fn new(
+        outcome: &'a FitOutcome,
+        target: &'a GaitTarget,
+        population: &'a str,
+        inertia: &'a str,
+        swings: usize,
+    ) -> Self {
         let x = outcome.initial_state;
-        let json = FitJson {
+        FitJson {
             status: outcome.status,
             initial_state: State {
                 theta1_rad: x[0],
@@ -238,7 +274,7 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
             },
             iterations: outcome.iterations,
             solve_ms: outcome.solve_ms,
-            target: &target,
+            target,
             trajectory_integrations: outcome.integrations,
             total_iterations: outcome.total_iterations,
             starts: outcome.starts,
@@ -249,23 +285,10 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
             hyperextension_fraction: outcome.hyperextension_fraction,
             warnings: &outcome.warnings,
             population,
-            inertia: args.data.inertia.as_str(),
-            swings: args.swings,
-        };
-        print_stdout(&json_text(&json)?)?;
-    } else {
-        print_stdout(&render(
-            population,
-            args.data.inertia.as_str(),
-            &target,
-            &options,
-            &outcome,
-        ))?;
+            inertia,
+            swings,
+        }
     }
-    Ok(match outcome.status {
-        FitStatus::Reached => 0,
-        FitStatus::Unreachable => EXIT_UNREACHABLE,
-    })
 }
 
 fn render(

@@ -151,10 +151,20 @@ pub fn run(args: &GaitArgs) -> CliResult {
     ))
 }
 
-/// The human-readable report.
+/// The human-readable report: the run, the turning points and swings, the table of gait
+/// numbers with their spreads, then the knee, energy and work figures.
 pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport) -> String {
+    let mut s = render_run(population, inertia, run);
+    s.push_str(&render_swings(r));
+    s.push_str(&render_numbers(r));
+    s.push_str(&render_run_checks(run));
+    s
+}
+
+/// The header: population, inertia, knee, method, duration and initial state.
+fn render_run(population: &str, inertia: &str, run: &Simulation) -> String {
     let x = &run.initial_state;
-    let mut s = format!(
+    format!(
         "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\n\n",
         run.knee.as_str(),
         run.method.name(),
@@ -165,25 +175,31 @@ pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport)
         x[1].to_degrees(),
         x[2],
         x[3]
-    );
+    )
+}
+
+/// The thigh's turning points (s) and how many swings were averaged.
+fn render_swings(r: &GaitReport) -> String {
     let tp: Vec<String> = r
         .turning_points_s
         .iter()
         .map(|t| format!("{t:.4}"))
         .collect();
-    s.push_str(&format!(
-        "turning points of the thigh [s] ({}): {}\n",
+    format!(
+        "turning points of the thigh [s] ({}): {}\nswings averaged: {} of {} complete\n\n",
         tp.len(),
-        tp.join(", ")
-    ));
-    s.push_str(&format!(
-        "swings averaged: {} of {} complete\n\n",
-        r.swings, r.swings_available
-    ));
+        tp.join(", "),
+        r.swings,
+        r.swings_available
+    )
+}
+
+/// One line per gait number: label, value with unit, spread.
+fn render_numbers(r: &GaitReport) -> String {
     let line = |label: &str, value: String, spread: String| {
         format!("  {label:<28} {value:<26} {spread}\n")
     };
-    s.push_str(&line(
+    let mut s = line(
         "half period T1/2",
         format!("{:.4} s", r.half_period_s),
         format!(
@@ -193,7 +209,7 @@ pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport)
             r.half_period_spread_s.max,
             r.half_period_spread_s.count
         ),
-    ));
+    );
     s.push_str(&line(
         "amplitude theta1,max",
         format!(
@@ -232,11 +248,15 @@ pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport)
             r.speed_km_h, r.speed_spread_m_s.sd, r.speed_spread_m_s.count
         ),
     ));
-    s.push_str(&format!(
+    s
+}
+
+/// The knee's hyperextended time, the energy drift and the right-hand-side evaluations.
+fn render_run_checks(run: &Simulation) -> String {
+    format!(
         "\n  knee hyperextended (theta2 > theta1): {:.1} % of the run\n  max relative energy drift |H - H0| / (H0 - V_min): {:.2e}\n  right-hand-side evaluations: {}\n",
         100.0 * run.hyperextension_fraction,
         run.energy.max_drift,
         run.stats.rhs_evaluations
-    ));
-    s
+    )
 }
