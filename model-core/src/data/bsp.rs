@@ -562,81 +562,117 @@ pub fn individual_report(individual: &Individual, table: BspTable) -> Result<Bsp
     let tables = tables()?;
     let data = tables.get(table);
     let set = data.set(individual.sex);
-    let h = individual.height_m;
-    let body = individual.mass_kg;
     let mut segments = Vec::with_capacity(set.segments.len());
     for s in &set.segments {
-        let (length, length_rule) = match set.reference {
-            Some(reference) => (
-                s.length * (h / reference.stature),
-                format!(
-                    "{} mm x {h} m / {} m (de Leva's reference length scaled by height / reference stature)",
-                    s.length_printed, reference.stature
-                ),
-            ),
-            None => (
-                s.length * h,
-                format!("{} x {h} m (fraction of body height)", s.length_printed),
-            ),
-        };
-        let mass = s.mass_fraction * body;
-        let com = s.com_fraction * length;
-        let point = mass * com * com;
-        let moment = |r: f64| mass * (r * length) * (r * length);
-        let (swing_radius, swing_radius_column, principal_moments, from_proximal) = match s.radii {
-            SegmentRadii::DeLeva {
-                sagittal,
-                transverse,
-                longitudinal,
-            } => (
-                transverse,
-                "de Leva (1996) Table 4, Radii of gyration, Transverse (medio-lateral axis)",
-                Some(PrincipalMoments {
-                    xx: moment(sagittal),
-                    yy: moment(transverse),
-                    zz: moment(longitudinal),
-                }),
-                None,
-            ),
-            SegmentRadii::Winter {
-                centre_of_gravity,
-                proximal,
-                ..
-            } => (
-                centre_of_gravity,
-                "Winter (2009) Table 4.1, Radius of Gyration/Segment Length, C of G",
-                None,
-                Some(moment(proximal)),
-            ),
-        };
-        let moment_cm = moment(swing_radius);
-        segments.push(BspSegment {
-            name: s.name.clone(),
-            endpoints: s.endpoints.clone(),
-            length,
-            length_rule,
-            mass_fraction: s.mass_fraction,
-            mass,
-            com_fraction: s.com_fraction,
-            com,
-            radii: s.radii,
-            swing_radius,
-            swing_radius_column,
-            moment_cm,
-            principal_moments,
-            joint_inertia_rigid: moment_cm + point,
-            joint_inertia_paper: principal_moments
-                .map(|p| InertiaConvention::Paper.central_moment(p) + point),
-            joint_inertia_from_proximal_radius: from_proximal,
-        });
+        segments.push(scaled_segment(
+            s,
+            set.reference,
+            individual.height_m,
+            individual.mass_kg,
+        ));
     }
+    Ok(BspReport {
+        individual: *individual,
+        table,
+        citation: data.source.citation.clone(),
+        source_table: data.source.table.clone().unwrap_or_default(),
+        gravity: STANDARD_GRAVITY,
+        segments,
+        sagittal_swing_radius: SAGITTAL_SWING_RADIUS,
+        notes: report_notes(individual, table, set.reference),
+    })
+}
+
+/// One segment of the table scaled to body height `h` (m) and mass `body` (kg): length,
+/// mass, centre of mass, the swing's radius of gyration and the moments and joint
+/// inertias it gives.
+fn scaled_segment(s: &SegmentData, reference: Option<Reference>, h: f64, body: f64) -> BspSegment {
+    let (length, length_rule) = scaled_length(s, reference, h);
+    let mass = s.mass_fraction * body;
+    let com = s.com_fraction * length;
+    let point = mass * com * com;
+    let moment = |r: f64| mass * (r * length) * (r * length);
+    let (swing_radius, swing_radius_column, principal_moments, from_proximal) = match s.radii {
+        SegmentRadii::DeLeva {
+            sagittal,
+            transverse,
+            longitudinal,
+        } => (
+            transverse,
+            "de Leva (1996) Table 4, Radii of gyration, Transverse (medio-lateral axis)",
+            Some(PrincipalMoments {
+                xx: moment(sagittal),
+                yy: moment(transverse),
+                zz: moment(longitudinal),
+            }),
+            None,
+        ),
+        SegmentRadii::Winter {
+            centre_of_gravity,
+            proximal,
+            ..
+        } => (
+            centre_of_gravity,
+            "Winter (2009) Table 4.1, Radius of Gyration/Segment Length, C of G",
+            None,
+            Some(moment(proximal)),
+        ),
+    };
+    let moment_cm = moment(swing_radius);
+    BspSegment {
+        name: s.name.clone(),
+        endpoints: s.endpoints.clone(),
+        length,
+        length_rule,
+        mass_fraction: s.mass_fraction,
+        mass,
+        com_fraction: s.com_fraction,
+        com,
+        radii: s.radii,
+        swing_radius,
+        swing_radius_column,
+        moment_cm,
+        principal_moments,
+        joint_inertia_rigid: moment_cm + point,
+        joint_inertia_paper: principal_moments
+            .map(|p| InertiaConvention::Paper.central_moment(p) + point),
+        joint_inertia_from_proximal_radius: from_proximal,
+    }
+}
+
+/// The segment's length (m) at body height `h` (m), and the rule that gave it: de
+/// Leva's reference length scaled by height / reference stature, or Winter's fraction
+/// of body height.
+fn scaled_length(s: &SegmentData, reference: Option<Reference>, h: f64) -> (f64, String) {
+    match reference {
+        Some(reference) => (
+            s.length * (h / reference.stature),
+            format!(
+                "{} mm x {h} m / {} m (de Leva's reference length scaled by height / reference stature)",
+                s.length_printed, reference.stature
+            ),
+        ),
+        None => (
+            s.length * h,
+            format!("{} x {h} m (fraction of body height)", s.length_printed),
+        ),
+    }
+}
+
+/// The report's notes: the scaling, the gravity, and what the table's segments are and
+/// how its paper convention reads.
+fn report_notes(
+    individual: &Individual,
+    table: BspTable,
+    reference: Option<Reference>,
+) -> Vec<String> {
     let mut notes = vec![
         "Proportions, not regressions: lengths scale with body height and masses with body mass, the table's proportions held fixed.".to_string(),
         format!("Gravity: standard gravity {STANDARD_GRAVITY} m/s^2 (the paper's Table 1 uses 9.8 m/s^2)."),
     ];
     match table {
         BspTable::DeLeva => {
-            if let Some(r) = set.reference {
+            if let Some(r) = reference {
                 notes.push(format!(
                     "de Leva's {} reference subjects: stature {} m, body mass {} kg; the shank ends at the lateral malleolus and excludes the foot.",
                     individual.sex, r.stature, r.mass
@@ -652,16 +688,7 @@ pub fn individual_report(individual: &Individual, table: BspTable) -> Result<Bsp
             notes.push(WINTER_PAPER_CONVENTION.to_string());
         }
     }
-    Ok(BspReport {
-        individual: *individual,
-        table,
-        citation: data.source.citation.clone(),
-        source_table: data.source.table.clone().unwrap_or_default(),
-        gravity: STANDARD_GRAVITY,
-        segments,
-        sagittal_swing_radius: SAGITTAL_SWING_RADIUS,
-        notes,
-    })
+    notes
 }
 
 /// The SI chain (thigh, shank) of `individual` by `table`, joint inertias in
