@@ -5,7 +5,8 @@
 //! (`data` only on `model`):
 //!
 //! - [`model`]: the `Dynamics` trait, chain parameters, equations, the shipped leg;
-//! - [`numeric`]: linear algebra, root finding, the trust-region solver;
+//! - [`numeric`]: linear algebra, root finding, Hermite interpolation, the trust-region
+//!   solver;
 //! - [`integrate`]: RK4, DOPRI5, DOP853, Gauss-Legendre, dense output, events, the
 //!   variational equations;
 //! - [`simulate`]: runs of a leg, the knee constraint, energy checks, output;
