@@ -159,7 +159,7 @@ impl PartialOrd for Expr {
     }
 }
 
-/// The canonical order of factors (see [`factor_rank`]); a total order consistent with
+/// The canonical order of factors (see `factor_rank`); a total order consistent with
 /// equality.
 impl Ord for Expr {
     fn cmp(&self, other: &Self) -> Ordering {

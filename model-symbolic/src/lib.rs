@@ -2,7 +2,7 @@
 //!
 //! The pipeline is [`mechanics::derive`] (a [`mechanics::ChainSpec`] to K, V, L, H, the
 //! Euler-Lagrange equations, M(q), the explicit accelerations, the Jacobian and the
-//! linearisation), [`print`] (canonical text and LaTeX), and [`compile::build_programs`]
+//! linearisation), [`print`](mod@print) (canonical text and LaTeX), and [`compile::build_programs`]
 //! (the [`program::ModelPrograms`]: straight-line programs, [`lower`]ed from the
 //! expressions, that the macro emits as Rust or that [`interpret`] runs).
 

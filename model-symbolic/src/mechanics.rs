@@ -99,7 +99,7 @@ pub struct Mechanics {
     pub forces: Vec<Expr>,
     /// f0(q): the gravity part of f.
     pub forces_gravity: Vec<Expr>,
-    /// F_j(q) for each j: coefficients of w_j^2 in f (indexed [i][j]).
+    /// F_j(q) for each j: coefficients of w_j^2 in f (indexed `[i][j]`).
     pub forces_velocity_squared: Vec<Vec<Expr>>,
     /// det M for N = 2, the paper's Delta0 (Eq. 26/31): name and definition.
     pub delta0: Option<(Symbol, Expr)>,
@@ -110,10 +110,10 @@ pub struct Mechanics {
     pub paper_form: Option<PaperForm>,
     /// Jacobian block d theta''_i / d theta_k, d theta''_i / d w_k for N <= 2
     /// (rows i, columns (theta_1..theta_N, w_1..w_N)); the full Jacobian of the first-order
-    /// system is [[0, I], [this]].
+    /// system is `[[0, I], [this]]`.
     pub jacobian_explicit: Option<Vec<Vec<Expr>>>,
-    /// For any N: d f / d theta_k ([i][k]), d f / d w_k ([i][k]) and d M / d theta_k
-    /// ([k][i][j]), from which the Jacobian is dq''/dx = M^-1 (df/dx - dM/dx q'').
+    /// For any N: d f / d theta_k (`[i][k]`), d f / d w_k (`[i][k]`) and d M / d theta_k
+    /// (`[k][i][j]`), from which the Jacobian is dq''/dx = M^-1 (df/dx - dM/dx q'').
     pub dforces_dq: Vec<Vec<Expr>>,
     /// See [`Mechanics::dforces_dq`].
     pub dforces_dw: Vec<Vec<Expr>>,

@@ -24,6 +24,8 @@ use serde::{Deserialize, Serialize};
 use crate::data::units::{m_per_s_to_km_per_h, per_s_to_per_h, per_s_to_per_min, S_PER_MIN};
 use crate::numeric::hermite::CubicHermite;
 use crate::numeric::root::bracketed_root;
+use crate::simulate::Simulation;
+pub use crate::simulate::TurningPoint;
 
 /// Why gait numbers could not be computed. Every failure on input data is one of these;
 /// nothing in this module panics on bad data.
@@ -103,17 +105,6 @@ pub enum GaitError {
     /// `max_swings = Some(0)` asks for an average over nothing.
     #[error("max_swings must be at least 1")]
     ZeroMaxSwings,
-}
-
-/// A turning point of the thigh: omega1 = 0.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TurningPoint {
-    /// Time (s).
-    pub t: f64,
-    /// Thigh angle theta1 at that time (rad).
-    pub theta1: f64,
-    /// Shank angle theta2 at that time (rad), if known.
-    pub theta2: Option<f64>,
 }
 
 /// The located events of one run: the input of [`gait_numbers`].
@@ -883,4 +874,23 @@ pub fn hyperextension_fraction(
         };
     }
     Ok(hyper / (t[n - 1] - t[0]))
+}
+
+// The gait numbers of a run live here, with the definitions, rather than in `simulate`,
+// which then needs nothing from this layer.
+impl Simulation {
+    /// The inputs of [`gait_numbers`]: turning points and zero crossings.
+    pub fn gait_events(&self) -> GaitEvents {
+        GaitEvents {
+            turning_points: self.turning_points.clone(),
+            zero_crossings: self.zero_crossings_s.clone(),
+        }
+    }
+
+    /// The gait numbers of the run (docs/conventions.md "Gait numbers", paper Section 6) with the
+    /// model's L1 and L2. Needs two or more segments.
+    pub fn gait_numbers(&self, options: &GaitOptions) -> Result<GaitReport, GaitError> {
+        let l = |i: usize| self.segment_lengths_m.get(i).copied().unwrap_or(f64::NAN);
+        gait_numbers(&self.gait_events(), l(0), l(1), options)
+    }
 }

@@ -19,7 +19,7 @@
 //! mixture, and the report of what stops a fit ("theta1 at its upper bound") reads off
 //! the solution directly. The ellipsoid's rotation invariance buys nothing here: the
 //! unknowns have different units anyway, which the scaling D (1 / width of each box by
-//! default, see [`super::solver`]) takes care of.
+//! default, see [`trust_region`](super::trust_region)) takes care of.
 //!
 //! **Conditioning.** The QP is posed in u = D d / Delta, so that the trust box is the
 //! unit box, with the objective 0.5 u^T P u + q^T u (P = A^T A, q = A^T r, A the
@@ -759,7 +759,7 @@ fn norm_sq(v: &DVector<f64>) -> f64 {
 }
 
 /// The point of the feasible set nearest to `x` in the scaled norm ||D (y - x)||_2,
-/// moving only free unknowns: a feasible start for [`super::solver::solve`] from any
+/// moving only free unknowns: a feasible start for [`trust_region::solve`](super::trust_region::solve) from any
 /// guess. The free unknowns are first clipped into the box (a fixed one outside its
 /// bounds is [`QpError::InvalidInput`]); if the point then satisfies every row (with the
 /// rows' margin) it is returned without calling Clarabel.

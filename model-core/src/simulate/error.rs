@@ -36,7 +36,7 @@ pub enum SimulateError {
     /// An option outside its range.
     #[error("invalid simulation option `{field}` = {value}: {allowed}")]
     InvalidOption {
-        /// The field of [`SimulationOptions`].
+        /// The field of [`SimulationOptions`](super::SimulationOptions).
         field: &'static str,
         /// The value given.
         value: f64,
@@ -68,7 +68,7 @@ pub enum SimulateError {
         /// The policy.
         policy: KneePolicy,
     },
-    /// More knee locks and unlocks than [`SimulationOptions::max_knee_events`] (a knee
+    /// More knee locks and unlocks than [`SimulationOptions::max_knee_events`](super::SimulationOptions::max_knee_events) (a knee
     /// chattering at the stop).
     #[error("more than {limit} knee lock/unlock events (reached t = {t} s)")]
     TooManyKneeEvents {

@@ -6,10 +6,10 @@
 //!
 //! # What a run locates
 //! On the integrator's dense output, by the bracketing root finder of
-//! [`integrate`](crate::integrate) to [`SimulationOptions::event_time_tolerance`]
+//! [`numeric::root`](crate::numeric::root) to [`SimulationOptions::event_time_tolerance`]
 //! (1e-12 s by default):
 //! - **turning points** of the thigh: zeros of omega1, with theta1 and theta2 there
-//!   (the input of [`gait::gait_numbers`], docs/conventions.md "Gait
+//!   (the input of [`gait_numbers`](crate::gait::gait_numbers), docs/conventions.md "Gait
 //!   numbers", paper Section 6);
 //! - **zero crossings** of theta1 (the paper's reading of T1/2);
 //! - **knee crossings**: zeros of the flexion theta1 - theta2 with their direction, so
@@ -86,5 +86,7 @@ pub use output::{
     column_names, column_units, csv_header, write_csv_row, Progress, ProgressHook, SampleRow,
     SampleSink, SampledTrajectory, SinkError,
 };
-pub use result::{KneeCrossing, KneeDirection, LockEvent, RunEnd, Simulation, UnlockEvent};
+pub use result::{
+    KneeCrossing, KneeDirection, LockEvent, RunEnd, Simulation, TurningPoint, UnlockEvent,
+};
 pub use run::{simulate, simulate_with};

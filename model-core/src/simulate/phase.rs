@@ -12,7 +12,7 @@
 //! ([`PhaseObserver::missed_pairs`]). What remains unseen is a function whose
 //! derivative also crosses zero twice in one sub-interval.
 
-use crate::gait::TurningPoint;
+use super::TurningPoint;
 use crate::integrate::{
     integrate, Control, Direction, Event, EventDetector, EventHit, IntegrationError, Observer,
     Options, Outcome, Step,

@@ -1,7 +1,7 @@
 //! The run's accumulators, shared by its phases: the sample sink and progress, the
 //! energy check, and the lists of located events.
 
-use crate::gait::TurningPoint;
+use super::TurningPoint;
 use crate::integrate::Control;
 use crate::model::dynamics::Dynamics;
 

@@ -3,10 +3,21 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::gait::{self, GaitError, GaitEvents, GaitOptions, GaitReport, TurningPoint};
 use crate::integrate::{Method, Stats};
 
 use super::{EnergyReport, KneeImpact, KneePolicy, SampledTrajectory};
+
+/// A turning point of the thigh: omega1 = 0 (the event a run locates for the gait
+/// numbers, docs/conventions.md "Gait numbers").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TurningPoint {
+    /// Time (s).
+    pub t: f64,
+    /// Thigh angle theta1 at that time (rad).
+    pub theta1: f64,
+    /// Shank angle theta2 at that time (rad), if known.
+    pub theta2: Option<f64>,
+}
 
 /// The direction of a knee crossing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -120,23 +131,6 @@ pub struct Simulation {
     pub phases: usize,
     /// The samples, when [`simulate`](super::simulate) collected them (`None` when streamed).
     pub samples: Option<SampledTrajectory>,
-}
-
-impl Simulation {
-    /// The inputs of [`gait::gait_numbers`]: turning points and zero crossings.
-    pub fn gait_events(&self) -> GaitEvents {
-        GaitEvents {
-            turning_points: self.turning_points.clone(),
-            zero_crossings: self.zero_crossings_s.clone(),
-        }
-    }
-
-    /// The gait numbers of the run (docs/conventions.md "Gait numbers", paper Section 6) with the
-    /// model's L1 and L2. Needs two or more segments.
-    pub fn gait_numbers(&self, options: &GaitOptions) -> Result<GaitReport, GaitError> {
-        let l = |i: usize| self.segment_lengths_m.get(i).copied().unwrap_or(f64::NAN);
-        gait::gait_numbers(&self.gait_events(), l(0), l(1), options)
-    }
 }
 
 /// Time with the knee hyperextended over [0, t_end] (s): intervals open at a

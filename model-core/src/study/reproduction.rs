@@ -7,7 +7,7 @@
 //!
 //! [`reproduce`] runs the named steps in order: [`modes_study`], [`figure_runs`],
 //! [`small_angle_study`], [`gait_tables`], [`max_speed`] and
-//! [`chaos_test`](crate::study::chaos_test::chaos_test).
+//! [`chaos_test`].
 
 use crate::analysis::chaos::ChaosError;
 use crate::analysis::modes::{ModesError, PaperComparison};
