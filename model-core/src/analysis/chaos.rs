@@ -11,21 +11,25 @@
 //! The state x = (q, w) (rad, rad/s) of a [`Dynamics`] is integrated together with k
 //! tangent vectors v_j obeying the variational equations v_j' = J(x(t)) v_j, where J is
 //! the exact [`Dynamics::state_jacobian`] of the generated mechanics (the crate's one
-//! system of variational equations, [`Variational`] with k tangent vectors, dimension
-//! 2N (1 + k)). Every `tau` seconds (the renormalisation interval) the tangent vectors
-//! are orthonormalised by modified Gram-Schmidt
-//! ([`gram_schmidt_columns`]: a QR factorisation V = Q R; for k = 1 simply a
-//! normalisation) and ln R_jj is added to the
-//! sum S_j. The running estimates are lambda_j(t) = S_j(t) / t (1/s); with one vector
-//! lambda_1(t) tends to the maximal exponent, with k = 2N to the whole spectrum
-//! ordered from the largest.
+//! system of variational equations, [`Variational`] with k tangent vectors stored one
+//! after another, [`TangentLayout::Vectors`], dimension 2N (1 + k)). Every `tau`
+//! seconds (the renormalisation interval) the tangent vectors are orthonormalised by
+//! modified Gram-Schmidt ([`gram_schmidt`]: a QR factorisation V = Q R; for k = 1
+//! simply a normalisation) and ln R_jj is added to the sum S_j. The running estimates
+//! are lambda_j(t) = S_j(t) / t (1/s); with one vector lambda_1(t) tends to the
+//! maximal exponent, with k = 2N to the whole spectrum ordered from the largest.
+//!
+//! [`TangentLayout::Vectors`]: crate::integrate::variational::TangentLayout::Vectors
 //!
 //! The tangent vectors live in the (q, w) coordinates of the state with the plain
 //! Euclidean norm (mixing rad and rad/s). The exponents do not depend on that choice
 //! (any two norms on a bounded orbit differ by a bounded factor, which contributes
 //! O(1/t)), nor on the initial vector unless it is exceptional. The integrator's error
 //! control sees the whole augmented state, tangents included: that bounds the error of
-//! the tangent vectors too, which is what the exponent is made of.
+//! the tangent vectors too, which is what the exponent is made of. It sums the
+//! components' errors in their storage order, so the layout is part of the result on
+//! a chaotic orbit (where the last bit of a step size grows into every digit): the
+//! vectors stay one after another, as the spectrum was established with.
 //!
 //! # Hamiltonian check
 //! The free chain is Hamiltonian, so its spectrum comes in pairs lambda_i +
@@ -91,7 +95,7 @@ use crate::integrate::{
     integrate, Direction, Event, EventDetector, IntegrationError, Method, Options, Stats,
 };
 use crate::model::dynamics::{Dynamics, EnergyScale, FirstOrder};
-use crate::numeric::linalg::gram_schmidt_columns;
+use crate::numeric::linalg::gram_schmidt;
 
 /// The integrator unless the caller picks another: the variational equations' default,
 /// DOP853 with rtol = atol = 1e-10 (atol in rad, rad/s, and the same units for the
@@ -174,8 +178,8 @@ struct BenettinRun {
     stats: Stats,
 }
 
-/// Benettin's loop from `x0` with the initial tangent vectors `tangents0`, the columns
-/// of a 2N x k row-major matrix (for k = 1 simply the vector).
+/// Benettin's loop from `x0` with the initial tangent vectors `tangents0`, k vectors of
+/// 2N components one after another (for k = 1 simply the vector).
 #[allow(clippy::too_many_arguments)]
 fn benettin<D: Dynamics>(
     model: &D,
@@ -196,10 +200,11 @@ fn benettin<D: Dynamics>(
         });
     }
     let k = tangents0.len() / n;
-    let system = Variational::with_tangents(model, k);
+    let system = Variational::with_tangent_vectors(model, k);
+    let strides = system.tangent_strides();
     let mut y = system.augmented_state(x0, tangents0);
     let mut r = vec![0.0; k];
-    if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
+    if let Some(index) = gram_schmidt(&mut y[n..], n, k, strides, &mut r) {
         return Err(ChaosError::DegenerateTangent {
             index,
             norm: r[index],
@@ -223,7 +228,7 @@ fn benettin<D: Dynamics>(
         if out.next_step.is_finite() && out.next_step > 0.0 && method.is_adaptive() {
             opts.initial_step = Some(out.next_step);
         }
-        if let Some(index) = gram_schmidt_columns(&mut y[n..], n, k, &mut r) {
+        if let Some(index) = gram_schmidt(&mut y[n..], n, k, strides, &mut r) {
             return Err(ChaosError::DegenerateTangent {
                 index,
                 norm: r[index],

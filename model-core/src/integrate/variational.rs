@@ -6,20 +6,28 @@
 //! J = df/dx is the exact [`Dynamics::state_jacobian`] of the generated mechanics.
 //! [`Variational`] integrates x together with k tangent vectors, the columns of an
 //! n x k matrix V obeying V' = J(x(t)) V: an augmented [`OdeSystem`] of dimension
-//! n (1 + k) with state (x, V), V stored row-major (`V[i * k + j]` = component i of
-//! tangent vector j), so that any of the integrators (and their dense output and event
-//! location) carry the tangents along with the state. Its two uses:
+//! n (1 + k) with state (x, V), so that any of the integrators (and their dense output
+//! and event location) carry the tangents along with the state. V is stored in one of
+//! two [`TangentLayout`]s: row-major (`V[i * k + j]` = component i of tangent vector j,
+//! [`TangentLayout::Columns`]) or vector after vector (`V[j * n + i]`,
+//! [`TangentLayout::Vectors`]). The arithmetic of V' = J V is the same in both; the
+//! order of the components in the augmented state is not, and the adaptive integrators'
+//! error norm sums over them in that order, so the two layouts take (slightly)
+//! different steps: each use keeps the layout its results were established with. Its
+//! two uses:
 //!
 //! - **the sensitivity matrix** S(t) = d x(t) / d x0 (n x n; entries dimensionless, s
 //!   or 1/s depending on the pair of components), with k = n and V(0) = I
-//!   ([`Variational::new`], [`Variational::initial_state`], [`Variational::flow`]):
-//!   then V(t) = S(t), row-major, `S[i * n + j] = d x_i / d x0_j`. The gait numbers'
-//!   gradients and the Gauss-Newton Jacobian of the fit are built from it;
+//!   ([`Variational::new`], [`Variational::initial_state`], [`Variational::flow`]), in
+//!   the `Columns` layout: then V(t) = S(t), row-major, `S[i * n + j] = d x_i / d x0_j`.
+//!   The gait numbers' gradients and the Gauss-Newton Jacobian of the fit are built
+//!   from it;
 //! - **the Lyapunov exponents** ([`analysis::chaos`](crate::analysis::chaos)), with
 //!   k = 1 (the maximal exponent) or k = n (the spectrum) tangent vectors started from
-//!   any V(0) ([`Variational::with_tangents`], [`Variational::augmented_state`]) and
-//!   re-orthonormalised between integrations by
-//!   [`gram_schmidt_columns`](crate::numeric::linalg::gram_schmidt_columns).
+//!   any V(0) ([`Variational::with_tangent_vectors`], [`Variational::augmented_state`])
+//!   in the `Vectors` layout, and re-orthonormalised between integrations by
+//!   [`gram_schmidt`](crate::numeric::linalg::gram_schmidt) with the layout's
+//!   [`strides`](TangentLayout::strides). (For k = 1 the two layouts coincide.)
 //!
 //! **Error control.** The adaptive integrators measure the local error of the whole
 //! augmented state, so V is in the error norm. That is deliberate: the tangents are the
@@ -46,31 +54,73 @@ pub const DEFAULT_METHOD: Method = Method::Dop853 {
     atol: 1e-10,
 };
 
+/// Where the k tangent vectors sit in the augmented state (x, V), after x's n
+/// components. Both hold the same numbers; the order decides how the adaptive
+/// integrators' error norm sums them, hence the step sequence (see the module
+/// documentation). For k = 1 both are the vector itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TangentLayout {
+    /// The columns of a row-major n x k block: component i of tangent vector j at
+    /// `V[i * k + j]`. For k = n from the identity, V is S = d x / d x0 as the fit
+    /// reads it.
+    Columns,
+    /// The vectors one after another: component i of tangent vector j at
+    /// `V[j * n + i]`. The layout the Lyapunov exponents were established with.
+    Vectors,
+}
+
+impl TangentLayout {
+    /// (component stride, vector stride) of n components of k vectors in this layout:
+    /// component m of vector j is at `m * component_stride + j * vector_stride`.
+    pub fn strides(self, n: usize, k: usize) -> (usize, usize) {
+        match self {
+            TangentLayout::Columns => (k, 1),
+            TangentLayout::Vectors => (1, n),
+        }
+    }
+}
+
 /// The state equations of a [`Dynamics`] augmented with k tangent vectors obeying the
-/// variational equations V' = J(x) V; an [`OdeSystem`] of dimension 2N (1 + k).
+/// variational equations V' = J(x) V; an [`OdeSystem`] of dimension 2N (1 + k), the
+/// tangents stored in a [`TangentLayout`].
 ///
 /// Holds one scratch buffer for J (so `rhs` does not allocate); not `Sync`: build one
 /// per thread (construction is free).
 pub struct Variational<D> {
     model: D,
     tangents: usize,
+    layout: TangentLayout,
     jac: RefCell<Vec<f64>>,
 }
 
 impl<D: Dynamics> Variational<D> {
     /// The system for the full sensitivity matrix S = d x / d x0: k = n = 2N tangent
-    /// vectors (pass `&model` to borrow the model).
+    /// vectors in the [`TangentLayout::Columns`] layout (pass `&model` to borrow the
+    /// model).
     pub fn new(model: D) -> Self {
         let n = 2 * model.dof();
         Self::with_tangents(model, n)
     }
 
-    /// The system with `tangents` (k) tangent vectors.
+    /// The system with `tangents` (k) tangent vectors as the columns of a row-major
+    /// n x k block ([`TangentLayout::Columns`]).
     pub fn with_tangents(model: D, tangents: usize) -> Self {
+        Self::with_layout(model, tangents, TangentLayout::Columns)
+    }
+
+    /// The system with `tangents` (k) tangent vectors stored one after another
+    /// ([`TangentLayout::Vectors`]), as the Lyapunov exponents use them.
+    pub fn with_tangent_vectors(model: D, tangents: usize) -> Self {
+        Self::with_layout(model, tangents, TangentLayout::Vectors)
+    }
+
+    /// The system with `tangents` (k) tangent vectors in `layout`.
+    pub fn with_layout(model: D, tangents: usize, layout: TangentLayout) -> Self {
         let n = 2 * model.dof();
         Variational {
             model,
             tangents,
+            layout,
             jac: RefCell::new(vec![0.0; n * n]),
         }
     }
@@ -90,24 +140,37 @@ impl<D: Dynamics> Variational<D> {
         self.tangents
     }
 
+    /// How the tangent vectors are stored after x.
+    pub fn layout(&self) -> TangentLayout {
+        self.layout
+    }
+
+    /// (component stride, vector stride) of the tangent block (V, after x): component m
+    /// of tangent vector j is at `V[m * component_stride + j * vector_stride]`.
+    pub fn tangent_strides(&self) -> (usize, usize) {
+        self.layout.strides(self.state_dim(), self.tangents)
+    }
+
     /// The augmented initial state (x0, V0) with V0 = the first k columns of the
-    /// identity; for k = n, S(0) = I.
+    /// identity (tangent vector j = unit vector e_j); for k = n, S(0) = I.
     ///
     /// # Panics
     /// If `x0.len()` is not [`Variational::state_dim`] (a programming error).
     pub fn initial_state(&self, x0: &[f64]) -> Vec<f64> {
         let (n, k) = (self.state_dim(), self.tangents);
         assert_eq!(x0.len(), n, "initial state must have 2N components");
+        let (component_stride, vector_stride) = self.tangent_strides();
         let mut y = vec![0.0; n + n * k];
         y[..n].copy_from_slice(x0);
         for j in 0..k.min(n) {
-            y[n + j * k + j] = 1.0;
+            y[n + j * component_stride + j * vector_stride] = 1.0;
         }
         y
     }
 
-    /// The augmented state (x0, V0) for given initial tangents `v0` (n x k row-major:
-    /// `v0[i * k + j]` is component i of tangent vector j; for k = 1 simply the vector).
+    /// The augmented state (x0, V0) for given initial tangents `v0`, n k numbers in this
+    /// system's [`layout`](Variational::layout) (`Columns`: `v0[i * k + j]`, `Vectors`:
+    /// `v0[j * n + i]` is component i of tangent vector j; for k = 1 simply the vector).
     ///
     /// # Panics
     /// If `x0` does not have n components or `v0` n k (a programming error).
@@ -121,7 +184,7 @@ impl<D: Dynamics> Variational<D> {
         y
     }
 
-    /// Splits an augmented state into x (length n) and V (n x k row-major).
+    /// Splits an augmented state into x (length n) and V (n k, in this system's layout).
     pub fn split<'y>(&self, y: &'y [f64]) -> (&'y [f64], &'y [f64]) {
         y.split_at(self.state_dim())
     }
@@ -129,7 +192,7 @@ impl<D: Dynamics> Variational<D> {
     /// Integrates the state and its tangents from (x0, V0 = first k columns of I) at
     /// t = 0 to `t_end` (s) with `method`, showing each step to `observer` (`()` for
     /// none). A convenience over [`integrate`] for callers who want x(t_end) and
-    /// S(t_end) only.
+    /// S(t_end) only (S in this system's layout: row-major for [`Variational::new`]).
     pub fn flow<O: Observer>(
         &self,
         x0: &[f64],
@@ -163,7 +226,8 @@ pub struct Flow {
     pub t: f64,
     /// State x(t) = (q, w) (rad, rad/s).
     pub x: Vec<f64>,
-    /// S(t) = d x(t) / d x0, n x k row-major (n x n for [`Variational::new`]).
+    /// S(t) = d x(t) / d x0 in the system's [`TangentLayout`] (n x n row-major for
+    /// [`Variational::new`]).
     pub sensitivity: Vec<f64>,
     /// Work of the integration.
     pub stats: Stats,
@@ -184,27 +248,34 @@ impl<D: Dynamics> OdeSystem for Variational<D> {
         self.model.accelerations(q, w, &mut dx[dof..]);
         let mut jac = self.jac.borrow_mut();
         self.model.state_jacobian(q, w, &mut jac);
-        // The two shapes in use get their own copies of the product, in which k is a
+        // The shapes in use get their own copies of the product, in which k is a
         // constant as n (from the model's dof) is: the loops then unroll, which is most
         // of the cost of these equations beyond the model's own right-hand side. One
-        // vector is a plain matrix-vector product (row times vector, no branches).
-        match k {
-            _ if k == n => multiply_tangents(&jac, v, dv, n, n),
-            1 => {
-                for (i, out) in dv.iter_mut().enumerate() {
-                    let row = &jac[i * n..(i + 1) * n];
-                    *out = row.iter().zip(v).map(|(a, b)| a * b).sum();
-                }
-            }
-            _ => multiply_tangents(&jac, v, dv, n, k),
+        // vector is a plain matrix-vector product (row times vector, no branches), the
+        // same in both layouts.
+        match (self.layout, k) {
+            (_, 1) => multiply_vector(&jac, v, dv, n),
+            (TangentLayout::Columns, _) if k == n => multiply_columns(&jac, v, dv, n, n),
+            (TangentLayout::Columns, _) => multiply_columns(&jac, v, dv, n, k),
+            (TangentLayout::Vectors, _) => multiply_vectors(&jac, v, dv, n),
         }
     }
 }
 
-/// dv = J v for J n x n and v n x k, all row-major, row by row; J's zeros (half of its
-/// top rows: d q' / d q = 0) are skipped.
+/// dv = J v for J n x n row-major and one vector v of length n: each component a
+/// sequential sum over m of J[i][m] v[m].
 #[inline(always)]
-fn multiply_tangents(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize) {
+fn multiply_vector(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize) {
+    for (i, out) in dv.iter_mut().enumerate() {
+        let row = &jac[i * n..(i + 1) * n];
+        *out = row.iter().zip(v).map(|(a, b)| a * b).sum();
+    }
+}
+
+/// dv = J V for J n x n and V n x k, all row-major ([`TangentLayout::Columns`]), row by
+/// row; J's zeros (half of its top rows: d q' / d q = 0) are skipped.
+#[inline(always)]
+fn multiply_columns(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize) {
     for i in 0..n {
         let row = &jac[i * n..(i + 1) * n];
         let out = &mut dv[i * k..(i + 1) * k];
@@ -217,6 +288,17 @@ fn multiply_tangents(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize)
                 }
             }
         }
+    }
+}
+
+/// dv_j = J v_j for J n x n row-major and the k vectors v_j stored one after another
+/// ([`TangentLayout::Vectors`]): a matrix-vector product per vector, each component a
+/// sequential sum over m (the arithmetic of the Lyapunov code before the two systems
+/// were merged, which the pinned spectrum in `tests/chaos.rs` guards).
+#[inline(always)]
+fn multiply_vectors(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize) {
+    for (vj, dvj) in v.chunks_exact(n).zip(dv.chunks_exact_mut(n)) {
+        multiply_vector(jac, vj, dvj, n);
     }
 }
 
@@ -251,6 +333,56 @@ mod tests {
         let v0 = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
         let y = sys.augmented_state(&x0, &v0);
         assert_eq!(sys.split(&y), (&x0[..], &v0[..]));
+    }
+
+    #[test]
+    fn tangent_vectors_can_be_stored_one_after_another() {
+        let sys = Variational::with_tangent_vectors(pendulum(), 2);
+        assert_eq!(sys.layout(), TangentLayout::Vectors);
+        assert_eq!((sys.state_dim(), sys.tangents(), sys.dim()), (4, 2, 12));
+        assert_eq!(sys.tangent_strides(), (1, 4));
+        assert_eq!(
+            Variational::new(pendulum()).layout(),
+            TangentLayout::Columns
+        );
+        assert_eq!(Variational::new(pendulum()).tangent_strides(), (4, 1));
+        let x0 = [0.1, -0.2, 0.3, -0.4];
+        let y0 = sys.initial_state(&x0);
+        // V0 = e_0 then e_1, each a block of four.
+        assert_eq!(y0[4..], [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0], "{y0:?}");
+    }
+
+    /// The two layouts hold the same numbers and compute the same V' = J V, exactly
+    /// (the same products summed in the same order over m), only stored transposed.
+    #[test]
+    fn both_layouts_have_the_same_right_hand_side() {
+        let model = pendulum();
+        let x = [1.2, -0.4, 0.7, -2.5];
+        // Four tangent vectors, one after another.
+        let vectors: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let columns: Vec<f64> = (0..16).map(|i| vectors[(i % 4) * 4 + i / 4]).collect();
+        for k in [1, 2, 4] {
+            let by_vectors = Variational::with_tangent_vectors(&model, k);
+            let by_columns = Variational::with_tangents(&model, k);
+            let v: Vec<f64> = vectors[..4 * k].to_vec();
+            let c: Vec<f64> = (0..4 * k).map(|i| v[(i % k) * 4 + i / k]).collect();
+            if k == 4 {
+                assert_eq!(c, columns);
+            }
+            let (mut dy_v, mut dy_c) = (vec![0.0; 4 + 4 * k], vec![0.0; 4 + 4 * k]);
+            by_vectors.rhs(0.0, &by_vectors.augmented_state(&x, &v), &mut dy_v);
+            by_columns.rhs(0.0, &by_columns.augmented_state(&x, &c), &mut dy_c);
+            assert_eq!(dy_v[..4], dy_c[..4]);
+            for j in 0..k {
+                for i in 0..4 {
+                    assert_eq!(
+                        dy_v[4 + j * 4 + i],
+                        dy_c[4 + i * k + j],
+                        "k {k}: V'[{i}, {j}]"
+                    );
+                }
+            }
+        }
     }
 
     /// Linearity: k tangent vectors started from V0 end at S(t) V0, S from the full

@@ -6,8 +6,9 @@
 //!   every right-hand-side evaluation);
 //! - [`lu_factor`] / [`lu_solve`]: LU with partial pivoting of the Newton matrices of
 //!   the implicit Gauss-Legendre methods (once per step, in the step loop's buffers);
-//! - [`gram_schmidt_columns`]: modified Gram-Schmidt of the tangent vectors of the
-//!   Lyapunov exponents (at every renormalisation, in the integration state itself).
+//! - [`gram_schmidt`]: modified Gram-Schmidt of the tangent vectors of the Lyapunov
+//!   exponents (at every renormalisation, in the integration state itself, in either
+//!   of its layouts, given by strides).
 //!
 //! **When to use which.** These kernels are for small matrices on paths that run
 //! millions of times, where an allocation or a dynamic dimension would cost more than
@@ -141,36 +142,46 @@ pub fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     }
 }
 
-/// Modified Gram-Schmidt on the `k` columns of the row-major `n x k` matrix `a`
-/// (`a[i * k + j]` is component i of column j): orthonormalises them in place, in
-/// order, and writes the diagonal of R of the QR factorisation A = Q R (each column's
-/// norm after orthogonalisation against the earlier ones) into `r` (length k). Returns
-/// the first column whose pivot is zero or not finite, if any (the columns are then
-/// left partly processed).
-pub fn gram_schmidt_columns(a: &mut [f64], n: usize, k: usize, r: &mut [f64]) -> Option<usize> {
-    debug_assert_eq!(a.len(), n * k);
+/// Modified Gram-Schmidt on `k` vectors of `n` components stored in `a` with the given
+/// strides: component m of vector j is `a[m * component_stride + j * vector_stride]`
+/// (the columns of a row-major n x k matrix: strides (k, 1); vectors one after
+/// another: (1, n)). Orthonormalises the vectors in place, in order, and writes the
+/// diagonal of R of the QR factorisation A = Q R (each vector's norm after
+/// orthogonalisation against the earlier ones) into `r` (length k). Returns the first
+/// vector whose pivot is zero or not finite, if any (the vectors are then left partly
+/// processed).
+///
+/// The arithmetic, in this order, is the same for any strides: for each earlier q_i the
+/// dot product q_i . v_j summed sequentially over m, then v_j -= (q_i . v_j) q_i; then
+/// the norm, the square root of the sequential sum of squares; then v_j / norm. (The
+/// Lyapunov spectrum depends on it to the last bit on a chaotic orbit.)
+pub fn gram_schmidt(
+    a: &mut [f64],
+    n: usize,
+    k: usize,
+    (component_stride, vector_stride): (usize, usize),
+    r: &mut [f64],
+) -> Option<usize> {
     debug_assert_eq!(r.len(), k);
+    debug_assert!(k == 0 || (n - 1) * component_stride + (k - 1) * vector_stride < a.len());
+    let at = |m: usize, j: usize| m * component_stride + j * vector_stride;
     for j in 0..k {
         for i in 0..j {
-            let mut dot = 0.0;
+            let dot: f64 = (0..n).map(|m| a[at(m, i)] * a[at(m, j)]).sum();
             for m in 0..n {
-                dot += a[m * k + i] * a[m * k + j];
-            }
-            for m in 0..n {
-                a[m * k + j] -= dot * a[m * k + i];
+                a[at(m, j)] -= dot * a[at(m, i)];
             }
         }
-        let mut sq = 0.0;
-        for m in 0..n {
-            sq += a[m * k + j] * a[m * k + j];
-        }
-        let norm = f64::sqrt(sq);
+        let norm = (0..n)
+            .map(|m| a[at(m, j)] * a[at(m, j)])
+            .sum::<f64>()
+            .sqrt();
         r[j] = norm;
         if !(norm > 0.0 && norm.is_finite()) {
             return Some(j);
         }
         for m in 0..n {
-            a[m * k + j] /= norm;
+            a[at(m, j)] /= norm;
         }
     }
     None
@@ -223,7 +234,7 @@ mod tests {
         let (n, k) = (3, 3);
         let mut q = a0;
         let mut r = [0.0; 3];
-        assert_eq!(gram_schmidt_columns(&mut q, n, k, &mut r), None);
+        assert_eq!(gram_schmidt(&mut q, n, k, (k, 1), &mut r), None);
         // The first column's norm is 5; Q is orthonormal; Q R reproduces A column by
         // column with R upper triangular (R_ij = q_i . a_j for i < j).
         assert!((r[0] - 5.0).abs() < 1e-15);
@@ -260,8 +271,54 @@ mod tests {
         // Second column twice the first.
         let mut a = [1.0, 2.0, 2.0, 4.0];
         let mut r = [0.0; 2];
-        assert_eq!(gram_schmidt_columns(&mut a, 2, 2, &mut r), Some(1));
+        assert_eq!(gram_schmidt(&mut a, 2, 2, (2, 1), &mut r), Some(1));
         let mut zero = [0.0, 0.0];
-        assert_eq!(gram_schmidt_columns(&mut zero, 2, 1, &mut r[..1]), Some(0));
+        assert_eq!(gram_schmidt(&mut zero, 2, 1, (1, 1), &mut r[..1]), Some(0));
+        // The same vectors one after another: (1, 2), (2, 4).
+        let mut a = [1.0, 2.0, 2.0, 4.0];
+        assert_eq!(gram_schmidt(&mut a, 2, 2, (1, 2), &mut r), Some(1));
+    }
+
+    /// The same vectors as columns of a row-major matrix and one after another (the
+    /// transpose) give the same Q and R to the last bit: only the addressing differs,
+    /// not the arithmetic or its order.
+    #[test]
+    fn gram_schmidt_is_the_same_in_both_layouts() {
+        let (n, k) = (4, 3);
+        // Three vectors of four components, one after another.
+        let vectors0 = [
+            0.3, -1.7, 2.9, 0.01, //
+            1.1, 0.4, -0.6, 5.0, //
+            -2.2, 3.3, 0.7, -0.9,
+        ];
+        let mut columns = [0.0; 12];
+        for j in 0..k {
+            for m in 0..n {
+                columns[m * k + j] = vectors0[j * n + m];
+            }
+        }
+        let mut vectors = vectors0;
+        let (mut r_vectors, mut r_columns) = ([0.0; 3], [0.0; 3]);
+        assert_eq!(
+            gram_schmidt(&mut vectors, n, k, (1, n), &mut r_vectors),
+            None
+        );
+        assert_eq!(
+            gram_schmidt(&mut columns, n, k, (k, 1), &mut r_columns),
+            None
+        );
+        assert_eq!(r_vectors.map(f64::to_bits), r_columns.map(f64::to_bits));
+        for j in 0..k {
+            for m in 0..n {
+                assert_eq!(
+                    vectors[j * n + m].to_bits(),
+                    columns[m * k + j].to_bits(),
+                    "component {m} of vector {j}"
+                );
+            }
+        }
+        // And it is a QR factorisation: the first pivot is the first vector's norm.
+        let norm0 = vectors0[..n].iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert_eq!(r_vectors[0], norm0);
     }
 }
