@@ -206,6 +206,69 @@ fn spectrum_comes_in_pairs_summing_to_zero() {
     assert_eq!(r.running.len(), 1000);
 }
 
+/// The spectrum of two chaotic runs (the point-mass pendulum from (pi/2, pi/2) and the
+/// Bulgarian leg from (150 deg, 150 deg), both at rest, 50 s, the default DOP853 at
+/// 1e-10) pinned to the numbers of the code before the two systems of variational
+/// equations were merged (commit 7b72d56, its own `TangentSystem`), printed there with
+/// `{:?}` (which round-trips) and reproduced here bit for bit.
+///
+/// These numbers are not physics: a 50 s chaotic spectrum is only good to its
+/// finite-time scatter (10 % or so). They guard the storage order of the tangent vectors
+/// (one after another, `TangentLayout::Vectors`): the integrator's error norm sums the
+/// augmented state in that order, so another order takes other steps, and on a chaotic
+/// orbit the last bit of a step grows into every digit (the columns of a row-major
+/// block give lambda1 = 0.9474 instead of 1.0475 /s for the pendulum). Agreement to
+/// 1e-12 and the same accepted and rejected step counts show the step sequence is the
+/// old one, and so that `limb chaos --spectrum` gives what it gave. The numbers rest
+/// on the platform's `sin`, `cos` and `ln` too (pinned on x86_64 Linux); if a libm
+/// that rounds differently moves them, re-pin them from 7b72d56 on that platform.
+#[test]
+fn chaotic_spectrum_is_the_one_before_the_merge() {
+    let h = std::f64::consts::FRAC_PI_2;
+    let t150 = 150f64.to_radians();
+    let cases: [(&str, PaperLeg, [f64; 4], [f64; 4], (u64, u64)); 2] = [
+        (
+            "point-mass pendulum from (pi/2, pi/2)",
+            point_mass_pendulum(),
+            [h, h, 0.0, 0.0],
+            [
+                1.0475413827159583,
+                0.04946563634749646,
+                -0.0381957484718092,
+                -1.070842010004298,
+            ],
+            (2705, 378),
+        ),
+        (
+            "Bulgarian leg from (150 deg, 150 deg)",
+            bulgarian(),
+            [t150, t150, 0.0, 0.0],
+            [
+                2.1593595421765652,
+                0.08982640968088088,
+                -0.03174647508973063,
+                -2.227965954760871,
+            ],
+            (7513, 1222),
+        ),
+    ];
+    for (name, leg, x0, pinned, (accepted, rejected)) in cases {
+        let r = lyapunov_spectrum(&leg, &x0, &LyapunovOptions::default().until(50.0)).unwrap();
+        for (i, (got, want)) in r.exponents_per_s.iter().zip(pinned).enumerate() {
+            assert!(
+                rel_diff(*got, want) <= 1e-12,
+                "{name}: lambda{} = {got:?} /s, before the merge {want:?} /s",
+                i + 1
+            );
+        }
+        assert_eq!(
+            (r.stats.accepted_steps, r.stats.rejected_steps),
+            (accepted, rejected),
+            "{name}: accepted and rejected steps"
+        );
+    }
+}
+
 #[test]
 fn poincare_points_lie_on_the_section() {
     let leg = bulgarian();
