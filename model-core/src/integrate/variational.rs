@@ -294,7 +294,7 @@ fn multiply_columns(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize) 
 /// dv_j = J v_j for J n x n row-major and the k vectors v_j stored one after another
 /// ([`TangentLayout::Vectors`]): a matrix-vector product per vector, each component a
 /// sequential sum over m (the arithmetic of the Lyapunov code before the two systems
-/// were merged, which the pinned spectrum in `tests/chaos.rs` guards).
+/// were merged, which the pinned spectrum in `model-core/tests/chaos.rs` guards).
 #[inline(always)]
 fn multiply_vectors(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize) {
     for (vj, dvj) in v.chunks_exact(n).zip(dv.chunks_exact_mut(n)) {
