@@ -266,6 +266,8 @@ impl<D: Dynamics> OdeSystem for Variational<D> {
 /// sequential sum over m of J[i][m] v[m].
 #[inline(always)]
 fn multiply_vector(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize) {
+    // Slicing to n (a constant once the model is inlined) lets the loops unroll.
+    let (v, dv) = (&v[..n], &mut dv[..n]);
     for (i, out) in dv.iter_mut().enumerate() {
         let row = &jac[i * n..(i + 1) * n];
         *out = row.iter().zip(v).map(|(a, b)| a * b).sum();
