@@ -222,65 +222,88 @@ fn options(inputs: &Inputs) -> LyapunovOptions {
         .with_method(inputs.method)
 }
 
+/// What one run computed: the exponent, and the spectrum and the section if asked for.
+struct SingleRun {
+    report: LyapunovReport,
+    spectrum: Option<SpectrumReport>,
+    section: Option<PoincareSection>,
+    /// Wall time of the computation, s.
+    wall_s: f64,
+}
+
+/// One run of the free leg: compute, draw the plots asked for, print the report.
 fn run_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult {
-    let leg = &inputs.setup.leg;
-    let x0 = inputs.setup.x0;
-    let opts = options(inputs);
+    let run = analyse_single(args, inputs)?;
+    write_single_plots(args, inputs, &run)?;
+    let inertia = args.run.data.inertia.as_str();
+    if args.json {
+        return print_stdout(&json_text(&RunJson {
+            report: &run.report,
+            leg: &inputs.label,
+            inertia,
+            spectrum: run.spectrum.as_ref(),
+            poincare: run.section.as_ref(),
+        })?);
+    }
+    print_stdout(&render_single(args, inputs, &run))
+}
+
+/// The exponent of the run, with the spectrum if --spectrum and the section if --poincare.
+fn analyse_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult<SingleRun> {
     let poincare = args.poincare.as_ref().map(|_| PoincareOptions {
         t_end_s: inputs.setup.t_end,
         method: inputs.method,
         ..PoincareOptions::default()
     });
     let started = Instant::now();
-    let analysis = analyse_run(leg, &x0, &opts, args.spectrum, poincare.as_ref());
-    let (report, spectrum, section) = (analysis.report, analysis.spectrum, analysis.section);
-    let report = report.map_err(|e| chaos_error("the Lyapunov exponent", e))?;
-    let spectrum = spectrum
+    let analysis = analyse_run(
+        &inputs.setup.leg,
+        &inputs.setup.x0,
+        &options(inputs),
+        args.spectrum,
+        poincare.as_ref(),
+    );
+    let report = analysis
+        .report
+        .map_err(|e| chaos_error("the Lyapunov exponent", e))?;
+    let spectrum = analysis
+        .spectrum
         .transpose()
         .map_err(|e| chaos_error("the Lyapunov spectrum", e))?;
-    let section = section
+    let section = analysis
+        .section
         .transpose()
         .map_err(|e| chaos_error("the Poincare section", e))?;
-    let wall = started.elapsed().as_secs_f64();
+    Ok(SingleRun {
+        report,
+        spectrum,
+        section,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
 
+/// Writes lambda(t) to --plot and the section to --poincare, where given.
+fn write_single_plots(args: &ChaosArgs, inputs: &Inputs, run: &SingleRun) -> CliResult {
     if let Some(path) = &args.plot {
-        write_atomic(path, running_plot(&inputs.label, &report)?.as_bytes())?;
+        write_atomic(path, running_plot(&inputs.label, &run.report)?.as_bytes())?;
     }
-    if let (Some(path), Some(section)) = (&args.poincare, &section) {
+    if let (Some(path), Some(section)) = (&args.poincare, &run.section) {
         write_atomic(
             path,
             poincare_plot(&title_prefix(&inputs.label), section)?.as_bytes(),
         )?;
     }
-    let inertia = args.run.data.inertia.as_str();
-    if args.json {
-        return print_stdout(&json_text(&RunJson {
-            report: &report,
-            leg: &inputs.label,
-            inertia,
-            spectrum: spectrum.as_ref(),
-            poincare: section.as_ref(),
-        })?);
-    }
-    let mut out = render(&inputs.label, inertia, &report);
-    if let Some(sp) = &spectrum {
+    Ok(())
+}
+
+/// The text of one run: the report, the spectrum, where the plots went, the wall time.
+fn render_single(args: &ChaosArgs, inputs: &Inputs, run: &SingleRun) -> String {
+    let mut out = render(&inputs.label, args.run.data.inertia.as_str(), &run.report);
+    if let Some(sp) = &run.spectrum {
         out.push_str(&render_spectrum(sp));
     }
-    if let (Some(path), Some(section)) = (&args.poincare, &section) {
-        let _ = writeln!(
-            out,
-            "\nPoincare section {}: {} crossings in {} s, drawn to {} (closed curves: regular; points scattered over an area: chaotic).",
-            section.section,
-            section.points.len(),
-            section.t_end_s,
-            path.display()
-        );
-        if section.points.len() < 10 {
-            let _ = writeln!(
-                out,
-                "Few crossings: the section needs the thigh to pass theta1 = 0 moving forward, and angles are not wrapped, so a thigh rotating over the top crosses it at most once; lengthen --t-end for more points."
-            );
-        }
+    if let (Some(path), Some(section)) = (&args.poincare, &run.section) {
+        out.push_str(&render_section_note(path, section));
     }
     if let Some(path) = &args.plot {
         let _ = writeln!(
@@ -289,19 +312,48 @@ fn run_single(args: &ChaosArgs, inputs: &Inputs) -> CliResult {
             path.display()
         );
     }
-    let _ = writeln!(out, "\n({wall:.2} s wall time)");
-    print_stdout(&out)
+    let _ = writeln!(out, "\n({:.2} s wall time)", run.wall_s);
+    out
 }
 
-/// The human-readable report of one run.
-pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
-    let x = &r.initial_state;
-    let c = &r.convergence;
-    let v = &r.criterion;
-    let mut s = String::new();
+/// Where the section went and how to read it, with a warning if it has few points.
+fn render_section_note(path: &Path, section: &PoincareSection) -> String {
+    let mut out = String::new();
     let _ = writeln!(
-        s,
-        "Maximal Lyapunov exponent: {label}, inertia {inertia}, free knee\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n",
+        out,
+        "\nPoincare section {}: {} crossings in {} s, drawn to {} (closed curves: regular; points scattered over an area: chaotic).",
+        section.section,
+        section.points.len(),
+        section.t_end_s,
+        path.display()
+    );
+    if section.points.len() < 10 {
+        let _ = writeln!(
+            out,
+            "Few crossings: the section needs the thigh to pass theta1 = 0 moving forward, and angles are not wrapped, so a thigh rotating over the top crosses it at most once; lengthen --t-end for more points."
+        );
+    }
+    out
+}
+
+/// The human-readable report of one run: what was integrated, then one row per finding.
+pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
+    let mut s = render_run_heading(label, inertia, r);
+    let rows = verdict_rows(r)
+        .into_iter()
+        .chain(convergence_rows(r))
+        .chain(cost_rows(r));
+    for (name, value) in rows {
+        let _ = writeln!(s, "  {name:<30} {value}");
+    }
+    s
+}
+
+/// The leg, the initial state (rad and deg, rad/s) and the integration of one run.
+fn render_run_heading(label: &str, inertia: &str, r: &LyapunovReport) -> String {
+    let x = &r.initial_state;
+    format!(
+        "Maximal Lyapunov exponent: {label}, inertia {inertia}, free knee\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n\n",
         x[0],
         x[0].to_degrees(),
         x[1],
@@ -311,79 +363,87 @@ pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
         r.t_end_s,
         method_text(&r.method),
         r.renormalisation_interval_s
-    );
-    let line = |s: &mut String, label: &str, value: String| {
-        let _ = writeln!(s, "  {label:<30} {value}");
+    )
+}
+
+/// The exponent (1/s), its classification, the rule behind it and its ratio to the threshold.
+fn verdict_rows(r: &LyapunovReport) -> Vec<(&'static str, String)> {
+    let v = &r.criterion;
+    let side = match r.classification {
+        Classification::Chaotic => "above",
+        Classification::Regular => "at or below",
     };
-    line(
-        &mut s,
-        "lambda_max(t_end)",
-        format!("{:.6e} 1/s", r.lyapunov_max_per_s),
-    );
-    line(
-        &mut s,
-        "classification",
-        format!(
-            "{}: lambda_max {} the threshold {:.4e} 1/s = {} * ln(1 + {} s / {} s) / {} s",
-            r.classification,
-            match r.classification {
-                Classification::Chaotic => "above",
-                Classification::Regular => "at or below",
-            },
-            r.threshold_per_s,
-            v.factor,
-            v.t_end_s,
-            v.reference_time_s,
-            v.t_end_s
+    vec![
+        (
+            "lambda_max(t_end)",
+            format!("{:.6e} 1/s", r.lyapunov_max_per_s),
         ),
-    );
-    line(&mut s, "rule", v.rule.clone());
-    line(
-        &mut s,
-        "ratio to the threshold",
-        format!("{:.3}", r.lyapunov_max_per_s / r.threshold_per_s),
-    );
-    line(
-        &mut s,
-        "convergence (last 20 %)",
-        format!(
-            "lambda in [{:.4e}, {:.4e}] 1/s for t >= {} s: spread {:.3e} 1/s ({:.3} of lambda_max)",
-            c.min_per_s, c.max_per_s, c.window_start_s, c.spread_per_s, c.relative_spread
+        (
+            "classification",
+            format!(
+                "{}: lambda_max {side} the threshold {:.4e} 1/s = {} * ln(1 + {} s / {} s) / {} s",
+                r.classification,
+                r.threshold_per_s,
+                v.factor,
+                v.t_end_s,
+                v.reference_time_s,
+                v.t_end_s
+            ),
         ),
-    );
-    line(
-        &mut s,
-        "lambda(t_end)/lambda(t_end/2)",
-        format!(
-            "{:.3} (about 1 if converged to a positive exponent, near 1/2 on a regular orbit)",
-            c.half_time_ratio
+        ("rule", v.rule.clone()),
+        (
+            "ratio to the threshold",
+            format!("{:.3}", r.lyapunov_max_per_s / r.threshold_per_s),
         ),
-    );
-    line(
-        &mut s,
-        "log growth ln|v(t)|/|v(0)|",
-        format!(
-            "{:.3} (bounded by about ln t on a regular orbit, linear in t if chaotic)",
-            c.log_growth
+    ]
+}
+
+/// How settled the estimate is: its spread at the end, its half-time ratio, the growth of v.
+fn convergence_rows(r: &LyapunovReport) -> Vec<(&'static str, String)> {
+    let c = &r.convergence;
+    vec![
+        (
+            "convergence (last 20 %)",
+            format!(
+                "lambda in [{:.4e}, {:.4e}] 1/s for t >= {} s: spread {:.3e} 1/s ({:.3} of lambda_max)",
+                c.min_per_s, c.max_per_s, c.window_start_s, c.spread_per_s, c.relative_spread
+            ),
         ),
-    );
-    line(
-        &mut s,
-        "energy drift",
-        format!(
-            "{:.2e} (max |H - H0| / (H0 - V(0)) at the renormalisations)",
-            r.energy_drift
+        (
+            "lambda(t_end)/lambda(t_end/2)",
+            format!(
+                "{:.3} (about 1 if converged to a positive exponent, near 1/2 on a regular orbit)",
+                c.half_time_ratio
+            ),
         ),
-    );
-    line(
-        &mut s,
-        "work",
-        format!(
-            "{} steps ({} rejected), {} right-hand-side evaluations",
-            r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_evaluations
+        (
+            "log growth ln|v(t)|/|v(0)|",
+            format!(
+                "{:.3} (bounded by about ln t on a regular orbit, linear in t if chaotic)",
+                c.log_growth
+            ),
         ),
-    );
-    s
+    ]
+}
+
+/// The quality and the cost of the integration: energy drift, steps, evaluations.
+fn cost_rows(r: &LyapunovReport) -> Vec<(&'static str, String)> {
+    vec![
+        (
+            "energy drift",
+            format!(
+                "{:.2e} (max |H - H0| / (H0 - V(0)) at the renormalisations)",
+                r.energy_drift
+            ),
+        ),
+        (
+            "work",
+            format!(
+                "{} steps ({} rejected), {} right-hand-side evaluations",
+                r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_evaluations
+            ),
+        ),
+    ]
 }
 
 fn render_spectrum(sp: &SpectrumReport) -> String {
