@@ -575,27 +575,12 @@ fn sweep_progress() -> Option<impl Fn(usize, usize) + Sync> {
     })
 }
 
+/// lambda_max against the initial angle: parse the range, compute, draw, print the table.
 fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
-    let (from, to) = parse_sweep(spec)?;
-    let steps = args.steps.unwrap_or(DEFAULT_STEPS);
-    if steps == 0 {
-        return Err(CliError::input("--steps must be at least 1"));
-    }
-    let sweep = SweepOptions {
-        theta_start_rad: from,
-        theta_end_rad: to,
-        steps,
-        omega_rad_per_s: inputs.setup.x0[2],
-        lyapunov: options(inputs),
-    };
-    let leg: &PaperLeg = &inputs.setup.leg;
+    let sweep = sweep_options(args, inputs, spec)?;
     let started = Instant::now();
-    let report = match sweep_progress() {
-        Some(p) => lyapunov_sweep(leg, &sweep, p),
-        None => lyapunov_sweep(leg, &sweep, |_, _| {}),
-    }
-    .map_err(|e| chaos_error("the sweep", e))?;
-    let wall = started.elapsed().as_secs_f64();
+    let report = compute_sweep(&inputs.setup.leg, &sweep)?;
+    let wall_s = started.elapsed().as_secs_f64();
     if let Some(path) = &args.plot {
         write_atomic(path, sweep_plot(&inputs.label, &report)?.as_bytes())?;
     }
@@ -607,11 +592,41 @@ fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
             inertia,
         })?);
     }
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Maximal Lyapunov exponent against the initial angle: {}, inertia {inertia}, free knee\ntheta1(0) = theta2(0) = theta, omega1(0) = omega2(0) = {} rad/s; {} s per angle, {}, renormalised every {} s\nclassification: {} (threshold {:.4e} 1/s at t_end = {} s)\n",
-        inputs.label,
+    let mut s = render_sweep_heading(&inputs.label, inertia, &report);
+    s.push_str(&render_sweep_table(&report));
+    s.push_str(&render_sweep_summary(&report, args.plot.as_deref(), wall_s));
+    print_stdout(&s)
+}
+
+/// The sweep of `theta=FROM..TO` in --steps angles, each run with the single-run options.
+fn sweep_options(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult<SweepOptions> {
+    let (from, to) = parse_sweep(spec)?;
+    let steps = args.steps.unwrap_or(DEFAULT_STEPS);
+    if steps == 0 {
+        return Err(CliError::input("--steps must be at least 1"));
+    }
+    Ok(SweepOptions {
+        theta_start_rad: from,
+        theta_end_rad: to,
+        steps,
+        omega_rad_per_s: inputs.setup.x0[2],
+        lyapunov: options(inputs),
+    })
+}
+
+/// Runs the sweep, with a progress bar when stderr is a terminal.
+fn compute_sweep(leg: &PaperLeg, sweep: &SweepOptions) -> CliResult<SweepReport> {
+    match sweep_progress() {
+        Some(p) => lyapunov_sweep(leg, sweep, p),
+        None => lyapunov_sweep(leg, sweep, |_, _| {}),
+    }
+    .map_err(|e| chaos_error("the sweep", e))
+}
+
+/// The leg, the swept initial states, the integration and the rule of a sweep.
+fn render_sweep_heading(label: &str, inertia: &str, report: &SweepReport) -> String {
+    format!(
+        "Maximal Lyapunov exponent against the initial angle: {label}, inertia {inertia}, free knee\ntheta1(0) = theta2(0) = theta, omega1(0) = omega2(0) = {} rad/s; {} s per angle, {}, renormalised every {} s\nclassification: {} (threshold {:.4e} 1/s at t_end = {} s)\n\n",
         report.omega_rad_per_s,
         report.t_end_s,
         method_text(&report.method),
@@ -619,7 +634,12 @@ fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
         report.rule,
         report.threshold_per_s,
         report.t_end_s
-    );
+    )
+}
+
+/// One row per angle: theta (deg, rad), lambda_max (1/s), class, spread (1/s), energy drift.
+fn render_sweep_table(report: &SweepReport) -> String {
+    let mut s = String::new();
     let _ = writeln!(
         s,
         "  {:>10} {:>10} {:>16} {:>10} {:>14} {:>12}",
@@ -637,25 +657,31 @@ fn run_sweep(args: &ChaosArgs, inputs: &Inputs, spec: &str) -> CliResult {
             row.energy_drift
         );
     }
+    s
+}
+
+/// How many angles are chaotic, where the plot went, the wall time and the work.
+fn render_sweep_summary(report: &SweepReport, plot: Option<&Path>, wall_s: f64) -> String {
     let chaotic = report
         .sweep
         .iter()
         .filter(|r| r.classification == Classification::Chaotic)
         .count();
+    let mut s = String::new();
     let _ = writeln!(
         s,
         "\n{chaotic} of {} angles chaotic; spread = max - min of lambda(t) over the last 20 % of each run.",
         report.sweep.len()
     );
-    if let Some(path) = &args.plot {
+    if let Some(path) = plot {
         let _ = writeln!(s, "lambda_max against theta drawn to {}.", path.display());
     }
     let _ = writeln!(
         s,
         "({:.2} s wall time, {} right-hand-side evaluations)",
-        wall, report.stats.rhs_evaluations
+        wall_s, report.stats.rhs_evaluations
     );
-    print_stdout(&s)
+    s
 }
 
 /// lambda_max against theta in degrees, with the threshold.
