@@ -3,11 +3,12 @@
 //! it printed (Eq. 38), with their relative differences.
 
 use crate::data::{leg, select, DataArgs};
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use crate::output::{json_text, print_stdout};
 use crate::render::{percent, quantity};
 use clap::Args;
-use model_core::analysis::modes::{residual, PaperComparison};
+use model_core::analysis::modes::{residual, NormalMode, PaperComparison};
+use model_core::data::bsp::{individual_report, BspTable, Individual, SAGITTAL_SWING_RADIUS};
 use model_core::data::population::{InertiaConvention, PaperResults};
 use model_core::model::leg::PaperLeg;
 use model_core::study::verdict::modes_reproduced;
@@ -117,150 +118,173 @@ fn compute(args: &ModesArgs) -> CliResult<(Vec<PaperComparison>, Vec<f64>, Vec<[
     Ok((out, gravity, residuals))
 }
 
-/// Runs the command.
+/// Runs the command: compute the modes, then print them as JSON or as a table.
 pub fn run(args: &ModesArgs) -> CliResult {
     let (cmps, gravity, residuals) = compute(args)?;
+    let individual = args.data.individual()?;
     if args.json {
         let populations = cmps
             .iter()
             .zip(&gravity)
             .zip(&residuals)
-            .map(|((c, g), res)| JsonPopulation {
-                name: c.population.clone(),
-                inertia: c.convention.as_str(),
-                gravity_m_s2: *g,
-                modes: [&c.slow, &c.fast]
-                    .iter()
-                    .zip(res)
-                    .map(|(m, r)| JsonMode {
-                        omega_rad_s: m.omega,
-                        period_s: m.period,
-                        half_period_s: m.half_period,
-                        amplitude_ratio: m.shape[1],
-                        residual: *r,
-                    })
-                    .collect(),
-                paper_approximation: omega_r(c.approximation.omega, c.approximation.r),
-                paper_printed: c.printed.as_ref().map(|p| omega_r(p.omega, p.r)),
-                relative_differences: Differences {
-                    approximation_vs_exact: omega_r(
-                        c.approximation_vs_exact.omega,
-                        c.approximation_vs_exact.r,
-                    ),
-                    approximation_vs_printed: c
-                        .approximation_vs_printed
-                        .as_ref()
-                        .map(|d| omega_r(d.omega, d.r)),
-                    exact_vs_printed: c.exact_vs_printed.as_ref().map(|d| omega_r(d.omega, d.r)),
-                },
-                printed_reproduced: c.approximation_vs_printed.as_ref().map(modes_reproduced),
-            })
+            .map(|((c, g), res)| json_population(c, *g, res))
             .collect();
-        let individual = match args.data.individual()? {
-            Some((ind, t)) => {
-                let report = model_core::data::bsp::individual_report(&ind, t)
-                    .map_err(|e| crate::error::CliError::input(e.to_string()))?;
-                Some(JsonIndividual {
-                    height_m: ind.height_m,
-                    mass_kg: ind.mass_kg,
-                    sex: ind.sex.to_string(),
-                    bsp: t.as_str(),
-                    citation: report.citation.clone(),
-                    sagittal_swing_radius: model_core::data::bsp::SAGITTAL_SWING_RADIUS,
-                })
-            }
-            None => None,
-        };
+        let individual = individual
+            .map(|(ind, t)| json_individual(&ind, t))
+            .transpose()?;
         return print_stdout(&json_text(&JsonModes {
             populations,
             individual,
         })?);
     }
     let mut text = table(&cmps, &gravity, args.data.inertia);
-    if let Some((ind, t)) = args.data.individual()? {
-        text.push_str(&format!(
-            "\nindividual: height {} m, mass {} kg, {}, body-segment parameters from {} ({}).\n{}\n",
-            quantity(ind.height_m, 4),
-            quantity(ind.mass_kg, 3),
-            ind.sex,
-            t.as_str(),
-            model_core::data::bsp::individual_report(&ind, t).map_err(|e| crate::error::CliError::input(e.to_string()))?.citation,
-            model_core::data::bsp::SAGITTAL_SWING_RADIUS
-        ));
+    if let Some((ind, t)) = individual {
+        text.push_str(&individual_note(&ind, t)?);
     }
     print_stdout(&text)
 }
 
+/// The JSON of one population: both exact modes with their residuals (`res`, slow then
+/// fast), the paper's approximation and printed values, and the relative differences.
+fn json_population(c: &PaperComparison, gravity: f64, res: &[f64; 2]) -> JsonPopulation {
+    JsonPopulation {
+        name: c.population.clone(),
+        inertia: c.convention.as_str(),
+        gravity_m_s2: gravity,
+        modes: [&c.slow, &c.fast]
+            .iter()
+            .zip(res)
+            .map(|(m, r)| JsonMode {
+                omega_rad_s: m.omega,
+                period_s: m.period,
+                half_period_s: m.half_period,
+                amplitude_ratio: m.shape[1],
+                residual: *r,
+            })
+            .collect(),
+        paper_approximation: omega_r(c.approximation.omega, c.approximation.r),
+        paper_printed: c.printed.as_ref().map(|p| omega_r(p.omega, p.r)),
+        relative_differences: Differences {
+            approximation_vs_exact: omega_r(
+                c.approximation_vs_exact.omega,
+                c.approximation_vs_exact.r,
+            ),
+            approximation_vs_printed: c
+                .approximation_vs_printed
+                .as_ref()
+                .map(|d| omega_r(d.omega, d.r)),
+            exact_vs_printed: c.exact_vs_printed.as_ref().map(|d| omega_r(d.omega, d.r)),
+        },
+        printed_reproduced: c.approximation_vs_printed.as_ref().map(modes_reproduced),
+    }
+}
+
+/// The body-segment table of an individual (cited) and the sagittal swing radius.
+fn json_individual(ind: &Individual, t: BspTable) -> CliResult<JsonIndividual> {
+    Ok(JsonIndividual {
+        height_m: ind.height_m,
+        mass_kg: ind.mass_kg,
+        sex: ind.sex.to_string(),
+        bsp: t.as_str(),
+        citation: bsp_citation(ind, t)?,
+        sagittal_swing_radius: SAGITTAL_SWING_RADIUS,
+    })
+}
+
+/// The lines under the table that say whose leg it is (m, kg) and where its segments come from.
+fn individual_note(ind: &Individual, t: BspTable) -> CliResult<String> {
+    Ok(format!(
+        "\nindividual: height {} m, mass {} kg, {}, body-segment parameters from {} ({}).\n{}\n",
+        quantity(ind.height_m, 4),
+        quantity(ind.mass_kg, 3),
+        ind.sex,
+        t.as_str(),
+        bsp_citation(ind, t)?,
+        SAGITTAL_SWING_RADIUS
+    ))
+}
+
+/// The citation of the body-segment table used for `ind`.
+fn bsp_citation(ind: &Individual, t: BspTable) -> CliResult<String> {
+    individual_report(ind, t)
+        .map(|report| report.citation)
+        .map_err(|e| CliError::input(e.to_string()))
+}
+
 /// The human-readable table.
 pub fn table(cmps: &[PaperComparison], gravity: &[f64], convention: InertiaConvention) -> String {
-    let mut s = String::new();
-    s.push_str(&format!(
+    let mut s = format!(
         "Linearised normal modes of the swing leg (K v = omega^2 M v, Eq. 33-34)\ninertia convention {}: {}\n",
         convention.as_str(),
         convention.formula()
-    ));
+    );
     for (c, g) in cmps.iter().zip(gravity) {
         s.push_str(&format!("\n{}  (g = {} m/s^2)\n", c.population, g));
-        s.push_str("                                 omega [rad/s]  period [s]  half period [s]  r = A2/A1\n");
-        let row = |label: &str, omega: f64, period: f64, half: f64, r: f64| {
-            format!("  {label:<30} {omega:>12.4} {period:>11.4} {half:>16.4} {r:>10.4}\n")
+        s.push_str(&mode_rows(c));
+        s.push_str(&difference_lines(c));
+    }
+    s.push_str("\nThe paper's Eq. 36-37 set A2 = A1 inside the linear equations; the exact modes solve det(K - omega^2 M) = 0.\n");
+    s
+}
+
+/// omega (rad/s), period and half period (s) and r = A2/A1 of the exact modes, the
+/// paper's approximation and the values it printed, under a header line.
+fn mode_rows(c: &PaperComparison) -> String {
+    let row = |label: &str, omega: f64, period: f64, half: f64, r: f64| {
+        format!("  {label:<30} {omega:>12.4} {period:>11.4} {half:>16.4} {r:>10.4}\n")
+    };
+    let mode =
+        |label: &str, m: &NormalMode| row(label, m.omega, m.period, m.half_period, m.shape[1]);
+    let a = &c.approximation;
+    let mut s = String::from(
+        "                                 omega [rad/s]  period [s]  half period [s]  r = A2/A1\n",
+    );
+    s.push_str(&mode("exact, slow mode", &c.slow));
+    s.push_str(&mode("exact, fast mode", &c.fast));
+    s.push_str(&row(
+        "paper's approximation (36-37)",
+        a.omega,
+        a.period,
+        a.half_period,
+        a.r,
+    ));
+    match &c.printed {
+        Some(p) => s.push_str(&format!(
+            "  {:<30} {:>12.3} {:>11} {:>16} {:>10.3}\n",
+            "paper printed (Eq. 38)", p.omega, "", "", p.r
+        )),
+        None => s.push_str("  paper printed (Eq. 38)         none for this population\n"),
+    }
+    s
+}
+
+/// The relative differences (%) approximation vs exact, approximation vs printed (with
+/// the verdict of Eq. 38) and exact vs printed.
+fn difference_lines(c: &PaperComparison) -> String {
+    let d = &c.approximation_vs_exact;
+    let mut s = format!(
+        "  approximation vs exact slow:   omega {}, r {}\n",
+        percent(d.omega),
+        percent(d.r)
+    );
+    if let Some(d) = &c.approximation_vs_printed {
+        let verdict = if modes_reproduced(d) {
+            "reproduced to 0.1 %"
+        } else {
+            "NOT reproduced from Table 1 (see docs/paper-notes.md item 2); nothing is tuned"
         };
-        s.push_str(&row(
-            "exact, slow mode",
-            c.slow.omega,
-            c.slow.period,
-            c.slow.half_period,
-            c.slow.shape[1],
-        ));
-        s.push_str(&row(
-            "exact, fast mode",
-            c.fast.omega,
-            c.fast.period,
-            c.fast.half_period,
-            c.fast.shape[1],
-        ));
-        let a = &c.approximation;
-        s.push_str(&row(
-            "paper's approximation (36-37)",
-            a.omega,
-            a.period,
-            a.half_period,
-            a.r,
-        ));
-        match &c.printed {
-            Some(p) => s.push_str(&format!(
-                "  {:<30} {:>12.3} {:>11} {:>16} {:>10.3}\n",
-                "paper printed (Eq. 38)", p.omega, "", "", p.r
-            )),
-            None => s.push_str("  paper printed (Eq. 38)         none for this population\n"),
-        }
-        let d = &c.approximation_vs_exact;
         s.push_str(&format!(
-            "  approximation vs exact slow:   omega {}, r {}\n",
+            "  approximation vs printed:      omega {}, r {}  -> {verdict}\n",
             percent(d.omega),
             percent(d.r)
         ));
-        if let Some(d) = &c.approximation_vs_printed {
-            let verdict = if modes_reproduced(d) {
-                "reproduced to 0.1 %".to_string()
-            } else {
-                "NOT reproduced from Table 1 (see docs/paper-notes.md item 2); nothing is tuned"
-                    .to_string()
-            };
-            s.push_str(&format!(
-                "  approximation vs printed:      omega {}, r {}  -> {verdict}\n",
-                percent(d.omega),
-                percent(d.r)
-            ));
-        }
-        if let Some(d) = &c.exact_vs_printed {
-            s.push_str(&format!(
-                "  exact slow vs printed:         omega {}, r {}\n",
-                percent(d.omega),
-                percent(d.r)
-            ));
-        }
     }
-    s.push_str("\nThe paper's Eq. 36-37 set A2 = A1 inside the linear equations; the exact modes solve det(K - omega^2 M) = 0.\n");
+    if let Some(d) = &c.exact_vs_printed {
+        s.push_str(&format!(
+            "  exact slow vs printed:         omega {}, r {}\n",
+            percent(d.omega),
+            percent(d.r)
+        ));
+    }
     s
 }
