@@ -71,7 +71,7 @@ fn run_streaming(
     dt: f64,
     w: &mut dyn Write,
     format: TrajectoryFormat,
-) -> CliResult<(Simulation, Option<SampledTrajectory>)> {
+) -> CliResult<Outcome> {
     let options = setup.options.clone().sample_every(dt);
     let keep = format == TrajectoryFormat::Json || args.plot.is_some();
     let mut kept = SampledTrajectory::new(2);
@@ -104,19 +104,36 @@ fn run_streaming(
     Ok((run, keep.then_some(kept)))
 }
 
-/// Runs the command.
+/// The run and, when kept, its samples.
+type Outcome = (Simulation, Option<SampledTrajectory>);
+
+/// Runs the command: validate, simulate into --out, draw --plot, report on stderr.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let format = format_of(args)?;
-    if let Some(plot) = &args.plot {
-        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(CliError::input(format!(
-                "--plot {} must name an .svg file",
-                plot.display()
-            )));
-        }
-    }
+    check_plot_path(args)?;
     // Validate everything before creating any file: a bad argument leaves nothing behind.
     let setup = args.run.setup()?;
+    let dt = sample_interval(args)?;
+    let (run, samples) = simulate_into_out(args, &setup, dt, format)?;
+    if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
+        write_plot(plot, &args.run.population, &run, samples)?;
+    }
+    eprintln!("{}", summary(&run));
+    Ok(())
+}
+
+/// Refuses a --plot that does not name an .svg file.
+fn check_plot_path(args: &SimulateArgs) -> CliResult {
+    match &args.plot {
+        Some(plot) if plot.extension().and_then(|e| e.to_str()) != Some("svg") => Err(
+            CliError::input(format!("--plot {} must name an .svg file", plot.display())),
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// The sampling interval of --sample, s, positive and finite.
+fn sample_interval(args: &SimulateArgs) -> CliResult<f64> {
     let dt =
         units::parse_time(&args.sample).map_err(|e| CliError::input(format!("--sample: {e}")))?;
     if !(dt > 0.0 && dt.is_finite()) {
@@ -125,10 +142,21 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             args.sample
         )));
     }
+    Ok(dt)
+}
+
+/// Runs the simulation inside the writer of --out (stdout for `-`, else a file written
+/// atomically), so the CSV streams while the leg is integrated.
+fn simulate_into_out(
+    args: &SimulateArgs,
+    setup: &RunSetup,
+    dt: f64,
+    format: TrajectoryFormat,
+) -> CliResult<Outcome> {
     // None until the run has happened inside the writer.
-    let mut outcome: Option<CliResult<(Simulation, Option<SampledTrajectory>)>> = None;
+    let mut outcome: Option<CliResult<Outcome>> = None;
     let mut write = |w: &mut dyn Write| -> std::io::Result<()> {
-        let result = run_streaming(args, &setup, dt, w, format);
+        let result = run_streaming(args, setup, dt, w, format);
         let io = match &result {
             Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
             Ok(_) => Ok(()),
@@ -147,33 +175,39 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         write_atomic_with(Path::new(&args.out), &mut write)
     };
     // The run's own error explains more than the I/O error it caused.
-    let (run, samples) = match (outcome, written) {
-        (Some(Err(e)), _) => return Err(e),
-        (_, Err(e)) => return Err(e),
-        (Some(Ok(result)), Ok(())) => result,
-        (None, Ok(())) => return Err(CliError::failure("the simulation did not run")),
-    };
-    if let (Some(plot), Some(s)) = (&args.plot, &samples) {
-        let title = format!(
-            "{}: theta1(0) = {:.4} rad, theta2(0) = {:.4} rad, omega = ({:.3}, {:.3}) rad/s, {}",
-            args.run.population,
-            run.initial_state[0],
-            run.initial_state[1],
-            run.initial_state[2],
-            run.initial_state[3],
-            run.method.name()
-        );
-        let svg = trajectory_figure(
-            &title,
-            &s.t,
-            &s.theta[0],
-            &s.theta[1],
-            &s.omega[0],
-            &s.omega[1],
-        )?;
-        crate::output::write_atomic(plot, svg.as_bytes())?;
+    match (outcome, written) {
+        (Some(Err(e)), _) => Err(e),
+        (_, Err(e)) => Err(e),
+        (Some(Ok(result)), Ok(())) => Ok(result),
+        (None, Ok(())) => Err(CliError::failure("the simulation did not run")),
     }
-    eprintln!(
+}
+
+/// Draws theta(t) and the phase portrait of the samples to `plot`.
+fn write_plot(plot: &Path, population: &str, run: &Simulation, s: &SampledTrajectory) -> CliResult {
+    let title = format!(
+        "{}: theta1(0) = {:.4} rad, theta2(0) = {:.4} rad, omega = ({:.3}, {:.3}) rad/s, {}",
+        population,
+        run.initial_state[0],
+        run.initial_state[1],
+        run.initial_state[2],
+        run.initial_state[3],
+        run.method.name()
+    );
+    let svg = trajectory_figure(
+        &title,
+        &s.t,
+        &s.theta[0],
+        &s.theta[1],
+        &s.omega[0],
+        &s.omega[1],
+    )?;
+    crate::output::write_atomic(plot, svg.as_bytes())
+}
+
+/// The one-line report on stderr: time (s), method, work, energy drift, hyperextension (%).
+fn summary(run: &Simulation) -> String {
+    format!(
         "limb: {} s simulated with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
         run.t_end_s,
         run.method.name(),
@@ -181,6 +215,5 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         run.stats.rhs_evaluations,
         run.energy.max_drift,
         100.0 * run.hyperextension_fraction
-    );
-    Ok(())
+    )
 }
