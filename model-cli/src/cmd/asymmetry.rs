@@ -85,7 +85,36 @@ struct Source {
     json: String,
 }
 
+/// The two model legs of a walk, and the right one's population name.
+struct ModelLegs {
+    left: PaperLeg,
+    right: PaperLeg,
+    right_name: String,
+}
+
+/// A model walk: build both legs, walk them (Section 7.2), and say what was walked.
 fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymmetry, Source)> {
+    let legs = model_legs(args)?;
+    let x0 = crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
+    let options = bilateral_options(args)?;
+    let walk = bilateral_gait(&legs.left, &legs.right, &x0, &options)
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    let describe = |timing: &str| {
+        format!(
+            "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({timing}), right leg starts {:.2} s later",
+            args.left, legs.right_name, args.right_scale, args.data.inertia.as_str(), walk.right_clock_scale, walk.right_delay_s
+        )
+    };
+    let source = Source {
+        text: describe(render::timing(options.timing)),
+        json: describe(&format!("{:?}", options.timing)),
+    };
+    Ok((walk.gait, walk.step_lengths, source))
+}
+
+/// The left leg of --left and the right leg of --right (from --right-data if given) with
+/// its lengths scaled by --right-scale, masses kept.
+fn model_legs(args: &AsymmetryArgs) -> CliResult<ModelLegs> {
     if !(args.right_scale.is_finite() && args.right_scale > 0.0) {
         return Err(CliError::input(format!(
             "--right-scale must be a positive number, got {}",
@@ -104,9 +133,15 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
         .get(&right_name)?
         .chain_parameters(conv)
         .with_lengths_scaled(args.right_scale);
-    let left = PaperLeg::from_chain(&left_chain)?;
-    let right = PaperLeg::from_chain(&right_chain)?;
-    let x0 = crate::cmd::run::parse_state(&args.theta1, &args.theta2, &args.omega1, &args.omega2)?;
+    Ok(ModelLegs {
+        left: PaperLeg::from_chain(&left_chain)?,
+        right: PaperLeg::from_chain(&right_chain)?,
+        right_name,
+    })
+}
+
+/// The walk's duration (--t-end, s, positive) and the right leg's clock (--timing).
+fn bilateral_options(args: &AsymmetryArgs) -> CliResult<BilateralOptions> {
     let t_end =
         units::parse_time(&args.t_end).map_err(|e| CliError::input(format!("--t-end: {e}")))?;
     if !(t_end > 0.0) {
@@ -115,7 +150,7 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
             args.t_end
         )));
     }
-    let options = BilateralOptions {
+    Ok(BilateralOptions {
         t_end,
         timing: match args.timing {
             TimingName::SameFrequency => Timing::SameFrequency,
@@ -123,20 +158,7 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
         },
         simulation: SimulationOptions::default(),
         ..BilateralOptions::default()
-    };
-    let walk = bilateral_gait(&left, &right, &x0, &options)
-        .map_err(|e| CliError::failure(e.to_string()))?;
-    let describe = |timing: &str| {
-        format!(
-            "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({timing}), right leg starts {:.2} s later",
-            args.left, right_name, args.right_scale, conv.as_str(), walk.right_clock_scale, walk.right_delay_s
-        )
-    };
-    let source = Source {
-        text: describe(render::timing(options.timing)),
-        json: describe(&format!("{:?}", options.timing)),
-    };
-    Ok((walk.gait, walk.step_lengths, source))
+    })
 }
 
 fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(MeasuredGait, String)> {
