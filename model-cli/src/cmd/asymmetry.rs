@@ -248,22 +248,9 @@ fn report_text(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymm
     s
 }
 
-/// Runs the command.
+/// Runs the command: the gait (measured or walked), its analysis, the report.
 pub fn run(args: &AsymmetryArgs) -> CliResult {
-    let (gait, steps, source) = match &args.measured {
-        Some(path) => {
-            let (g, src) = measured(path, &args.heel_strikes)?;
-            let source = Source {
-                text: src.clone(),
-                json: src,
-            };
-            (g, None, source)
-        }
-        None => {
-            let (g, st, src) = model_walk(args)?;
-            (g, Some(st), src)
-        }
-    };
+    let (gait, steps, source) = gait_of(args)?;
     let options = AsymmetryOptions {
         harmonics: args.harmonics,
         ..AsymmetryOptions::default()
@@ -271,15 +258,42 @@ pub fn run(args: &AsymmetryArgs) -> CliResult {
     let report = analyse(&gait, &options)
         .map_err(|e| CliError::failure(format!("the asymmetry analysis failed: {e}")))?;
     if args.json {
-        let mut v = serde_json::to_value(&report).map_err(|e| CliError::failure(e.to_string()))?;
-        v["step_length_m"] = match &steps {
-            Some(st) => {
-                serde_json::json!({"left": st.left_m, "right": st.right_m, "symmetry_index": st.symmetry_index})
-            }
-            None => serde_json::json!({"left": null, "right": null}),
-        };
-        v["source"] = serde_json::Value::String(source.json);
-        return print_stdout(&json_text(&v)?);
+        return print_stdout(&report_json(&report, steps.as_ref(), source.json)?);
     }
     print_stdout(&report_text(&source.text, &report, steps.as_ref()))
+}
+
+/// The gait of --measured, or else of a model walk with its step lengths.
+fn gait_of(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, Option<StepLengthAsymmetry>, Source)> {
+    match &args.measured {
+        Some(path) => {
+            let (g, src) = measured(path, &args.heel_strikes)?;
+            let source = Source {
+                text: src.clone(),
+                json: src,
+            };
+            Ok((g, None, source))
+        }
+        None => {
+            let (g, st, src) = model_walk(args)?;
+            Ok((g, Some(st), src))
+        }
+    }
+}
+
+/// The report's JSON with `step_length_m` (m; nulls for a measured gait) and `source`.
+fn report_json(
+    report: &AsymmetryReport,
+    steps: Option<&StepLengthAsymmetry>,
+    source: String,
+) -> CliResult<String> {
+    let mut v = serde_json::to_value(report).map_err(|e| CliError::failure(e.to_string()))?;
+    v["step_length_m"] = match steps {
+        Some(st) => {
+            serde_json::json!({"left": st.left_m, "right": st.right_m, "symmetry_index": st.symmetry_index})
+        }
+        None => serde_json::json!({"left": null, "right": null}),
+    };
+    v["source"] = serde_json::Value::String(source);
+    json_text(&v)
 }
