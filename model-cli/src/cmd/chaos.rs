@@ -115,12 +115,26 @@ struct Inputs {
     label: String,
 }
 
+/// Validates the arguments of either mode, the cheap checks before the long computation.
 fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
     if args.run.knee != KneeName::Ignore {
         return Err(CliError::input(
             "`limb chaos` analyses the free double pendulum (--knee ignore): with a knee stop the flow is not smooth, and the variational equations of its Jacobian do not give its exponent",
         ));
     }
+    check_svg_paths(args)?;
+    let setup = args.run.setup()?;
+    let tau = renormalisation_interval(args, setup.t_end)?;
+    Ok(Inputs {
+        method: setup.options.method,
+        setup,
+        tau,
+        label: leg_label(args),
+    })
+}
+
+/// Refuses a --plot or --poincare that is not an .svg file in an existing directory.
+fn check_svg_paths(args: &ChaosArgs) -> CliResult {
     for (flag, path) in [("--plot", &args.plot), ("--poincare", &args.poincare)] {
         if let Some(p) = path {
             if !is_svg(p) {
@@ -143,7 +157,11 @@ fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
             }
         }
     }
-    let setup = args.run.setup()?;
+    Ok(())
+}
+
+/// --tau in s: positive, finite and at most `t_end` (s).
+fn renormalisation_interval(args: &ChaosArgs, t_end: f64) -> CliResult<f64> {
     let tau = units::parse_time(&args.tau).map_err(|e| CliError::input(format!("--tau: {e}")))?;
     if !(tau > 0.0 && tau.is_finite()) {
         return Err(CliError::input(format!(
@@ -151,26 +169,25 @@ fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
             args.tau
         )));
     }
-    if tau > setup.t_end {
+    if tau > t_end {
         return Err(CliError::input(format!(
             "--tau {} is longer than --t-end {}: the tangent vectors must be renormalised at least once before the end",
             args.tau, args.run.t_end
         )));
     }
-    let label = match (
+    Ok(tau)
+}
+
+/// The leg in words: the individual (height, mass, sex, table) if given, else the population.
+fn leg_label(args: &ChaosArgs) -> String {
+    match (
         &args.run.data.height,
         &args.run.data.mass,
         &args.run.data.sex,
     ) {
         (Some(h), Some(m), Some(s)) => format!("individual {h} {m} {s} ({})", args.run.data.bsp),
         _ => args.run.population.clone(),
-    };
-    Ok(Inputs {
-        method: setup.options.method,
-        setup,
-        tau,
-        label,
-    })
+    }
 }
 
 fn chaos_error(context: &str, e: ChaosError) -> CliError {
