@@ -15,6 +15,7 @@
 //! flexion theta1 - theta2 in [0, 70] deg (never hyperextended at the start), angular
 //! velocities within +-5 rad/s; theta2's own box [-90, 30] deg is the one those imply.
 
+use crate::data::units;
 use crate::gait::sensitivity::{
     gait_sensitivities, GaitDefinitions, SensitivityError, SensitivitySettings,
 };
@@ -372,7 +373,7 @@ fn evaluate_exact<D: Dynamics>(
     integrations.fetch_add(1, Ordering::Relaxed);
     let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
         .map_err(GaitFailure::Sensitivity)?;
-    let cadence_target = target.cadence_steps_per_min / 60.0;
+    let cadence_target = target.cadence_steps_per_min / units::S_PER_MIN;
     let r = DVector::from_vec(vec![
         (s.step_length_m.value - target.step_length_m) / target.step_length_m,
         (s.cadence_steps_per_s.value - cadence_target) / cadence_target,
