@@ -41,6 +41,7 @@ pub use model_macros::limb_model;
 /// public API, and free to change with the macro (serde's `__private` in the same role).
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::__impl_kneed_walking as impl_kneed_walking;
     pub use crate::model::chain::{
         check_chain, check_joints, ChainParameters, JointParameters, ParameterError,
     };
@@ -48,5 +49,6 @@ pub mod __private {
     pub use crate::model::dynamics::{Dynamics, Linearisation};
     pub use crate::model::equations::{Equation, EquationSet};
     pub use crate::numeric::linalg::Cholesky;
+    pub use crate::walk::kneed::{KneedConstants, KneedEquations};
     pub use crate::walk::section::StraightWalker;
 }

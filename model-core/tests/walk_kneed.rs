@@ -8,7 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use model_core::walk::builtin::{kneed, paper, KNEED_PUBLISHED_SLOPE, KNEED_PUBLISHED_START};
-use model_core::walk::{find_gaits, Gait, GaitSearch, KneedRuntimeWalker, Walking};
+use model_core::walk::{find_gaits, Gait, GaitSearch, KneedEquations, KneedRuntimeWalker, Walking};
 use model_symbolic::calculus::evaluate;
 
 /// The stable gait of `w`, with its stride's intermediate states.

@@ -109,7 +109,12 @@ impl StandIn {
 /// The errors, then the stand-in.
 pub fn expand(stand_in: &StandIn, errors: syn::Error) -> TokenStream {
     if stand_in.walker {
-        return crate::emit::walker::stand_in_of(
+        let stand_in_of = if stand_in.segments.len() == 2 {
+            crate::emit::kneed_walker::stand_in_of
+        } else {
+            crate::emit::walker::stand_in_of
+        };
+        return stand_in_of(
             &stand_in.attrs,
             &stand_in.vis,
             &stand_in.name,

@@ -144,4 +144,45 @@ mod tests {
         assert!(text.contains("StraightWalker"), "{text}");
         assert!(text.contains("structW"), "{text}");
     }
+
+    const KNEED: &str = "pub walker K { gravity: 9.81; hip_mass: m_hip = 0.5; segment thigh { length: 0.5, mass: 0.5, com: 0.325, inertia_cm: 0.0 } segment shank { length: 0.5, mass: 0.05, com: 0.125, inertia_cm: 0.0 } }";
+
+    #[test]
+    fn a_kneed_walker_expands_to_its_equations_and_the_walking_interface() {
+        let out = expand(KNEED.parse().unwrap());
+        let text = out.to_string().replace(' ', "");
+        assert!(!text.contains("compile_error"), "{text}");
+        let file: syn::File = syn::parse2(out).expect("items");
+        let traits: Vec<String> = file
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                syn::Item::Impl(i) => i.trait_.as_ref().map(|(_, p, _)| {
+                    let p = quote!(#p).to_string().replace(' ', "");
+                    p.rsplit("::").next().unwrap().to_string()
+                }),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(traits, ["Default", "KneedEquations"]);
+        assert!(text.contains("impl_kneed_walking!(K)"), "{text}");
+        for f in model_symbolic::kneed_functions::KneedFunction::ALL {
+            assert!(text.contains(&format!("fn{}(", f.name())), "{}", f.name());
+        }
+        assert_eq!(
+            text.matches("model_core::").count(),
+            text.matches("::model_core::__private::").count()
+        );
+    }
+
+    #[test]
+    fn an_unparsable_kneed_walker_gets_a_kneed_stand_in() {
+        let out = expand(quote! {
+            pub walker W { gravity: g; segment thigh { length } segment shank { length } }
+        });
+        let text = out.to_string().replace(' ', "");
+        assert!(text.contains("compile_error"), "{text}");
+        assert!(text.contains("KneedEquations"), "{text}");
+        assert!(!text.contains("StraightWalker"), "{text}");
+    }
 }

@@ -48,7 +48,7 @@ use crate::calculus::{diff, substitute};
 use crate::expr::{Expr, Symbol, SymbolKind};
 use crate::mechanics::{InertiaReference, SegmentSpec};
 use crate::simplify::combine_trig;
-use crate::walker::{heel_strike, matmul, rate, solve2, transpose, Symbols};
+use crate::walker::{heel_strike, matmul, rate, solve2, strike_system, transpose, Symbols};
 use crate::walker::{WalkerError, WalkerSpec};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -83,6 +83,16 @@ pub struct KneedImpact {
     /// Pi(q-) with the impulses P = Pi w- (`[i][j]`; see the fields of [`KneedWalker`]
     /// for the rows).
     pub impulse_map: Vec<Vec<Expr>>,
+    /// The linear system behind the velocity map: A(q-) v = B(q-) w-, A (2 x 2,
+    /// symmetric positive definite) the mass matrix on the rates the impact leaves free,
+    /// B (2 x n) their momenta before it; K = E A^-1 B. Solved numerically at run time,
+    /// it is far smaller code than K's symbolic entries (divisions by det A and their
+    /// derivatives).
+    pub system_matrix: Vec<Vec<Expr>>,
+    /// B of [`Self::system_matrix`].
+    pub system_rhs: Vec<Vec<Expr>>,
+    /// E as indices: w+_i = v[rates_after[i]].
+    pub rates_after: Vec<usize>,
 }
 
 /// Everything derived from a [`WalkerSpec`] with two-segment legs.
@@ -358,6 +368,7 @@ pub fn derive_kneed_walker(spec: &WalkerSpec) -> Result<KneedWalker, WalkerError
         .map(|p| ls.full_q.iter().map(|q| diff(p, q)).collect())
         .collect();
     let straight = heel_strike(&m_locked, &contact_jacobian, &ls);
+    let system = strike_system(&m_locked, &contact_jacobian);
     // New swing leg: thigh and shank at the old stance leg's angle and rate.
     let g = &straight.velocity_map;
     let heel_strike = KneedImpact {
@@ -368,6 +379,11 @@ pub fn derive_kneed_walker(spec: &WalkerSpec) -> Result<KneedWalker, WalkerError
         ],
         velocity_map: vec![g[0].clone(), g[1].clone(), g[1].clone()],
         impulse_map: straight.impulse_map,
+        // Before the exchange v = (old stance, old swing); after it the old swing leg
+        // stands and the old stance leg swings as thigh and shank together.
+        system_matrix: system.a,
+        system_rhs: system.b,
+        rates_after: vec![1, 0, 0],
     };
     let strike_height = combine_trig(&substitute(&locked_foot[1], &pin));
 
@@ -408,6 +424,9 @@ fn knee_lock(m_full: &[Vec<Expr>], s: &Symbols) -> KneedImpact {
         coordinates_after: vec![Expr::sym(s.q[0].clone()), Expr::sym(s.q[1].clone())],
         velocity_map,
         impulse_map: matmul(&rows, &jump),
+        system_matrix: a,
+        system_rhs: b,
+        rates_after: vec![0, 1],
     }
 }
 

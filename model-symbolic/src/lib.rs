@@ -12,7 +12,8 @@
 //! declaration. [`walker`] derives a planar passive walker (a stance leg pinned at the
 //! ground, a swing leg, a slope) and its heel strike, a plastic impact that exchanges
 //! the legs; [`kneed`] the walker with knees (thigh and shank, the knee lock as a second
-//! impact); [`walker_print`] prints a walker (`limb equations` for a walker).
+//! impact), and [`kneed_functions`] the numeric functions its stride runs on, shared by
+//! the run-time walker and the macro; [`walker_print`] prints a walker (`limb equations` for a walker).
 
 pub mod calculus;
 pub mod compile;
@@ -21,6 +22,7 @@ pub mod equations;
 pub mod expr;
 pub mod interpret;
 pub mod kneed;
+pub mod kneed_functions;
 pub mod lower;
 pub mod machine;
 pub mod macro_source;

@@ -401,9 +401,19 @@ pub(crate) fn transpose(a: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
         .collect()
 }
 
-/// The heel strike (see the module docs): v = (T^T M T)^-1 T^T M T0 omega-, then the
-/// exchange of legs; the impulse from the first two rows of M (w+ - w-).
-pub(crate) fn heel_strike(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>], s: &Symbols) -> HeelStrike {
+/// The heel strike's linear system before the exchange of legs: with the contact
+/// Jacobian J_c = [I, B_c] of the swing foot, T = [-B_c; I] spans the rates that keep it
+/// on the ground and T0 = [0; I] embeds the pinned rates; the post-strike rates v solve
+/// A v = B omega- with A = T^T M T and B = T^T M T0 (both 2 x 2).
+pub(crate) struct StrikeSystem {
+    pub t: Vec<Vec<Expr>>,
+    pub t0: Vec<Vec<Expr>>,
+    pub a: Vec<Vec<Expr>>,
+    pub b: Vec<Vec<Expr>>,
+}
+
+/// See [`StrikeSystem`].
+pub(crate) fn strike_system(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>]) -> StrikeSystem {
     // T = [-B; I], T0 = [0; I] (4 x 2).
     let t: Vec<Vec<Expr>> = (0..4)
         .map(|r| {
@@ -432,6 +442,13 @@ pub(crate) fn heel_strike(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>], s: &Symbols) 
     let tt = transpose(&t);
     let a = matmul(&tt, &matmul(m_full, &t));
     let b = matmul(&tt, &matmul(m_full, &t0));
+    StrikeSystem { t, t0, a, b }
+}
+
+/// The heel strike (see the module docs): v = (T^T M T)^-1 T^T M T0 omega-, then the
+/// exchange of legs; the impulse from the first two rows of M (w+ - w-).
+pub(crate) fn heel_strike(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>], s: &Symbols) -> HeelStrike {
+    let StrikeSystem { t, t0, a, b } = strike_system(m_full, j_c);
     // (A^-1 B) column by column.
     let cols: Vec<Vec<Expr>> = (0..2)
         .map(|c| solve2(&a, &[b[0][c].clone(), b[1][c].clone()]))

@@ -3,7 +3,7 @@
 use model_symbolic::walker::{LegSpec, WalkerSpec};
 use model_symbolic::{Expr, InertiaReference, SegmentSpec};
 
-use super::kneed::KneedRuntimeWalker;
+use super::kneed_runtime::KneedRuntimeWalker;
 use super::runtime::{RuntimeWalker, RuntimeWalkerError};
 use super::section::Walking;
 

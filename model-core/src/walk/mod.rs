@@ -13,11 +13,14 @@
 //!   [`crate::integrate::variational`] run on it;
 //! - [`builtin`]: the shipped walkers `simplest` (Garcia et al. 1998), `compass`
 //!   (Goswami et al. 1998), `kneed` (Hsu Chen 2007) and `paper` (the paper's leg);
-//! - [`generated`]: [`generated::CompassWalker`], the compass gait declared with
-//!   `limb_model!` and derived at compile time;
-//! - [`kneed`]: [`KneedRuntimeWalker`], a walker with knees (thigh and shank, the knee
-//!   lock as an impact inside the stride), compiled to register machines, with its
-//!   stride map (the full saltation matrix at the knee lock);
+//! - [`generated`]: [`generated::CompassWalker`] and [`generated::KneedWalker`], the
+//!   compass gait and Hsu Chen's kneed walker declared with `limb_model!` and derived
+//!   at compile time;
+//! - [`kneed`]: [`KneedEquations`], a walker with knees (thigh and shank, the knee
+//!   lock as an impact inside the stride), and its stride map (the full saltation
+//!   matrix at the knee lock), which generated and run-time kneed walkers share;
+//! - [`kneed_runtime`]: [`KneedRuntimeWalker`], a kneed walker compiled to register
+//!   machines;
 //! - [`stride`]: the stride map and its Jacobian (variational equations, saltation,
 //!   the strike's Jacobian);
 //! - [`sweep`]: the gait followed along the slope (bifurcation diagram, period
@@ -32,6 +35,7 @@ pub mod builtin;
 pub mod fixed_point;
 pub mod generated;
 pub mod kneed;
+pub mod kneed_runtime;
 pub mod runtime;
 pub mod section;
 pub mod stride;
@@ -39,7 +43,8 @@ pub mod sweep;
 
 pub use builtin::{builtin_walker, BoxedWalker, BUILTIN_NAMES};
 pub use fixed_point::{find_gaits, Gait, GaitSearch};
-pub use kneed::{KneedRuntimeWalker, KneedStride};
+pub use kneed::{KneedConstants, KneedEquations, KneedStride};
+pub use kneed_runtime::KneedRuntimeWalker;
 pub use runtime::RuntimeWalker;
 pub use section::{SectionStep, StraightWalker, Walking};
 pub use stride::{stride, stride_with, Stride, StrideError};

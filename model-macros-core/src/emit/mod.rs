@@ -2,12 +2,14 @@
 //! `model-symbolic`, in named steps: the model struct and its inherent impl (here), the
 //! parameter struct and `from_chain` ([`params`]), the equations listing
 //! ([`equations`]), the right-hand side and the `Dynamics` impl ([`dynamics`]), each from
-//! the statements of [`code`]; a walker's whole expansion is [`walker`]'s. Everything
+//! the statements of [`code`]; a walker's whole expansion is [`walker`]'s (with a knee,
+//! [`kneed_walker`]'s). Everything
 //! generated names the runtime only through `::model_core::__private`.
 
 pub mod code;
 pub mod dynamics;
 pub mod equations;
+pub mod kneed_walker;
 pub mod params;
 pub mod walker;
 

@@ -4,10 +4,8 @@
 //! struct, `Dynamics` (the swing between strikes, stance foot pinned) and
 //! `StraightWalker` (the heel strike's velocity map G and its derivative), so that the
 //! walker walks through `model_core::walk`'s `Walking`, as a walker derived at run time
-//! does. Everything generated names the runtime only through `::model_core::__private`.
-//!
-//! A leg of two segments (a knee) is validated and then refused: the kneed walker is
-//! derived at run time only for now.
+//! does. A leg of two segments (a knee) is [`super::kneed_walker`]'s. Everything
+//! generated names the runtime only through `::model_core::__private`.
 
 use super::code::{body, prelude_with};
 use super::params::describe_all;
@@ -16,36 +14,27 @@ use crate::validate::ValidatedWalker;
 use model_symbolic::calculus::{diff, substitute};
 use model_symbolic::declaration::SLOPE_PARAMETER;
 use model_symbolic::lower::Lowering;
-use model_symbolic::program::Function;
+use model_symbolic::program::{Function, Op};
 use model_symbolic::walker::{derive_walker, Walker};
 use model_symbolic::{Expr, Symbol};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::HashMap;
 
-/// The expansion of a valid walker declaration, or the refusal of a kneed one.
+/// The expansion of a valid walker declaration.
 pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> TokenStream {
-    if let Some(shank) = v.segment_names.get(1) {
-        let error = syn::Error::new(
-            shank.span(),
-            format!(
-                "walker `{}` has a knee (segments `{}` and `{shank}`): a kneed walker is derived at run time only for now; declare it in a model file (`[walker]` with two `[[walker.segment]]` tables) and run it with `limb walk --model FILE`, or give the leg one segment",
-                decl.name, v.segment_names[0]
-            ),
-        );
-        return stand_in(
-            decl,
-            &v.params
-                .iter()
-                .map(|(id, _)| id.clone())
-                .collect::<Vec<_>>(),
-            error,
-        );
+    let ids: Vec<_> = v.params.iter().map(|(id, _)| id.clone()).collect();
+    if v.segment_names.len() == 2 {
+        return match super::kneed_walker::expand(v, decl) {
+            Ok(tokens) => tokens,
+            Err(error) => {
+                super::kneed_walker::stand_in_of(&decl.attrs, &decl.vis, &decl.name, &ids, error)
+            }
+        };
     }
     let walker = match derive_walker(&v.spec) {
         Ok(w) => w,
         Err(e) => {
-            let ids: Vec<_> = v.params.iter().map(|(id, _)| id.clone()).collect();
             return stand_in(decl, &ids, syn::Error::new(decl.name.span(), e.to_string()));
         }
     };
@@ -153,20 +142,21 @@ impl WalkerPrograms {
 }
 
 /// The statements of a function and its outputs as one array expression.
-fn array(f: &Function) -> (TokenStream, TokenStream) {
+pub(super) fn array(f: &Function) -> (TokenStream, TokenStream) {
     let (stmts, out) = body(f);
     (stmts, quote!([#(#out),*]))
 }
 
-fn emit(v: &ValidatedWalker, decl: &ModelDecl, p: &WalkerPrograms) -> TokenStream {
+/// What every generated walker has: the struct (parameters, slope, the prelude's
+/// constants `consts`), its parameter struct with `Default` when every parameter has a
+/// value, `new`, `at_slope`, `params`, `SEGMENTS` and `DIMENSIONLESS`.
+pub fn header(v: &ValidatedWalker, decl: &ModelDecl, prelude_ops: &[Op]) -> TokenStream {
     let ModelDecl {
         attrs, vis, name, ..
     } = decl;
-    let rt = quote!(::model_core::__private);
     let params_name = format_ident!("{}Params", name);
-    let name_str = name.to_string();
-    let n_prelude = p.prelude.len().max(1);
-    let prelude = prelude_with(&p.prelude, &|param: &str| {
+    let n_prelude = prelude_ops.len().max(1);
+    let prelude = prelude_with(prelude_ops, &|param: &str| {
         if param == SLOPE_PARAMETER {
             quote!(slope)
         } else {
@@ -216,21 +206,6 @@ fn emit(v: &ValidatedWalker, decl: &ModelDecl, p: &WalkerPrograms) -> TokenStrea
         None => (TokenStream::new(), TokenStream::new()),
     };
 
-    let (acc_stmts, acc_out) = array(&p.accelerations);
-    let (jac_stmts, jac_out) = array(&p.acceleration_jacobian);
-    let (m_stmts, m_out) = array(&p.mass_matrix);
-    let (f_stmts, f_out) = array(&p.forces);
-    let (k_stmts, k_out) = array(&p.kinetic);
-    let (v_stmts, v_out) = array(&p.potential);
-    let (g_stmts, g_out) = array(&p.velocity_map);
-    let (dg_stmts, dg_out) = array(&p.velocity_map_derivative);
-    let (_, lin_out) = array(&p.linearisation);
-    let (_, const_out) = array(&p.constants);
-    let setup = quote! {
-        let c = &self.consts;
-        let _ = c;
-    };
-
     quote! {
         #(#attrs)*
         #[derive(Clone, Debug)]
@@ -271,7 +246,36 @@ fn emit(v: &ValidatedWalker, decl: &ModelDecl, p: &WalkerPrograms) -> TokenStrea
             pub fn params(&self) -> &#params_name {
                 &self.params
             }
+        }
+    }
+}
 
+fn emit(v: &ValidatedWalker, decl: &ModelDecl, p: &WalkerPrograms) -> TokenStream {
+    let name = &decl.name;
+    let rt = quote!(::model_core::__private);
+    let name_str = name.to_string();
+    let dimensionless = v.dimensionless;
+    let header = header(v, decl, &p.prelude);
+
+    let (acc_stmts, acc_out) = array(&p.accelerations);
+    let (jac_stmts, jac_out) = array(&p.acceleration_jacobian);
+    let (m_stmts, m_out) = array(&p.mass_matrix);
+    let (f_stmts, f_out) = array(&p.forces);
+    let (k_stmts, k_out) = array(&p.kinetic);
+    let (v_stmts, v_out) = array(&p.potential);
+    let (g_stmts, g_out) = array(&p.velocity_map);
+    let (dg_stmts, dg_out) = array(&p.velocity_map_derivative);
+    let (_, lin_out) = array(&p.linearisation);
+    let (_, const_out) = array(&p.constants);
+    let setup = quote! {
+        let c = &self.consts;
+        let _ = c;
+    };
+
+    quote! {
+        #header
+
+        impl #name {
             /// (leg length (m), g (m/s^2), total mass (kg)).
             fn constants(&self) -> [f64; 3] {
                 #setup
