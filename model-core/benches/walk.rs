@@ -11,8 +11,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use model_core::walk::builtin::{
     compass, kneed, simplest_with_foot_ratio, KNEED_PUBLISHED_SLOPE, SIMPLEST_FOOT_MASS_RATIO,
 };
-use model_core::walk::generated::KneedWalker;
 use model_core::walk::fixed_point::newton;
+use model_core::walk::generated::KneedWalker;
 use model_core::walk::{find_gaits, sweep, BoxedWalker, GaitSearch, SweepOptions, Walking};
 
 fn walkers(c: &mut Criterion) {

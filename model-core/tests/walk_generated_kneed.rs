@@ -106,7 +106,10 @@ fn the_generated_kneed_walker_has_the_run_time_equations() {
     let generated = KneedWalker::at_slope(gamma);
     same_equations(&generated, &kneed(gamma).unwrap(), 1);
     assert_eq!(KneedWalker::SEGMENTS, ["thigh", "shank"]);
-    assert_eq!(KneedWalker::DIMENSIONLESS, generated.constants().dimensionless);
+    assert_eq!(
+        KneedWalker::DIMENSIONLESS,
+        generated.constants().dimensionless
+    );
     assert!(!Walking::dimensionless(&generated));
     assert_eq!(Walking::name(&generated), "KneedWalker");
     // Hip, two thighs, two shanks, no feet (kg).
