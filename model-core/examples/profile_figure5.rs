@@ -1,0 +1,76 @@
+//! A loop of Figure 5 runs for a sampling profiler: the Bulgarian leg (paper inertia)
+//! from theta1 = theta2 = 25 deg, omega1 = omega2 = 0.1 rad/s over 20 s with DOP853 at
+//! rtol = atol = 1e-10, bare (`bare`, the default) or as a full simulation with events
+//! and energy checks (`simulate`), RUNS times (default 3000).
+//!
+//! ```text
+//! CARGO_PROFILE_RELEASE_DEBUG=true cargo build --release -p model-core --example profile_figure5
+//! perf record -g target/release/examples/profile_figure5 simulate
+//! perf report --no-children
+//! ```
+//!
+//! Measured this way (2026-12-23): bare, sin and sincos of the right-hand side take 59 %
+//! of the time and the rest of the right-hand side 16 %, the stages and error norm 16 %,
+//! ln and exp of the controller 4 %; the simulation adds dense output for event
+//! location (7 %), the event detector (5 %) and its root finding (3 %).
+
+use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::integrate::{integrate, Method, Options};
+use model_core::model::leg::PaperLeg;
+use model_core::simulate::{simulate, SimulationOptions};
+use model_core::FirstOrder;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mode = args.next().unwrap_or_else(|| "bare".into());
+    let runs: usize = match args.next().map(|a| a.parse()) {
+        None => 3000,
+        Some(Ok(n)) => n,
+        Some(Err(e)) => {
+            eprintln!("RUNS must be a whole number: {e}");
+            std::process::exit(2);
+        }
+    };
+    let table = PopulationTable::embedded().expect("embedded Table 1");
+    let chain = table
+        .get("bulgarian")
+        .expect("Table 1 has the Bulgarian population")
+        .chain_parameters(InertiaConvention::Paper);
+    let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
+    let angle = 5.0 * std::f64::consts::PI / 36.0;
+    let x0 = [angle, angle, 0.1, 0.1];
+    let method = Method::Dop853 {
+        rtol: 1e-10,
+        atol: 1e-10,
+    };
+    let mut checksum = 0.0;
+    match mode.as_str() {
+        "bare" => {
+            for _ in 0..runs {
+                let r = integrate(
+                    &FirstOrder(&leg),
+                    method,
+                    0.0,
+                    &x0,
+                    20.0,
+                    &Options::default(),
+                    (),
+                )
+                .expect("Figure 5 integrates");
+                checksum += r.x[0];
+            }
+        }
+        "simulate" => {
+            let options = SimulationOptions::default().with_method(method);
+            for _ in 0..runs {
+                let r = simulate(&leg, &x0, 20.0, &options).expect("Figure 5 simulates");
+                checksum += r.turning_points.len() as f64;
+            }
+        }
+        other => {
+            eprintln!("mode must be `bare` or `simulate`, got `{other}`");
+            std::process::exit(2);
+        }
+    }
+    println!("{checksum}");
+}
