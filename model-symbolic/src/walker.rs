@@ -42,7 +42,7 @@
 //!
 //! A leg of two segments (thigh and shank, a knee that locks) is derived by
 //! [`crate::kneed::derive_kneed_walker`]; [`derive_walker`] refuses it with
-//! [`WalkerError::KneeNotYetDerived`], which points there.
+//! [`WalkerError::LegHasAKnee`], which points there.
 
 use crate::calculus::{diff, substitute};
 use crate::expr::{Expr, Symbol, SymbolKind};
@@ -85,7 +85,7 @@ pub enum WalkerError {
     NoSegments(String),
     /// A straight-legged derivation ([`derive_walker`]) given legs with a knee.
     #[error("walker `{name}`: legs of {segments} segments have a knee, which `derive_walker` (straight legs, one segment) does not derive; two segments (thigh, shank) are derived by `kneed::derive_kneed_walker`")]
-    KneeNotYetDerived {
+    LegHasAKnee {
         /// The walker.
         name: String,
         /// The number of segments declared.
@@ -226,7 +226,7 @@ pub fn derive_walker(spec: &WalkerSpec) -> Result<Walker, WalkerError> {
         [] => return Err(WalkerError::NoSegments(spec.name.clone())),
         [one] => one,
         more => {
-            return Err(WalkerError::KneeNotYetDerived {
+            return Err(WalkerError::LegHasAKnee {
                 name: spec.name.clone(),
                 segments: more.len(),
             })
@@ -917,7 +917,7 @@ mod tests {
         spec.leg.segments = vec![seg.clone(), seg];
         assert!(matches!(
             derive_walker(&spec),
-            Err(WalkerError::KneeNotYetDerived { segments: 2, .. })
+            Err(WalkerError::LegHasAKnee { segments: 2, .. })
         ));
     }
 }

@@ -169,8 +169,12 @@ pub fn paper(slope: f64) -> Result<KneedRuntimeWalker, RuntimeWalkerError> {
 /// `gamma` for printing the equations).
 pub fn paper_walker_spec(slope: Expr) -> WalkerSpec {
     use crate::data::population::{InertiaConvention, PopulationTable};
-    let table = PopulationTable::embedded()
-        .expect("the embedded Table 1 parses (fixtures/populations.toml, checked by its tests)");
+    // Parsed once: a sweep builds the walker at every slope.
+    static TABLE: std::sync::OnceLock<PopulationTable> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        PopulationTable::embedded()
+            .expect("the embedded Table 1 parses (fixtures/populations.toml, checked by its tests)")
+    });
     let population = table
         .get(PAPER_POPULATION)
         .expect("Table 1 has the Bulgarian males");
