@@ -11,7 +11,7 @@
 //!
 //! Measured this way (2026-12-23): bare, sin and sincos of the right-hand side take 59 %
 //! of the time and the rest of the right-hand side 16 %, the stages and error norm 16 %,
-//! ln and exp of the controller 4 %; the simulation adds dense output for event
+//! the controller 4 % (its factor then as ln and exp; two powf now); the simulation adds dense output for event
 //! location (7 %), the event detector (5 %) and its root finding (3 %).
 
 use model_core::data::population::{InertiaConvention, PopulationTable};

@@ -11,7 +11,8 @@
 //!
 //! A walker (`pub walker Name { gravity: ..; hip_mass: ..; foot_mass: ..; segment leg
 //! { .. } }`) takes the same path through its own rules
-//! ([`validate::validate_walker`]) and emission ([`emit::walker`]).
+//! ([`validate::validate_walker`]) and emission ([`emit::walker`], and
+//! [`emit::kneed_walker`] for a leg of thigh and shank).
 //!
 //! Generated code names the runtime only through `::model_core::__private`.
 

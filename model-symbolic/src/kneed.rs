@@ -48,7 +48,7 @@ use crate::calculus::{diff, substitute};
 use crate::expr::{Expr, Symbol, SymbolKind};
 use crate::mechanics::{InertiaReference, SegmentSpec};
 use crate::simplify::combine_trig;
-use crate::walker::{heel_strike, matmul, rate, solve2, strike_system, transpose, Symbols};
+use crate::walker::{heel_strike_of, matmul, rate, solve2, strike_system, transpose, Symbols};
 use crate::walker::{WalkerError, WalkerSpec};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -367,8 +367,8 @@ pub fn derive_kneed_walker(spec: &WalkerSpec) -> Result<KneedWalker, WalkerError
         .iter()
         .map(|p| ls.full_q.iter().map(|q| diff(p, q)).collect())
         .collect();
-    let straight = heel_strike(&m_locked, &contact_jacobian, &ls);
     let system = strike_system(&m_locked, &contact_jacobian);
+    let straight = heel_strike_of(&system, &m_locked, &ls);
     // New swing leg: thigh and shank at the old stance leg's angle and rate.
     let g = &straight.velocity_map;
     let heel_strike = KneedImpact {

@@ -8,9 +8,13 @@
 //! and the doc of each variant its layout. Matrices are row-major; a derivative in q_k
 //! of a matrix A is the block `[k][i][j]`.
 
+use std::collections::HashMap;
+
 use crate::calculus::diff;
 use crate::expr::{Expr, Symbol};
 use crate::kneed::{KneedImpact, KneedPhase, KneedWalker};
+use crate::lower::Lowering;
+use crate::program::Function;
 use crate::walker::WalkerSpec;
 
 /// One of a kneed walker's numeric functions.
@@ -116,6 +120,26 @@ impl KneedFunction {
     }
 }
 
+/// Every function of `w` (each expression through `sub`) lowered against `lowering`'s
+/// one prelude, in the order of [`KneedFunction::ALL`].
+pub fn lower_all(
+    w: &KneedWalker,
+    sub: &dyn Fn(&Expr) -> Expr,
+    lowering: &mut Lowering,
+) -> Vec<(KneedFunction, Function)> {
+    let definitions = HashMap::new();
+    KneedFunction::ALL
+        .iter()
+        .map(|f| {
+            let mut builder = lowering.function(f.name(), &definitions);
+            for e in f.expressions(w, sub) {
+                builder.output(&e);
+            }
+            (*f, builder.finish())
+        })
+        .collect()
+}
+
 /// The walker's constants as expressions of its parameters: the leg length hip to foot
 /// (m), g (m/s^2), the slope (rad) and the total mass (kg: hip, two legs, two feet).
 pub fn kneed_constants(spec: &WalkerSpec) -> [Expr; 4] {
@@ -195,6 +219,13 @@ mod tests {
     }
 
     #[test]
+    fn each_function_is_its_index_in_all() {
+        for (i, f) in KneedFunction::ALL.iter().enumerate() {
+            assert_eq!(*f as usize, i, "{}", f.name());
+        }
+    }
+
+    #[test]
     fn the_impact_functions_read_no_rates() {
         let w = derive_kneed_walker(&WalkerSpec::kneed("k")).unwrap();
         let id = |e: &Expr| e.clone();
@@ -214,8 +245,6 @@ mod system_tests {
     use super::*;
     use crate::calculus::evaluate;
     use crate::kneed::derive_kneed_walker;
-    use crate::lower::Lowering;
-    use std::collections::HashMap;
 
     /// Numbers for every parameter and coordinate of the symbolic kneed walker.
     fn value(s: &Symbol) -> Option<f64> {
@@ -286,16 +315,11 @@ mod system_tests {
     fn the_functions_lower_to_a_small_prelude() {
         let w = derive_kneed_walker(&WalkerSpec::kneed("k")).unwrap();
         let identity = |e: &Expr| e.clone();
-        let definitions = HashMap::new();
         let mut lowering = Lowering::new();
-        let mut body = 0;
-        for f in KneedFunction::ALL {
-            let mut b = lowering.function(f.name(), &definitions);
-            for e in f.expressions(&w, &identity) {
-                b.output(&e);
-            }
-            body += b.finish().body.len();
-        }
+        let body: usize = lower_all(&w, &identity, &mut lowering)
+            .iter()
+            .map(|(_, f)| f.body.len())
+            .sum();
         let prelude = lowering.into_prelude().len();
         assert!(
             prelude < 2_000 && body < 2_000,

@@ -448,19 +448,28 @@ pub(crate) fn strike_system(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>]) -> StrikeSy
 /// The heel strike (see the module docs): v = (T^T M T)^-1 T^T M T0 omega-, then the
 /// exchange of legs; the impulse from the first two rows of M (w+ - w-).
 pub(crate) fn heel_strike(m_full: &[Vec<Expr>], j_c: &[Vec<Expr>], s: &Symbols) -> HeelStrike {
-    let StrikeSystem { t, t0, a, b } = strike_system(m_full, j_c);
+    heel_strike_of(&strike_system(m_full, j_c), m_full, s)
+}
+
+/// [`heel_strike`] from its system, already built.
+pub(crate) fn heel_strike_of(
+    system: &StrikeSystem,
+    m_full: &[Vec<Expr>],
+    s: &Symbols,
+) -> HeelStrike {
+    let StrikeSystem { t, t0, a, b } = system;
     // (A^-1 B) column by column.
     let cols: Vec<Vec<Expr>> = (0..2)
-        .map(|c| solve2(&a, &[b[0][c].clone(), b[1][c].clone()]))
+        .map(|c| solve2(a, &[b[0][c].clone(), b[1][c].clone()]))
         .collect();
     let before_exchange: Vec<Vec<Expr>> = (0..2)
         .map(|r| (0..2).map(|c| cols[c][r].clone()).collect())
         .collect();
     let velocity_map = vec![before_exchange[1].clone(), before_exchange[0].clone()];
     // M (T A^-1 B - T0), first two rows.
-    let jump: Vec<Vec<Expr>> = matmul(&t, &before_exchange)
+    let jump: Vec<Vec<Expr>> = matmul(t, &before_exchange)
         .iter()
-        .zip(&t0)
+        .zip(t0)
         .map(|(r, r0)| r.iter().zip(r0).map(|(p, q)| p - q).collect())
         .collect();
     let impulse_map = matmul(&m_full[..2], &jump);

@@ -21,9 +21,8 @@ pub(crate) struct Controller {
     beta: f64,
     /// Exponent of the current error, 1/(q+1) - coupling * beta.
     exponent: f64,
-    /// ln of the previous accepted error norm (Hairer's `facold`, floored at 1e-4):
-    /// kept as a logarithm so that err^-exponent err_old^beta is one `exp`.
-    ln_err_old: f64,
+    /// Previous accepted error norm (Hairer's `facold`), floored at 1e-4.
+    err_old: f64,
     /// The last attempt was rejected.
     rejected_last: bool,
 }
@@ -37,7 +36,7 @@ impl Controller {
             max_factor: options.max_factor.unwrap_or(defaults.max_factor),
             beta,
             exponent: 1.0 / f64::from(defaults.error_order + 1) - defaults.beta_coupling * beta,
-            ln_err_old: 1e-4f64.ln(),
+            err_old: 1e-4,
             rejected_last: false,
         }
     }
@@ -50,23 +49,19 @@ impl Controller {
             self.rejected_last = true;
             return self.min_factor;
         }
-        // err^-exponent err_old^beta as exp(beta ln err_old - exponent ln err): one ln
-        // and one exp per step where two powf cost about twice as much. The factor
-        // differs from the powf form in the last bits only.
-        let ln_err = err.ln();
+        let fac_err = err.powf(-self.exponent);
         if accept {
-            let fac = (self.beta * self.ln_err_old - self.exponent * ln_err).exp();
-            let mut f = self.safety * fac;
+            let mut f = self.safety * fac_err * self.err_old.powf(self.beta);
             f = f.clamp(self.min_factor, self.max_factor);
             if self.rejected_last {
                 f = f.min(1.0);
             }
-            self.ln_err_old = ln_err.max(1e-4f64.ln());
+            self.err_old = err.max(1e-4);
             self.rejected_last = false;
             f
         } else {
             self.rejected_last = true;
-            (self.safety * (-self.exponent * ln_err).exp()).clamp(self.min_factor, 1.0)
+            (self.safety * fac_err).clamp(self.min_factor, 1.0)
         }
     }
 }

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use model_symbolic::calculus::{evaluate, substitute};
 use model_symbolic::kneed::{derive_kneed_walker, KneedWalker};
-use model_symbolic::kneed_functions::{kneed_constants, KneedFunction};
+use model_symbolic::kneed_functions::{kneed_constants, lower_all, KneedFunction};
 use model_symbolic::lower::Lowering;
 use model_symbolic::machine::{InputLayout, Machine};
 use model_symbolic::walker::WalkerSpec;
@@ -59,18 +59,8 @@ impl KneedRuntimeWalker {
             dimensionless: false,
         };
 
-        let definitions = HashMap::new();
         let mut lowering = Lowering::new();
-        let functions: Vec<_> = KneedFunction::ALL
-            .iter()
-            .map(|f| {
-                let mut builder = lowering.function(f.name(), &definitions);
-                for e in f.expressions(&symbolic, &sub) {
-                    builder.output(&e);
-                }
-                (*f, builder.finish())
-            })
-            .collect();
+        let functions = lower_all(&symbolic, &sub, &mut lowering);
         let prelude = constant_prelude(&lowering.into_prelude(), &spec.name)?;
         let machines = functions
             .iter()
@@ -116,7 +106,8 @@ impl KneedRuntimeWalker {
         &self.symbolic
     }
 
-    /// Runs the machine of `f` at (q, w).
+    /// Runs the machine of `f` at (q, w) (`machines` is in the order of
+    /// [`KneedFunction::ALL`], whose variants are their indices there).
     fn run<const N: usize>(&self, f: KneedFunction, q: &[f64], w: Option<&[f64]>) -> [f64; N] {
         let mut out = [0.0; N];
         super::runtime::run(&self.machines[f as usize], q, w, |o| out.copy_from_slice(o));

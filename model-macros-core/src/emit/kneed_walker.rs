@@ -11,7 +11,7 @@ use super::walker::header;
 use crate::ast::ModelDecl;
 use crate::validate::ValidatedWalker;
 use model_symbolic::kneed::derive_kneed_walker;
-use model_symbolic::kneed_functions::{kneed_constants, KneedFunction};
+use model_symbolic::kneed_functions::{kneed_constants, lower_all, KneedFunction};
 use model_symbolic::lower::Lowering;
 use model_symbolic::Expr;
 use proc_macro2::{Literal, TokenStream};
@@ -24,20 +24,14 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
     let walker = derive_kneed_walker(&v.spec)
         .map_err(|e| syn::Error::new(decl.name.span(), e.to_string()))?;
     let identity = |e: &Expr| e.clone();
-    let definitions = HashMap::new();
     let mut lowering = Lowering::new();
-    let mut lower = |name: &str, outputs: &[Expr]| {
-        let mut f = lowering.function(name, &definitions);
-        for e in outputs {
-            f.output(e);
-        }
-        f.finish()
-    };
-    let functions: Vec<_> = KneedFunction::ALL
-        .iter()
-        .map(|f| (*f, lower(f.name(), &f.expressions(&walker, &identity))))
-        .collect();
-    let constants = lower("constants", &kneed_constants(&v.spec));
+    let functions = lower_all(&walker, &identity, &mut lowering);
+    let definitions = HashMap::new();
+    let mut constants = lowering.function("constants", &definitions);
+    for e in kneed_constants(&v.spec) {
+        constants.output(&e);
+    }
+    let constants = constants.finish();
     let prelude = lowering.into_prelude();
 
     let name = &decl.name;
@@ -75,11 +69,12 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
             fn constants(&self) -> #rt::KneedConstants {
                 let c = &self.consts;
                 let _ = c;
-                let [leg_length, gravity, slope, total_mass]: [f64; 4] = [#(#const_out),*];
+                // The slope as the constructor stored it; the prelude's copy is the same.
+                let [leg_length, gravity, _, total_mass]: [f64; 4] = [#(#const_out),*];
                 #rt::KneedConstants {
                     leg_length,
                     gravity,
-                    slope,
+                    slope: self.slope,
                     total_mass,
                     dimensionless: #dimensionless,
                 }
@@ -117,8 +112,6 @@ pub fn stand_in_of(
     params: &[syn::Ident],
     error: syn::Error,
 ) -> TokenStream {
-    let errors = error.to_compile_error();
-    let params_name = format_ident!("{}Params", name);
     let rt = quote!(::model_core::__private);
     let stub = quote!({ ::core::unreachable!("the declaration of this walker has errors") });
     let stubs = KneedFunction::ALL.iter().map(|f| {
@@ -126,26 +119,9 @@ pub fn stand_in_of(
         let n = Literal::usize_unsuffixed(f.dof());
         quote!(#[allow(unused_variables)] fn #method(&self, q: &[f64; #n] #rates) -> [f64; #len] #stub)
     });
+    let header = super::walker::stand_in_header(attrs, vis, name, params, 2, error);
     quote! {
-        #errors
-
-        #(#attrs)*
-        #[derive(Clone, Debug)]
-        #vis struct #name {
-            _declaration_has_errors: (),
-        }
-
-        #[derive(Clone, Copy, Debug, Default, PartialEq)]
-        #[allow(non_snake_case)]
-        #vis struct #params_name {
-            #(pub #params: f64,)*
-        }
-
-        impl #name {
-            pub fn new(_: f64, _: #params_name) -> Self #stub
-            pub fn at_slope(_: f64) -> Self #stub
-            pub fn params(&self) -> &#params_name #stub
-        }
+        #header
 
         impl #rt::KneedEquations for #name {
             fn walker_name(&self) -> &str #stub

@@ -408,17 +408,19 @@ pub fn stand_in(decl: &ModelDecl, params: &[syn::Ident], error: syn::Error) -> T
     stand_in_of(&decl.attrs, &decl.vis, &decl.name, params, error)
 }
 
-/// The stand-in of a walker from its header and parameter names.
-pub fn stand_in_of(
+/// The error, then what every walker's stand-in has: the struct, the parameter struct
+/// with the declared parameter names, and the inherent items of [`header`] (`new`,
+/// `at_slope`, `params`, `SEGMENTS` with `n_segments` entries, `DIMENSIONLESS`).
+pub fn stand_in_header(
     attrs: &[syn::Attribute],
     vis: &syn::Visibility,
     name: &syn::Ident,
     params: &[syn::Ident],
+    n_segments: usize,
     error: syn::Error,
 ) -> TokenStream {
     let errors = error.to_compile_error();
     let params_name = format_ident!("{}Params", name);
-    let rt = quote!(::model_core::__private);
     let stub = quote!({ ::core::unreachable!("the declaration of this walker has errors") });
     quote! {
         #errors
@@ -436,9 +438,30 @@ pub fn stand_in_of(
         }
 
         impl #name {
+            pub const SEGMENTS: [&'static str; #n_segments] = [""; #n_segments];
+            pub const DIMENSIONLESS: bool = false;
             pub fn new(_: f64, _: #params_name) -> Self #stub
             pub fn at_slope(_: f64) -> Self #stub
             pub fn params(&self) -> &#params_name #stub
+        }
+    }
+}
+
+/// The stand-in of a walker from its header and parameter names.
+pub fn stand_in_of(
+    attrs: &[syn::Attribute],
+    vis: &syn::Visibility,
+    name: &syn::Ident,
+    params: &[syn::Ident],
+    error: syn::Error,
+) -> TokenStream {
+    let rt = quote!(::model_core::__private);
+    let stub = quote!({ ::core::unreachable!("the declaration of this walker has errors") });
+    let header = stand_in_header(attrs, vis, name, params, 1, error);
+    quote! {
+        #header
+
+        impl #name {
             pub fn accelerations_fixed(&self, _: &[f64; 2], _: &[f64; 2]) -> [f64; 2] #stub
         }
 
