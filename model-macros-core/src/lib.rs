@@ -96,16 +96,10 @@ mod tests {
         assert!(!text.contains("struct"), "{text}");
     }
 
-    const WALKER: &str = "/// A compass.\npub walker Compass { gravity: g = 9.81; hip_mass: m_hip = 10.0; segment leg { length: 1.0, mass: m = 5.0, com: 0.5, inertia_cm: 0.0 } }";
-
-    #[test]
-    fn a_walker_expands_to_its_struct_parameters_and_the_walker_traits() {
-        let out = expand(WALKER.parse().unwrap());
-        let text = out.to_string().replace(' ', "");
-        assert!(!text.contains("compile_error"), "{text}");
+    /// The last path segment of every trait implemented in an expansion.
+    fn trait_names(out: proc_macro2::TokenStream) -> Vec<String> {
         let file: syn::File = syn::parse2(out).expect("items");
-        let traits: Vec<String> = file
-            .items
+        file.items
             .iter()
             .filter_map(|item| match item {
                 syn::Item::Impl(i) => i.trait_.as_ref().map(|(_, p, _)| {
@@ -114,7 +108,17 @@ mod tests {
                 }),
                 _ => None,
             })
-            .collect();
+            .collect()
+    }
+
+    const WALKER: &str = "/// A compass.\npub walker Compass { gravity: g = 9.81; hip_mass: m_hip = 10.0; segment leg { length: 1.0, mass: m = 5.0, com: 0.5, inertia_cm: 0.0 } }";
+
+    #[test]
+    fn a_walker_expands_to_its_struct_parameters_and_the_walker_traits() {
+        let out = expand(WALKER.parse().unwrap());
+        let text = out.to_string().replace(' ', "");
+        assert!(!text.contains("compile_error"), "{text}");
+        let traits = trait_names(out);
         assert_eq!(traits, ["Default", "Dynamics", "StraightWalker"]);
         assert!(text.contains("pubfnat_slope(slope:f64)"), "{text}");
         // The slope is the constructor's argument, not a parameter field.
@@ -153,18 +157,7 @@ mod tests {
         let out = expand(KNEED.parse().unwrap());
         let text = out.to_string().replace(' ', "");
         assert!(!text.contains("compile_error"), "{text}");
-        let file: syn::File = syn::parse2(out).expect("items");
-        let traits: Vec<String> = file
-            .items
-            .iter()
-            .filter_map(|item| match item {
-                syn::Item::Impl(i) => i.trait_.as_ref().map(|(_, p, _)| {
-                    let p = quote!(#p).to_string().replace(' ', "");
-                    p.rsplit("::").next().unwrap().to_string()
-                }),
-                _ => None,
-            })
-            .collect();
+        let traits = trait_names(out);
         assert_eq!(traits, ["Default", "KneedEquations"]);
         assert!(text.contains("impl_kneed_walking!(K)"), "{text}");
         for f in model_symbolic::kneed_functions::KneedFunction::ALL {

@@ -15,7 +15,6 @@ use crate::expr::{Expr, Symbol};
 use crate::kneed::{KneedImpact, KneedPhase, KneedWalker};
 use crate::lower::Lowering;
 use crate::program::Function;
-use crate::walker::WalkerSpec;
 
 /// One of a kneed walker's numeric functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -140,26 +139,6 @@ pub fn lower_all(
         .collect()
 }
 
-/// The walker's constants as expressions of its parameters: the leg length hip to foot
-/// (m), g (m/s^2), the slope (rad) and the total mass (kg: hip, two legs, two feet).
-pub fn kneed_constants(spec: &WalkerSpec) -> [Expr; 4] {
-    let leg_length = Expr::add_all(spec.leg.segments.iter().map(|s| s.length.clone()));
-    let leg_mass = Expr::add_all(
-        spec.leg
-            .segments
-            .iter()
-            .map(|s| s.mass.clone())
-            .chain([spec.leg.foot_mass.clone()]),
-    );
-    let total_mass = &spec.hip_mass + &(&Expr::int(2) * &leg_mass);
-    [
-        leg_length,
-        spec.gravity.clone(),
-        spec.slope.clone(),
-        total_mass,
-    ]
-}
-
 fn flatten(m: &[Vec<Expr>]) -> Vec<Expr> {
     m.iter().flatten().cloned().collect()
 }
@@ -204,6 +183,7 @@ fn impact_outputs(i: &KneedImpact, q: &[Symbol], sub: &dyn Fn(&Expr) -> Expr) ->
 mod tests {
     use super::*;
     use crate::kneed::derive_kneed_walker;
+    use crate::walker::WalkerSpec;
 
     #[test]
     fn every_function_has_the_length_it_announces() {
@@ -245,6 +225,7 @@ mod system_tests {
     use super::*;
     use crate::calculus::evaluate;
     use crate::kneed::derive_kneed_walker;
+    use crate::walker::WalkerSpec;
 
     /// Numbers for every parameter and coordinate of the symbolic kneed walker.
     fn value(s: &Symbol) -> Option<f64> {

@@ -481,6 +481,27 @@ pub(crate) fn heel_strike_of(
 }
 
 impl WalkerSpec {
+    /// The walker's constants as expressions of its parameters: the leg length hip to
+    /// foot (m), g (m/s^2), the slope (rad) and the total mass (kg: hip, two legs, two
+    /// feet).
+    pub fn constants(&self) -> [Expr; 4] {
+        let leg_length = Expr::add_all(self.leg.segments.iter().map(|s| s.length.clone()));
+        let leg_mass = Expr::add_all(
+            self.leg
+                .segments
+                .iter()
+                .map(|s| s.mass.clone())
+                .chain([self.leg.foot_mass.clone()]),
+        );
+        let total_mass = &self.hip_mass + &(&Expr::int(2) * &leg_mass);
+        [
+            leg_length,
+            self.gravity.clone(),
+            self.slope.clone(),
+            total_mass,
+        ]
+    }
+
     /// A straight-legged walker with symbolic parameters: gravity `g`, slope `gamma`,
     /// hip mass `m_hip`, foot mass `m_foot`, and each leg's length `L`, mass `m`,
     /// centre `C` from the hip and inertia `I` about its centre of mass.

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use model_symbolic::calculus::{evaluate, substitute};
 use model_symbolic::kneed::{derive_kneed_walker, KneedWalker};
-use model_symbolic::kneed_functions::{kneed_constants, lower_all, KneedFunction};
+use model_symbolic::kneed_functions::{lower_all, KneedFunction};
 use model_symbolic::lower::Lowering;
 use model_symbolic::machine::{InputLayout, Machine};
 use model_symbolic::walker::WalkerSpec;
@@ -50,7 +50,7 @@ impl KneedRuntimeWalker {
                 name: s.name.to_string(),
             })
         };
-        let [leg_length, gravity, slope, total_mass] = kneed_constants(spec);
+        let [leg_length, gravity, slope, total_mass] = spec.constants();
         let constants = KneedConstants {
             leg_length: constant(&leg_length)?,
             gravity: constant(&gravity)?,

@@ -11,7 +11,7 @@ use super::walker::header;
 use crate::ast::ModelDecl;
 use crate::validate::ValidatedWalker;
 use model_symbolic::kneed::derive_kneed_walker;
-use model_symbolic::kneed_functions::{kneed_constants, lower_all, KneedFunction};
+use model_symbolic::kneed_functions::{lower_all, KneedFunction};
 use model_symbolic::lower::Lowering;
 use model_symbolic::Expr;
 use proc_macro2::{Literal, TokenStream};
@@ -28,7 +28,7 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
     let functions = lower_all(&walker, &identity, &mut lowering);
     let definitions = HashMap::new();
     let mut constants = lowering.function("constants", &definitions);
-    for e in kneed_constants(&v.spec) {
+    for e in v.spec.constants() {
         constants.output(&e);
     }
     let constants = constants.finish();

@@ -94,17 +94,8 @@ impl WalkerPrograms {
                 linearisation.push(at_rest(&diff(&diff(&potential, qi), qj)));
             }
         }
-        let spec = &w.spec;
-        let leg_length = Expr::add_all(spec.leg.segments.iter().map(|s| s.length.clone()));
-        let leg_mass = Expr::add_all(
-            spec.leg
-                .segments
-                .iter()
-                .map(|s| s.mass.clone())
-                .chain([spec.leg.foot_mass.clone()]),
-        );
-        let total_mass = &spec.hip_mass + &(&Expr::int(2) * &leg_mass);
-        let constants = vec![leg_length, spec.gravity.clone(), total_mass];
+        let [leg_length, gravity, _, total_mass] = w.spec.constants();
+        let constants = vec![leg_length, gravity, total_mass];
 
         let definitions = HashMap::new();
         let mut lowering = Lowering::new();
