@@ -23,7 +23,7 @@
 //!    otherwise [`StrideError::KneeDoesNotFlex`]);
 //! 2. **knee lock**: omega+ (2) = K(q-) omega- (3), a plastic impact;
 //! 3. **locked** (2 DOF) until the heel strike, theta1 + theta2 falling through zero,
-//!    armed only after mid-stance (theta1 falling through 0) as in [`super::stride`];
+//!    armed only after mid-stance (theta1 falling through 0) as in [`super::stride`](mod@super::stride);
 //! 4. **heel strike**: x+ = (theta2-, theta1-, theta1-, G(q-) omega-).
 //!
 //! Mid-stance may come before or after the knee lock. Before it, omega1 turning positive
@@ -41,7 +41,7 @@
 //! saltation matrix carries S across:
 //! Xi = dDelta + (f+ - dDelta f-) dh / (dh f-), h = theta3 - theta2, f- the unlocked
 //! field before and f+ the locked field after (4 x 6). At the final heel strike the
-//! map stops, so the truncated form dDelta (I - f- dh / (dh f-)) of [`super::stride`]
+//! map stops, so the truncated form dDelta (I - f- dh / (dh f-)) of [`super::stride`](mod@super::stride)
 //! applies. dP/dx0 = dDelta_hs (I - f- dh/(dh f-)) S_locked Xi S_unlocked. (In this
 //! product Xi's f+ term drops out: the locked flow carries f+ to the field at the
 //! strike, S_locked f+ = f_s, which the final truncation annihilates. It is kept so
@@ -52,11 +52,15 @@
 //!
 //! The stride runs on [`KneedEquations`]: the eight numeric functions of
 //! `model_symbolic::kneed_functions` (M and f of each phase with their derivatives, the
-//! energies, the impact maps with their derivatives in q). A walker declared in
+//! energies, each impact's linear system with its derivatives in q). A walker declared in
 //! `limb_model!` implements it with generated code; [`super::KneedRuntimeWalker`] with
 //! register machines. M q'' = f is solved numerically (n <= 3) at each evaluation.
 //! [`impl_kneed_walking!`](crate::__impl_kneed_walking) gives either the
-//! [`Walking`] interface on the section.
+//! [`Walking`](super::Walking) interface on the section. The stride code takes
+//! `&dyn KneedEquations`: one compiled copy of it (and of the integrator under it)
+//! serves every walker. Generic over the walker, it added about 10 s to model-core's
+//! 29 s debug build for the one generated kneed walker; the calls through the vtable
+//! are few beside the functions' bodies.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -154,10 +158,11 @@ pub trait KneedEquations: Sync {
     }
 
     /// The unlocked phase's accelerations at a full state (6).
-    fn unlocked_accelerations(&self, x: &[f64]) -> [f64; 3] {
-        let mut acc = [0.0; 3];
-        Phase::unlocked(self).accelerations(&x[..3], &x[3..6], &mut acc);
-        acc
+    fn unlocked_accelerations(&self, x: &[f64]) -> [f64; 3]
+    where
+        Self: Sized,
+    {
+        unlocked_accelerations(self, x)
     }
 
     /// The knee lock's velocity map K(q) (2 x 3) at q = (theta1, theta2, theta3).
@@ -168,7 +173,10 @@ pub trait KneedEquations: Sync {
 
     /// One stride from a full post-strike state x0 (6), with every intermediate state
     /// and, when `jacobian`, d x+ / d x0 (6 x 6).
-    fn stride(&self, x0: &[f64], jacobian: bool) -> Result<KneedStride, StrideError> {
+    fn stride(&self, x0: &[f64], jacobian: bool) -> Result<KneedStride, StrideError>
+    where
+        Self: Sized,
+    {
         stride(self, x0, jacobian)
     }
 }
@@ -221,6 +229,13 @@ fn impact_map(system: &[f64], n: usize, rates_after: &[usize], out: &mut [f64]) 
             }
         }
     }
+}
+
+/// The unlocked phase's accelerations at a full state (6).
+fn unlocked_accelerations(e: &dyn KneedEquations, x: &[f64]) -> [f64; 3] {
+    let mut acc = [0.0; 3];
+    Phase::unlocked(e).accelerations(&x[..3], &x[3..6], &mut acc);
+    acc
 }
 
 fn three(x: &[f64]) -> [f64; 3] {
@@ -280,28 +295,28 @@ impl Factored {
 }
 
 /// One phase of a walker's equations: M q'' = f and the parts of its Jacobian.
-struct Phase<'a, E: ?Sized> {
-    equations: &'a E,
+struct Phase<'a> {
+    equations: &'a dyn KneedEquations,
     locked: bool,
 }
 
-impl<E: ?Sized> Clone for Phase<'_, E> {
+impl Clone for Phase<'_> {
     fn clone(&self) -> Self {
         *self
     }
 }
 
-impl<E: ?Sized> Copy for Phase<'_, E> {}
+impl Copy for Phase<'_> {}
 
-impl<'a, E: KneedEquations + ?Sized> Phase<'a, E> {
-    fn unlocked(equations: &'a E) -> Self {
+impl<'a> Phase<'a> {
+    fn unlocked(equations: &'a dyn KneedEquations) -> Self {
         Phase {
             equations,
             locked: false,
         }
     }
 
-    fn locked(equations: &'a E) -> Self {
+    fn locked(equations: &'a dyn KneedEquations) -> Self {
         Phase {
             equations,
             locked: true,
@@ -391,12 +406,12 @@ impl<'a, E: KneedEquations + ?Sized> Phase<'a, E> {
 
 /// A phase as an ODE, with its variational equations S' = J S when `sensitivity`
 /// (state (x, S), S row-major 2n x 2n).
-struct Flow<'a, E: ?Sized> {
-    phase: Phase<'a, E>,
+struct Flow<'a> {
+    phase: Phase<'a>,
     sensitivity: bool,
 }
 
-impl<E: KneedEquations + ?Sized> OdeSystem for Flow<'_, E> {
+impl OdeSystem for Flow<'_> {
     fn dim(&self) -> usize {
         let k = 2 * self.phase.n();
         if self.sensitivity {
@@ -456,8 +471,8 @@ enum End {
 
 /// Integrates `phase` from (t, y) until its ending event (`end`), handling mid-stance
 /// and the falls; returns the time and the state there.
-fn run_phase<E: KneedEquations + ?Sized>(
-    phase: Phase<'_, E>,
+fn run_phase(
+    phase: Phase<'_>,
     sensitivity: bool,
     mut t: f64,
     mut y: Vec<f64>,
@@ -515,14 +530,14 @@ fn run_phase<E: KneedEquations + ?Sized>(
 
 /// One stride of `e` from a full post-strike state x0 (6) (the module docs'
 /// steps 1 to 4), with d x+ / d x0 when `jacobian`.
-pub fn stride<E: KneedEquations + ?Sized>(
-    e: &E,
+pub fn stride(
+    e: &dyn KneedEquations,
     x0: &[f64],
     jacobian: bool,
 ) -> Result<KneedStride, StrideError> {
     // The knee must flex as the swing starts: phi = 0, phi' = omega3 - omega2, and
     // with phi' = 0 the sign of phi''.
-    let acc = e.unlocked_accelerations(x0);
+    let acc = unlocked_accelerations(e, x0);
     let phi_rate = x0[5] - x0[4];
     if x0[2] - x0[1] == 0.0 && (phi_rate > 0.0 || (phi_rate == 0.0 && acc[2] - acc[1] > 0.0)) {
         return Err(StrideError::KneeDoesNotFlex);
@@ -605,8 +620,8 @@ pub fn stride<E: KneedEquations + ?Sized>(
 }
 
 /// dP/dx0 = dDelta_hs (I - f- dh/(dh f-)) S_locked Xi S_unlocked (module docs).
-fn stride_jacobian<E: KneedEquations + ?Sized>(
-    e: &E,
+fn stride_jacobian(
+    e: &dyn KneedEquations,
     y_lock: &[f64],
     k_out: &[f64],
     after_lock: &[f64],
@@ -698,12 +713,12 @@ pub fn reduce(x: &[f64]) -> Vec<f64> {
 
 /// The stride map on the section, P_z(z) = R P(E z) with Jacobian R dP E (R keeps
 /// theta1, omega1, omega2; E's columns are d x0/d z).
-pub fn section_step<E: KneedEquations + ?Sized>(
-    e: &E,
+pub fn section_step(
+    e: &dyn KneedEquations,
     z: &[f64],
     jacobian: bool,
 ) -> Result<SectionStep, StrideError> {
-    let s = e.stride(&embed(z), jacobian)?;
+    let s = stride(e, &embed(z), jacobian)?;
     let rows = [0, 3, 4];
     let dp = s.jacobian.as_ref().map(|j| {
         DMatrix::from_fn(3, 3, |r, c| {

@@ -21,9 +21,9 @@
 //!   matrix at the knee lock), which generated and run-time kneed walkers share;
 //! - [`kneed_runtime`]: [`KneedRuntimeWalker`], a kneed walker compiled to register
 //!   machines;
-//! - [`stride`]: the stride map and its Jacobian (variational equations, saltation,
+//! - [`stride`](mod@stride): the stride map and its Jacobian (variational equations, saltation,
 //!   the strike's Jacobian);
-//! - [`sweep`]: the gait followed along the slope (bifurcation diagram, period
+//! - [`sweep`](mod@sweep): the gait followed along the slope (bifurcation diagram, period
 //!   doublings, Lyapunov exponent, the falling slope);
 //! - [`fixed_point`]: Newton's method on the stride map from several starts, the
 //!   eigenvalues of the linearised map, the gait numbers.
