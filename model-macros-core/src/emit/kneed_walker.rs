@@ -50,7 +50,10 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
             quote!(let _ = q;)
         };
         quote! {
-            #[inline]
+            // Never inlined: the stride calls these through `dyn KneedEquations`, and
+            // inlined into the trait's provided methods their long bodies made
+            // model-core's opt-level-1 build 110 s instead of 38 s.
+            #[inline(never)]
             fn #method(&self, q: &[f64; #n] #rates) -> [f64; #len] {
                 #unused
                 let c = &self.consts;
