@@ -134,13 +134,11 @@ impl RuntimeWalker {
         let sub = |e: &Expr| substitute(e, &bind);
         let name = spec.name.clone();
         let constant = |e: &Expr| number(&sub(e), &name);
-        let segment = &spec.leg.segments[0];
-        let leg_length = constant(&segment.length)?;
-        let gravity = constant(&spec.gravity)?;
-        let slope = constant(&spec.slope)?;
-        let total_mass = constant(&spec.hip_mass)?
-            + 2.0 * constant(&segment.mass)?
-            + 2.0 * constant(&spec.leg.foot_mass)?;
+        let [leg_length, gravity, slope, total_mass] = spec.constants();
+        let leg_length = constant(&leg_length)?;
+        let gravity = constant(&gravity)?;
+        let slope = constant(&slope)?;
+        let total_mass = constant(&total_mass)?;
         let state: Vec<Symbol> = walker
             .coordinates
             .iter()

@@ -27,8 +27,10 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
     let mut lowering = Lowering::new();
     let functions = lower_all(&walker, &identity, &mut lowering);
     let definitions = HashMap::new();
+    // The slope is the constructor's argument, kept in the struct.
+    let [leg_length, gravity, _, total_mass] = v.spec.constants();
     let mut constants = lowering.function("constants", &definitions);
-    for e in v.spec.constants() {
+    for e in [leg_length, gravity, total_mass] {
         constants.output(&e);
     }
     let constants = constants.finish();
@@ -72,8 +74,7 @@ pub fn expand(v: &ValidatedWalker, decl: &ModelDecl) -> syn::Result<TokenStream>
             fn constants(&self) -> #rt::KneedConstants {
                 let c = &self.consts;
                 let _ = c;
-                // The slope as the constructor stored it; the prelude's copy is the same.
-                let [leg_length, gravity, _, total_mass]: [f64; 4] = [#(#const_out),*];
+                let [leg_length, gravity, total_mass]: [f64; 3] = [#(#const_out),*];
                 #rt::KneedConstants {
                     leg_length,
                     gravity,
