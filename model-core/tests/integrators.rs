@@ -595,6 +595,60 @@ fn events_match_bisection_and_closed_form() {
     }
 }
 
+/// `Event::only_if` locates exactly the crossings its filter keeps, and the filter sees
+/// the states at the ends of the bracketing scan sub-interval: on the trajectory (unit
+/// energy), with x of opposite signs and clear of the zero, even when another event
+/// located in the same sub-interval has used the detector's scratch state.
+#[test]
+fn only_if_skips_the_crossings_its_filter_refuses() {
+    let osc = Oscillator { omega: 1.0 };
+    let method = Method::Dop853 {
+        rtol: 1e-12,
+        atol: 1e-12,
+    };
+    for scan in [1, 4] {
+        let seen = std::cell::Cell::new(0);
+        let filtered = Event::zero_of(0).only_if(|direction, xa: &[f64], xb: &[f64]| {
+            for x in [xa, xb] {
+                assert!((x[0] * x[0] + x[1] * x[1] - 1.0).abs() < 1e-9, "{x:?}");
+                assert!(x[0].abs() > 1e-6, "an end at the zero: {x:?}");
+            }
+            assert!(xa[0] * xb[0] < 0.0, "{xa:?} {xb:?}");
+            assert_eq!(direction == Direction::Falling, xa[0] > 0.0);
+            seen.set(seen.get() + 1);
+            // Keep the zeros passed with the velocity negative at both ends.
+            xa[1] < 0.0 && xb[1] < 0.0
+        });
+        let mut detector = EventDetector::new(vec![Event::zero_of(0), filtered]).with_scan(scan);
+        integrate(
+            &osc,
+            method,
+            0.0,
+            &[1.0, 0.0],
+            20.0,
+            &Options::default(),
+            &mut detector,
+        )
+        .expect("integrates");
+        let all: Vec<f64> = detector.hits_of(0).map(|h| h.t).collect();
+        let kept: Vec<f64> = detector.hits_of(1).map(|h| h.t).collect();
+        // Zeros at pi/2 + k pi within 20 s: 3 falling (velocity -1), 3 rising.
+        assert_eq!(all.len(), 6, "scan {scan}");
+        assert_eq!(seen.get(), 6, "scan {scan}: the filter sees every crossing");
+        let falling: Vec<f64> = detector
+            .hits_of(0)
+            .filter(|h| h.direction == Direction::Falling)
+            .map(|h| h.t)
+            .collect();
+        assert_eq!(falling.len(), 3, "scan {scan}");
+        assert_eq!(kept, falling, "scan {scan}");
+        for (k, t) in kept.iter().enumerate() {
+            let exact = FRAC_PI_2 + 2.0 * k as f64 * PI;
+            assert!((t - exact).abs() < 1e-10, "scan {scan}: {t} vs {exact}");
+        }
+    }
+}
+
 /// A terminal event stops the integration at the event, with the dense-output state;
 /// a restart from there does not see the same crossing again.
 #[test]

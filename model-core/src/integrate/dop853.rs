@@ -265,6 +265,55 @@ pub(crate) struct Dop853Dense<'a> {
 
 impl Dop853Dense<'_> {
     fn prepare(&self, cache: &mut DenseCache) {
+        match self.scheme.n {
+            2 => self.prepare_fixed::<2>(cache),
+            4 => self.prepare_fixed::<4>(cache),
+            6 => self.prepare_fixed::<6>(cache),
+            8 => self.prepare_fixed::<8>(cache),
+            _ => self.prepare_any(cache),
+        }
+    }
+
+    /// [`Dop853Dense::prepare_any`] compiled for the state dimension N: the same sums
+    /// in the same order (so the same bits), with the tableau's rows as constants.
+    #[inline(always)]
+    fn prepare_fixed<const N: usize>(&self, cache: &mut DenseCache) {
+        let h = self.h;
+        let x0 = self.x0;
+        cache.k[..(LAST + 1) * N].copy_from_slice(&self.scheme.k);
+        for s in LAST + 1..STAGES_DENSE {
+            let (done, rest) = cache.k.split_at_mut(s * N);
+            combine_fixed::<N>(&mut cache.y, x0, h, A[s], done);
+            self.sys.rhs(self.t0 + C[s] * h, &cache.y, &mut rest[..N]);
+        }
+        let (k, _) = cache.k.as_chunks::<N>();
+        let (r, _) = cache.r.as_chunks_mut::<N>();
+        for i in 0..N {
+            let dx = self.x1[i] - x0[i];
+            let b = h * k[0][i] - dx;
+            r[0][i] = dx;
+            r[1][i] = b;
+            r[2][i] = dx - h * k[LAST][i] - b;
+        }
+        for (m, row) in D.iter().enumerate() {
+            let mut acc = [0.0; N];
+            for (j, &w) in row.iter().enumerate() {
+                if w != 0.0 {
+                    for i in 0..N {
+                        acc[i] += w * k[j][i];
+                    }
+                }
+            }
+            for i in 0..N {
+                r[3 + m][i] = h * acc[i];
+            }
+        }
+        cache.ready = true;
+    }
+
+    /// The three extra stages and the coefficients r_0..r_6 of the interpolant, any
+    /// dimension.
+    fn prepare_any(&self, cache: &mut DenseCache) {
         let n = self.scheme.n;
         let h = self.h;
         let x0 = self.x0;
@@ -301,13 +350,34 @@ impl DenseOutput for Dop853Dense<'_> {
         if !cache.ready {
             self.prepare(&mut cache);
         }
-        let n = self.scheme.n;
         let s = (t - self.t0) / self.h;
-        let s1 = 1.0 - s;
-        for (i, o) in out.iter_mut().enumerate() {
-            let r = |m: usize| cache.r[m * n + i];
-            let inner = r(3) + s * (r(4) + s1 * (r(5) + s * r(6)));
-            *o = self.x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)));
+        match self.scheme.n {
+            2 => interpolate_fixed::<2>(&cache.r, self.x0, s, out),
+            4 => interpolate_fixed::<4>(&cache.r, self.x0, s, out),
+            6 => interpolate_fixed::<6>(&cache.r, self.x0, s, out),
+            8 => interpolate_fixed::<8>(&cache.r, self.x0, s, out),
+            n => {
+                let s1 = 1.0 - s;
+                for (i, o) in out.iter_mut().enumerate() {
+                    let r = |m: usize| cache.r[m * n + i];
+                    let inner = r(3) + s * (r(4) + s1 * (r(5) + s * r(6)));
+                    *o = self.x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)));
+                }
+            }
         }
+    }
+}
+
+/// The interpolant at the fraction `s` of the step, for the state dimension N: the
+/// general loop's operations in the same order.
+#[inline(always)]
+fn interpolate_fixed<const N: usize>(r: &[f64], x0: &[f64], s: f64, out: &mut [f64]) {
+    let (r, _) = r.as_chunks::<N>();
+    let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
+    let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("out has N components");
+    let s1 = 1.0 - s;
+    for i in 0..N {
+        let inner = r[3][i] + s * (r[4][i] + s1 * (r[5][i] + s * r[6][i]));
+        out[i] = x0[i] + s * (r[0][i] + s1 * (r[1][i] + s * (r[2][i] + s1 * inner)));
     }
 }

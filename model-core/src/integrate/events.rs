@@ -42,6 +42,7 @@ impl Direction {
 
 type StateFn<'a> = Box<dyn Fn(f64, &[f64]) -> f64 + 'a>;
 type RateFn<'a> = Box<dyn Fn(f64, &[f64], &[f64]) -> f64 + 'a>;
+type BracketFilter<'a> = Box<dyn Fn(Direction, &[f64], &[f64]) -> bool + 'a>;
 
 enum Function<'a> {
     Component(usize),
@@ -89,6 +90,9 @@ pub struct Event<'a> {
     direction: Direction,
     /// Stop the integration at this occurrence (1 = the first).
     terminal_at: Option<u64>,
+    /// Locate a crossing only if this holds for its direction and the states at the
+    /// ends of the sub-interval that brackets it.
+    only_if: Option<BracketFilter<'a>>,
     name: String,
 }
 
@@ -98,6 +102,7 @@ impl<'a> Event<'a> {
             function,
             direction: Direction::Either,
             terminal_at: None,
+            only_if: None,
             name,
         }
     }
@@ -175,6 +180,17 @@ impl<'a> Event<'a> {
         self
     }
 
+    /// Locates a crossing only when `keep(direction, x_a, x_b)` holds, `x_a` and `x_b`
+    /// being the states at the ends of the scan sub-interval that brackets it (the step's
+    /// ends unless [`EventDetector::with_scan`]); other crossings are skipped as if the
+    /// direction filter had refused them, and cost no root finding. For events watched
+    /// only to learn something about the sub-interval (an extremum that might hide two
+    /// zeros of another function), this saves the location of the ones that cannot.
+    pub fn only_if(mut self, keep: impl Fn(Direction, &[f64], &[f64]) -> bool + 'a) -> Self {
+        self.only_if = Some(Box::new(keep));
+        self
+    }
+
     /// A name for reports (defaults describe the function).
     pub fn named(mut self, name: impl Into<String>) -> Self {
         self.name = name.into();
@@ -198,6 +214,7 @@ impl std::fmt::Debug for Event<'_> {
             .field("name", &self.name)
             .field("direction", &self.direction)
             .field("terminal_at", &self.terminal_at)
+            .field("only_if", &self.only_if.is_some())
             .finish()
     }
 }
@@ -236,6 +253,9 @@ pub struct EventDetector<'a> {
     g_a: Vec<f64>,
     g_b: Vec<f64>,
     x: Vec<f64>,
+    /// The states at the interior scan points that bound the current sub-interval.
+    x_a: Vec<f64>,
+    x_b: Vec<f64>,
     dx: Vec<f64>,
     found: Vec<(f64, usize, Direction)>,
 }
@@ -258,6 +278,8 @@ impl<'a> EventDetector<'a> {
             g_a: vec![0.0; m],
             g_b: vec![0.0; m],
             x: Vec::new(),
+            x_a: Vec::new(),
+            x_b: Vec::new(),
             dx: Vec::new(),
             found: Vec::new(),
         }
@@ -337,6 +359,8 @@ impl Observer for EventDetector<'_> {
         let n = x0.len();
         self.events.iter().try_for_each(|e| e.function.check(n))?;
         self.x.resize(n, 0.0);
+        self.x_a.resize(n, 0.0);
+        self.x_b.resize(n, 0.0);
         self.dx.resize(n, 0.0);
         self.t_last = None;
         Ok(())
@@ -354,6 +378,8 @@ impl Observer for EventDetector<'_> {
             g_a,
             g_b,
             x,
+            x_a,
+            x_b,
             dx,
             found,
         } = self;
@@ -365,6 +391,8 @@ impl Observer for EventDetector<'_> {
             // `start` was not called (the detector is wrapped in another observer that
             // does not forward it): size the buffers now, once.
             x.resize(n, 0.0);
+            x_a.resize(n, 0.0);
+            x_b.resize(n, 0.0);
             dx.resize(n, 0.0);
             *t_last = None;
         }
@@ -394,8 +422,8 @@ impl Observer for EventDetector<'_> {
                     _ => values_into(events, need_rate, step, tb, step.x1, dx, g_b),
                 }
             } else {
-                step.state_at(tb, x);
-                values_into(events, need_rate, step, tb, x, dx, g_b);
+                step.state_at(tb, x_b);
+                values_into(events, need_rate, step, tb, x_b, dx, g_b);
             }
             for (ie, ev) in events.iter().enumerate() {
                 let Some(dir) = crossing(g_a[ie], g_b[ie]) else {
@@ -403,6 +431,13 @@ impl Observer for EventDetector<'_> {
                 };
                 if !ev.direction.admits(dir) {
                     continue;
+                }
+                if let Some(keep) = &ev.only_if {
+                    let xa = if k == 1 { step.x0 } else { &x_a[..] };
+                    let xb = if k == m { step.x1 } else { &x_b[..] };
+                    if !keep(dir, xa, xb) {
+                        continue;
+                    }
                 }
                 let g = |t: f64| {
                     step.state_at(t, x);
@@ -415,6 +450,7 @@ impl Observer for EventDetector<'_> {
                 found.push((te, ie, dir));
             }
             g_a.copy_from_slice(g_b);
+            std::mem::swap(x_a, x_b);
             ta = tb;
         }
         g_last.copy_from_slice(g_a);

@@ -162,9 +162,16 @@ impl<'m> PhaseEvents<'m> {
             };
             e.push(Watch::Knee, knee);
             let rate = Event::difference(n, n + 1).named("omega1 - omega2 = 0");
-            e.push(Watch::KneeRate, rate);
+            e.push(
+                Watch::KneeRate,
+                rate.only_if(may_hide_a_pair(Watch::Knee, n)),
+            );
         }
-        e.push(Watch::TurnRate, Event::extremum_of(n).named("omega1' = 0"));
+        let turn_rate = Event::extremum_of(n).named("omega1' = 0");
+        e.push(
+            Watch::TurnRate,
+            turn_rate.only_if(may_hide_a_pair(Watch::Turn, n)),
+        );
         e
     }
 
@@ -181,11 +188,26 @@ impl<'m> PhaseEvents<'m> {
             .terminal()
             .named("knee moment = 0");
         e.push(Watch::Unlock, unlock);
+        let turn_rate = Event::extremum_of(1).named("omega' = 0 (locked)");
         e.push(
             Watch::TurnRate,
-            Event::extremum_of(1).named("omega' = 0 (locked)"),
+            turn_rate.only_if(may_hide_a_pair(Watch::Turn, 1)),
         );
         e
+    }
+}
+
+/// Whether an extremum of the function `f` (of a phase state with `angles` angles),
+/// a minimum when its rate crosses `Rising`, between the states `xa` and `xb` at the
+/// ends of a scan sub-interval might hide two zeros of `f`: only if `f` has the same
+/// sign at both ends and the extremum bends towards zero (a minimum of a positive `f`,
+/// a maximum of a negative one). Any other extremum leaves `f` between its end values,
+/// so the watch-only rate events need not be located there
+/// ([`PhaseObserver::missed_pairs`] would find nothing).
+fn may_hide_a_pair(f: Watch, angles: usize) -> impl Fn(Direction, &[f64], &[f64]) -> bool {
+    move |rate: Direction, xa: &[f64], xb: &[f64]| {
+        let (ga, gb) = (signal(f, angles, xa), signal(f, angles, xb));
+        ga * gb > 0.0 && (ga > 0.0) == (rate == Direction::Rising)
     }
 }
 
