@@ -74,38 +74,47 @@ fn figure5(c: &mut Criterion) {
         locked.phases,
     );
 
-    let fastest = |f: &dyn Fn() -> usize| {
-        (0..300)
-            .map(|_| {
-                let start = Instant::now();
-                black_box(f());
-                start.elapsed().as_secs_f64() * 1e3
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
-    println!(
-        "fastest of 300 runs (robust to other load on the machine): bare integration {:.3} ms, \
-         simulation {:.3} ms, knee lock {:.3} ms",
-        fastest(&|| integrate(
-            &system,
-            METHOD,
-            0.0,
-            &FIGURE5,
-            T_END,
-            &Options::default(),
-            ()
-        )
-        .map_or(0, |o| o.stats.rhs_evaluations as usize)),
-        fastest(&|| simulate(&leg, &FIGURE5, T_END, &opts).map_or(0, |r| r.turning_points.len())),
-        fastest(&|| {
+    // The three cases in turn, round after round, so that a burst of outside load hits
+    // all of them alike; the fastest round of each.
+    let cases: [&dyn Fn() -> usize; 3] = [
+        &|| {
+            integrate(
+                &system,
+                METHOD,
+                0.0,
+                black_box(&FIGURE5),
+                T_END,
+                &Options::default(),
+                (),
+            )
+            .map_or(0, |o| o.stats.rhs_evaluations as usize)
+        },
+        &|| simulate(&leg, black_box(&FIGURE5), T_END, &opts).map_or(0, |r| r.turning_points.len()),
+        &|| {
             simulate(
                 &leg,
-                &FIGURE5,
+                black_box(&FIGURE5),
                 T_END,
                 &opts.clone().with_knee(KneePolicy::Lock),
             )
             .map_or(0, |r| r.locks.len())
-        }),
+        },
+    ];
+    let mut best = [f64::INFINITY; 3];
+    for _ in 0..300 {
+        for (case, best) in cases.iter().zip(best.iter_mut()) {
+            let start = Instant::now();
+            black_box(case());
+            *best = best.min(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    println!(
+        "fastest of 300 interleaved rounds: bare integration {:.3} ms, simulation {:.3} ms \
+         ({:.3} x bare), knee lock {:.3} ms",
+        best[0],
+        best[1],
+        best[1] / best[0],
+        best[2],
     );
 
     let mut group = c.benchmark_group("figure5_dop853_1e-10_20s");

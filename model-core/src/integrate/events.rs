@@ -341,13 +341,19 @@ impl<'a> EventDetector<'a> {
     }
 }
 
+/// The crossing between g = `ga` and g = `gb`, if any. The signs are combined without
+/// short-circuit so that the one branch taken per event and step is the rarely taken
+/// "crossed": the signs themselves are as unpredictable as the motion.
+#[inline(always)]
 fn crossing(ga: f64, gb: f64) -> Option<Direction> {
-    if ga < 0.0 && gb >= 0.0 {
-        Some(Direction::Rising)
-    } else if ga > 0.0 && gb <= 0.0 {
-        Some(Direction::Falling)
-    } else {
+    let rising = (ga < 0.0) & (gb >= 0.0);
+    let falling = (ga > 0.0) & (gb <= 0.0);
+    if !(rising | falling) {
         None
+    } else if rising {
+        Some(Direction::Rising)
+    } else {
+        Some(Direction::Falling)
     }
 }
 
