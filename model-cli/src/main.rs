@@ -2,6 +2,7 @@
 //! each command's `Args`; the physics lives in `model-core`.
 
 mod cmd;
+mod csv_pipe;
 mod data;
 mod error;
 mod given;

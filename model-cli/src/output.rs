@@ -13,7 +13,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult {
 /// Like [`write_atomic`], with the contents produced by a writer callback (for streams).
 pub fn write_atomic_with(
     path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
 ) -> CliResult {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),

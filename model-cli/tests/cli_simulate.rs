@@ -127,3 +127,39 @@ fn bad_input_is_refused_and_leaves_no_file() {
     assert!(left.is_empty(), "files left behind: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The CSV streamed to stdout is the same text whether it goes through the writer
+/// thread or not (the JSON of the same run has the same numbers), and a failing
+/// stdout (a full disk) ends the run with the I/O error and a non-zero exit.
+#[cfg(unix)]
+#[test]
+fn csv_to_stdout_matches_the_json_and_a_full_disk_is_an_error() {
+    let args = ["simulate", "--t-end", "30s", "--sample", "0.01s"];
+    let (code, csv, stderr) = limb(&[&args[..], &["--out", "-"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let (code, json, stderr) = limb(&[&args[..], &["--out", "-", "--format", "json"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3002, "header and 3001 rows");
+    let columns = ["t", "theta1", "theta2", "omega1", "omega2", "energy"];
+    for (k, line) in lines[1..].iter().enumerate() {
+        let fields: Vec<f64> = line.split(',').map(|f| f.parse().expect("a number")).collect();
+        for (c, name) in columns.iter().enumerate() {
+            assert_eq!(fields[c], v[name][k].as_f64().expect("a number"), "row {k} {name}");
+        }
+    }
+
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args(["simulate", "--t-end", "100s", "--out", "-"])
+        .stdout(full)
+        .output()
+        .expect("limb runs");
+    assert_ne!(out.status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("No space left"), "{stderr}");
+}

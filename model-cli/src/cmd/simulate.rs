@@ -5,6 +5,7 @@
 
 use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
+use crate::csv_pipe::stream_csv;
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel};
 use crate::output::write_atomic_with;
@@ -13,7 +14,7 @@ use clap::{Args, ValueEnum};
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
 use model_core::simulate::{
-    csv_header_with_joints, write_csv_row, SampleRow, SampleSink, SampledTrajectory, Simulation,
+    csv_header_with_joints, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
 };
 use model_core::{Driven, Dynamics};
 use std::io::Write;
@@ -69,42 +70,52 @@ fn write_json(w: &mut dyn Write, s: &SampledTrajectory) -> std::io::Result<()> {
     w.write_all(b"\n")
 }
 
-/// Runs the simulation of `chain` with the CSV rows streamed to `w` (bounded memory)
-/// and, when a plot or JSON is wanted, the samples kept.
+/// Runs the simulation of `chain` with the CSV rows streamed to `w` (bounded memory;
+/// formatted and written on a second thread, see [`crate::csv_pipe`]) and, when a
+/// plot or JSON is wanted, the samples kept.
 fn run_streaming<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
     args: &SimulateArgs,
     setup: &RunSetup<M>,
     chain: &Chain<'_, P, D>,
     dt: f64,
-    w: &mut dyn Write,
+    w: &mut (dyn Write + Send),
     format: TrajectoryFormat,
 ) -> CliResult<Outcome> {
     let options = setup.options.clone().sample_every(dt);
     let keep = format == TrajectoryFormat::Json || args.plot.is_some();
     let joints = chain.joints();
     let mut kept = SampledTrajectory::with_joints(chain.dof(), &joints);
-    if format == TrajectoryFormat::Csv {
-        w.write_all(csv_header_with_joints(chain.dof(), &joints).as_bytes())
-            .map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
-    }
-    let mut sink = |row: &SampleRow<'_>| -> Result<(), model_core::simulate::SinkError> {
-        if keep {
-            kept.sample(row)?;
-        }
-        if format == TrajectoryFormat::Csv {
-            write_csv_row(w, row)?;
-        }
-        Ok(())
-    };
     let mut progress = terminal_progress();
-    let run = chain.simulate(
-        &setup.x0,
-        setup.t_end,
-        &options,
-        Some(&mut sink),
-        hook(&mut progress),
-    )?;
-    Ok((run, keep.then_some(kept)))
+    if format != TrajectoryFormat::Csv {
+        let run = chain.simulate(
+            &setup.x0,
+            setup.t_end,
+            &options,
+            Some(&mut kept),
+            hook(&mut progress),
+        )?;
+        return Ok((run, Some(kept)));
+    }
+    w.write_all(csv_header_with_joints(chain.dof(), &joints).as_bytes())
+        .map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
+    let (run, written) = stream_csv(w, |rows| {
+        let mut sink = |row: &SampleRow<'_>| -> Result<(), SinkError> {
+            if keep {
+                kept.sample(row)?;
+            }
+            rows.sample(row)
+        };
+        chain.simulate(
+            &setup.x0,
+            setup.t_end,
+            &options,
+            Some(&mut sink),
+            hook(&mut progress),
+        )
+    });
+    // A failed write is why the run stopped, if it did: say so rather than "sink".
+    written.map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
+    Ok((run?, keep.then_some(kept)))
 }
 
 /// The run and, when kept, its samples.
@@ -197,7 +208,7 @@ fn simulate_into_out<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
 ) -> CliResult<Outcome> {
     // None until the run has happened inside the writer.
     let mut outcome: Option<CliResult<Outcome>> = None;
-    let mut write = |w: &mut dyn Write| -> std::io::Result<()> {
+    let mut write = |w: &mut (dyn Write + Send)| -> std::io::Result<()> {
         let result = run_streaming(args, setup, chain, dt, w, format);
         let io = match &result {
             Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
@@ -208,10 +219,9 @@ fn simulate_into_out<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
         io
     };
     let written = if args.out == "-" {
-        let stdout = std::io::stdout();
-        let mut lock = std::io::BufWriter::new(stdout.lock());
-        write(&mut lock)
-            .and_then(|_| lock.flush())
+        let mut out = stdout_writer();
+        write(&mut out)
+            .and_then(|_| out.flush())
             .map_err(|e| CliError::failure(format!("cannot write to stdout: {e}")))
     } else {
         write_atomic_with(Path::new(&args.out), &mut write)
@@ -223,6 +233,20 @@ fn simulate_into_out<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
         (Some(Ok(result)), Ok(())) => Ok(result),
         (None, Ok(())) => Err(CliError::failure("the simulation did not run")),
     }
+}
+
+/// Standard output as a writer another thread may own: on Unix a second handle on
+/// file descriptor 1, which also bypasses std's line buffering (it scans every block
+/// for newlines); elsewhere, or if the descriptor cannot be duplicated, std's stdout.
+fn stdout_writer() -> Box<dyn Write + Send> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        if let Ok(fd) = std::io::stdout().as_fd().try_clone_to_owned() {
+            return Box::new(std::fs::File::from(fd));
+        }
+    }
+    Box::new(std::io::BufWriter::new(std::io::stdout()))
 }
 
 /// Draws theta(t) and the phase portrait of the samples to `plot`.

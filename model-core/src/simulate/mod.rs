@@ -93,7 +93,8 @@ pub use knee::{
 pub use options::SimulationOptions;
 pub use output::{
     column_names, column_units, csv_header, csv_header_with_joints, joint_column_names,
-    write_csv_row, Progress, ProgressHook, SampleRow, SampleSink, SampledTrajectory, SinkError,
+    push_csv_row, write_csv_row, Progress, ProgressHook, SampleRow, SampleSink, SampledTrajectory,
+    SinkError,
 };
 pub use result::{
     JointReport, KneeCrossing, KneeDirection, LockEvent, RunEnd, Simulation, TurningPoint,

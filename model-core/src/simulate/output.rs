@@ -338,14 +338,20 @@ pub fn csv_header_with_joints(dof: usize, joints: &[String]) -> String {
 /// shortest round-trip decimals.
 pub fn write_csv_row(w: &mut dyn std::io::Write, row: &SampleRow<'_>) -> std::io::Result<()> {
     let mut line = Vec::with_capacity(160);
-    for v in row.values() {
-        if !line.is_empty() {
-            line.push(b',');
-        }
-        super::decimal::push_shortest(&mut line, v);
-    }
-    line.push(b'\n');
+    push_csv_row(&mut line, row.values());
     w.write_all(&line)
+}
+
+/// Appends one CSV line of `values` to `out` (comma-separated shortest round-trip
+/// decimals, then a newline): [`write_csv_row`]'s text, for writers that batch rows.
+pub fn push_csv_row(out: &mut Vec<u8>, values: impl IntoIterator<Item = f64>) {
+    for (k, v) in values.into_iter().enumerate() {
+        if k > 0 {
+            out.push(b',');
+        }
+        super::decimal::push_shortest(out, v);
+    }
+    out.push(b'\n');
 }
 
 #[cfg(test)]
