@@ -1,7 +1,9 @@
 //! Figure 5 (the Bulgarian leg, paper inertia, theta1 = theta2 = 25 deg, omega1 =
 //! omega2 = 0.1 rad/s, 20 s) with DOP853 at rtol = atol = 1e-10: limb's bare
 //! `integrate`, ode_solvers 0.6's `Dop853` on the same generated right-hand side, and
-//! the right-hand side alone for as many evaluations as limb makes. The three are timed
+//! the right-hand side alone for as many evaluations as limb makes (independent, the
+//! throughput-bound figure, and chained, each waiting for the last, as the stages of
+//! a step do). The three are timed
 //! in turn, round after round, so that they see the same load; the fastest round of
 //! each is reported, with the ratios. Nothing is asserted: this is a measurement.
 //!
@@ -126,8 +128,8 @@ fn main() {
             ]
         })
         .collect();
-    let (mut best_ours, mut best_peer, mut best_rhs) =
-        (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let (mut best_ours, mut best_peer, mut best_rhs, mut best_chained) =
+        (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let mut dx = [0.0; 4];
     for _ in 0..rounds {
         let start = Instant::now();
@@ -149,10 +151,25 @@ fn main() {
             black_box(&dx);
         }
         best_rhs = best_rhs.min(ms(start));
+
+        // The same evaluations, each waiting for the last: the next state carries 0.0
+        // times the last rate, which the compiler may not drop (0.0 * inf is NaN), so
+        // the latency of the right-hand side is exposed as it is between the stages of
+        // a Runge-Kutta step.
+        let start = Instant::now();
+        let mut last = 0.0;
+        for x in &states {
+            let x = [x[0] + 0.0 * last, x[1], x[2], x[3]];
+            system.rhs(0.0, black_box(&x), &mut dx);
+            last = dx[3];
+        }
+        black_box(last);
+        best_chained = best_chained.min(ms(start));
     }
     println!(
-        "fastest of {rounds} interleaved rounds: limb {best_ours:.3} ms, ode_solvers {best_peer:.3} ms (limb {:.2} x faster), the {evaluations} rhs evaluations alone {best_rhs:.3} ms (limb = {:.2} x its rhs)",
+        "fastest of {rounds} interleaved rounds: limb {best_ours:.3} ms, ode_solvers {best_peer:.3} ms (limb {:.2} x faster), the {evaluations} rhs evaluations alone {best_rhs:.3} ms (limb = {:.2} x its rhs); chained, each waiting for the last, {best_chained:.3} ms (limb = {:.2} x)",
         best_peer / best_ours,
         best_ours / best_rhs,
+        best_ours / best_chained,
     );
 }
