@@ -30,7 +30,14 @@ pub fn push_shortest(out: &mut Vec<u8>, v: f64) {
     let mut buffer = zmij::Buffer::new();
     let text = buffer.format_finite(v).as_bytes();
     // Positional with a fraction (most numbers of a trajectory): already std's text.
-    if !text.contains(&b'e') && !text.ends_with(b".0") && text.contains(&b'.') {
+    // One pass over the few bytes (three `contains` were three memchr calls per
+    // number, a fifth of the formatting time).
+    let (mut has_e, mut has_point) = (false, false);
+    for &c in text {
+        has_e |= c == b'e';
+        has_point |= c == b'.';
+    }
+    if !has_e && has_point && !text.ends_with(b".0") {
         out.extend_from_slice(text);
         return;
     }
