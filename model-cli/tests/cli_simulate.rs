@@ -144,9 +144,16 @@ fn csv_to_stdout_matches_the_json_and_a_full_disk_is_an_error() {
     assert_eq!(lines.len(), 3002, "header and 3001 rows");
     let columns = ["t", "theta1", "theta2", "omega1", "omega2", "energy"];
     for (k, line) in lines[1..].iter().enumerate() {
-        let fields: Vec<f64> = line.split(',').map(|f| f.parse().expect("a number")).collect();
+        let fields: Vec<f64> = line
+            .split(',')
+            .map(|f| f.parse().expect("a number"))
+            .collect();
         for (c, name) in columns.iter().enumerate() {
-            assert_eq!(fields[c], v[name][k].as_f64().expect("a number"), "row {k} {name}");
+            assert_eq!(
+                fields[c],
+                v[name][k].as_f64().expect("a number"),
+                "row {k} {name}"
+            );
         }
     }
 

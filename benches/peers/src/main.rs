@@ -106,6 +106,22 @@ fn main() {
     let difference = (0..4)
         .map(|i| (peer_end[i] - ours.x[i]).abs())
         .fold(0.0, f64::max);
+    // Each end state against a much tighter run (limb at 1e-13): the accuracy each
+    // solver buys with its evaluations.
+    let tight = Method::Dop853 {
+        rtol: 1e-13,
+        atol: 1e-13,
+    };
+    let reference = integrate(&system, tight, 0.0, &X0, T_END, &options, ()).expect("limb, 1e-13");
+    let error_of = |x: &dyn Fn(usize) -> f64| {
+        (0..4)
+            .map(|i| (x(i) - reference.x[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (our_error, peer_error) = (error_of(&|i| ours.x[i]), error_of(&|i| peer_end[i]));
+    println!(
+        "end-state error against limb at 1e-13 (max over components): limb {our_error:.2e}, ode_solvers {peer_error:.2e}"
+    );
     let evaluations = ours.stats.rhs_evaluations as usize;
     println!(
         "limb: {} rhs evaluations ({} accepted, {} rejected steps); ode_solvers: {} ({} accepted, {} rejected); end states differ by {difference:.2e} (max over components)",
