@@ -9,10 +9,11 @@
 //! perf report --no-children
 //! ```
 //!
-//! Measured this way (2026-12-23): bare, sin and sincos of the right-hand side take 59 %
-//! of the time and the rest of the right-hand side 16 %, the stages and error norm 16 %,
-//! the controller 4 % (its factor then as ln and exp; two powf now); the simulation adds dense output for event
-//! location (7 %), the event detector (5 %) and its root finding (3 %).
+//! Measured this way (2026-12-24): bare, sin and sincos of the right-hand side take 58 %
+//! of the time and the rest of the right-hand side 12 %, the stages and error norm 20 %,
+//! the controller's two powf 6 %. The simulation adds the event detector's work per
+//! step (5 %), the energy check at every step (4 %), dense output (3.5 %) and root
+//! finding (2 %).
 
 use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
