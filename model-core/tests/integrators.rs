@@ -6,7 +6,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use model_core::integrate::{
-    from_fn, integrate, integrate_sampled, Control, Direction, Event, EventDetector,
+    from_fn, integrate, integrate_sampled, Control, Direction, Event, EventDetector, EventHit,
     IntegrationError, Method, Observer, Options, Outcome, Sampler, Samples, Step, Termination,
 };
 use model_core::{Dynamics, FirstOrder, Linearisation, OdeSystem};
@@ -647,6 +647,49 @@ fn only_if_skips_the_crossings_its_filter_refuses() {
             assert!((t - exact).abs() < 1e-10, "scan {scan}: {t} vs {exact}");
         }
     }
+}
+
+/// Draining each step's hits and giving their state vectors back (the streaming use)
+/// reports the same hits, with the same states, as collecting them all.
+#[test]
+fn drained_and_recycled_hits_are_the_collected_ones() {
+    let osc = Oscillator { omega: 1.0 };
+    let method = Method::Dop853 {
+        rtol: 1e-12,
+        atol: 1e-12,
+    };
+    let run = |observer: &mut dyn FnMut(&Step<'_>) -> Control| {
+        integrate(
+            &osc,
+            method,
+            0.0,
+            &[1.0, 0.0],
+            20.0,
+            &Options::default(),
+            from_fn(observer),
+        )
+        .expect("integrates");
+    };
+    let mut collecting = EventDetector::new(oscillator_events());
+    run(&mut |step| collecting.observe(step));
+    let mut streaming = EventDetector::new(oscillator_events());
+    let mut drained = Vec::new();
+    run(&mut |step| {
+        let control = streaming.observe(step);
+        let hits: Vec<EventHit> = streaming.drain_hits().collect();
+        for hit in hits {
+            drained.push((hit.event, hit.t, hit.x.clone(), hit.occurrence));
+            streaming.recycle(hit.x);
+        }
+        control
+    });
+    let collected: Vec<_> = collecting
+        .hits()
+        .iter()
+        .map(|h| (h.event, h.t, h.x.clone(), h.occurrence))
+        .collect();
+    assert!(collected.len() > 10);
+    assert_eq!(drained, collected);
 }
 
 /// A terminal event stops the integration at the event, with the dense-output state;

@@ -258,6 +258,8 @@ pub struct EventDetector<'a> {
     x_b: Vec<f64>,
     dx: Vec<f64>,
     found: Vec<(f64, usize, Direction)>,
+    /// State vectors given back by [`EventDetector::recycle`], for the next hits.
+    spare: Vec<Vec<f64>>,
 }
 
 impl<'a> EventDetector<'a> {
@@ -282,6 +284,7 @@ impl<'a> EventDetector<'a> {
             x_b: Vec::new(),
             dx: Vec::new(),
             found: Vec::new(),
+            spare: Vec::new(),
         }
     }
 
@@ -321,6 +324,21 @@ impl<'a> EventDetector<'a> {
     /// Takes the hits collected so far (the occurrence counts are kept).
     pub fn take_hits(&mut self) -> Vec<EventHit> {
         std::mem::take(&mut self.hits)
+    }
+
+    /// Drains the hits collected so far, keeping the list's memory for the next ones
+    /// (the occurrence counts are kept): for an observer that files each step's hits.
+    pub fn drain_hits(&mut self) -> std::vec::Drain<'_, EventHit> {
+        self.hits.drain(..)
+    }
+
+    /// Gives back a drained hit's state vector ([`EventHit::x`]) for a later hit to
+    /// reuse, so that streaming use allocates nothing per event.
+    pub fn recycle(&mut self, x: Vec<f64>) {
+        const KEPT: usize = 8;
+        if self.spare.len() < KEPT {
+            self.spare.push(x);
+        }
     }
 
     /// Hits of event `event`, in time order.
@@ -388,6 +406,7 @@ impl Observer for EventDetector<'_> {
             x_b,
             dx,
             found,
+            spare,
         } = self;
         let n = step.dim();
         if events.is_empty() {
@@ -467,7 +486,8 @@ impl Observer for EventDetector<'_> {
             counts[ie] += 1;
             let occurrence = counts[ie];
             let terminal = events[ie].terminal_at.is_some_and(|k| occurrence >= k);
-            let mut state = vec![0.0; n];
+            let mut state = spare.pop().unwrap_or_default();
+            state.resize(n, 0.0);
             step.state_at(te, &mut state);
             hits.push(EventHit {
                 event: ie,

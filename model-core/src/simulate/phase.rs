@@ -253,6 +253,7 @@ pub(super) fn run_phase<R: RunModel + ?Sized>(
         terminal: None,
         end: Vec::new(),
         y: Vec::new(),
+        step_hits: Vec::new(),
     };
     let (t0, x0, method) = (t, &phase.state, options.method);
     let outcome = match phase.kind {
@@ -279,6 +280,8 @@ struct PhaseObserver<'p, 'o, R: ?Sized> {
     end: Vec<f64>,
     /// Scratch phase state.
     y: Vec<f64>,
+    /// The list of a step's hits, kept between steps for its memory.
+    step_hits: Vec<Hit>,
 }
 
 impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
@@ -290,22 +293,20 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
     /// The detector's hits of the step, in time order, with the crossings it missed in
     /// pairs added.
     fn hits(&mut self, step: &Step<'_>) -> Vec<Hit> {
-        let located = self.detector.take_hits();
-        if located.is_empty() {
-            // Most steps: nothing crossed, nothing to pair.
-            return Vec::new();
-        }
+        let mut hits = std::mem::take(&mut self.step_hits);
+        hits.clear();
         let watches = &self.watches;
-        let mut hits: Vec<Hit> = located
-            .into_iter()
-            .map(|h: EventHit| Hit {
-                watch: watches[h.event],
-                t: h.t,
-                x: h.x,
-                direction: h.direction,
-                terminal: h.terminal,
-            })
-            .collect();
+        hits.extend(self.detector.drain_hits().map(|h: EventHit| Hit {
+            watch: watches[h.event],
+            t: h.t,
+            x: h.x,
+            direction: h.direction,
+            terminal: h.terminal,
+        }));
+        if hits.is_empty() {
+            // Most steps: nothing crossed, nothing to pair.
+            return hits;
+        }
         let missed = self.missed_pairs(step, &hits);
         if !missed.is_empty() {
             hits.extend(missed);
@@ -381,10 +382,14 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
     /// Records the hits in time order up to the first terminal one, which ends the
     /// phase at its time. Returns the step's control and the count and time of the last
     /// recorded Zero and Turn hits.
-    fn record_until_terminal(&mut self, hits: Vec<Hit>, detected: Control) -> (Control, LastHits) {
+    fn record_until_terminal(
+        &mut self,
+        mut hits: Vec<Hit>,
+        detected: Control,
+    ) -> (Control, LastHits) {
         let mut control = detected;
         let mut last = LastHits::default();
-        for hit in hits {
+        for hit in hits.drain(..) {
             let (t, terminal) = (hit.t, hit.terminal);
             last.note(hit.watch, t);
             self.record(hit);
@@ -393,6 +398,7 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
                 break;
             }
         }
+        self.step_hits = hits;
         (control, last)
     }
 
@@ -473,10 +479,13 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
                 }
                 if hit.terminal {
                     self.terminal = Some(hit);
+                    return;
                 }
             }
             Watch::KneeRate | Watch::TurnRate => {}
         }
+        // Filed: its state vector serves a later hit.
+        self.detector.recycle(hit.x);
     }
 
     /// Sends the grid samples of the step up to `t1` (s), the step's (cut) end; the
