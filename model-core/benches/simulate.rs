@@ -118,29 +118,9 @@ fn figure5(c: &mut Criterion) {
     );
 
     let mut group = c.benchmark_group("figure5_dop853_1e-10_20s");
-    group.bench_function("bare_integration", |b| {
-        b.iter(|| {
-            integrate(
-                &system,
-                METHOD,
-                0.0,
-                black_box(&FIGURE5),
-                T_END,
-                &Options::default(),
-                (),
-            )
-            .expect("integration")
-            .t
-        })
-    });
-    group.bench_function("simulation_events_energy", |b| {
-        b.iter(|| {
-            simulate(&leg, black_box(&FIGURE5), T_END, &opts)
-                .expect("simulation")
-                .turning_points
-                .len()
-        })
-    });
+    // The first two are the interleaved cases above (each run checked there).
+    group.bench_function("bare_integration", |b| b.iter(cases[0]));
+    group.bench_function("simulation_events_energy", |b| b.iter(cases[1]));
     let sampled_opts = opts.clone().sample_every(0.01);
     group.bench_function("simulation_sampled_10ms", |b| {
         b.iter(|| {
@@ -150,15 +130,7 @@ fn figure5(c: &mut Criterion) {
                 .len()
         })
     });
-    let lock_opts = opts.clone().with_knee(KneePolicy::Lock);
-    group.bench_function("simulation_knee_lock", |b| {
-        b.iter(|| {
-            simulate(&leg, black_box(&FIGURE5), T_END, &lock_opts)
-                .expect("simulation")
-                .locks
-                .len()
-        })
-    });
+    group.bench_function("simulation_knee_lock", |b| b.iter(cases[2]));
     group.finish();
 }
 

@@ -485,6 +485,20 @@ fn oscillator_events() -> Vec<Event<'static>> {
     ]
 }
 
+/// `osc` from x = (1, 0) over 20 s with `method`, default options and `observer`.
+fn oscillator_run<O: Observer>(osc: &Oscillator, method: Method, observer: O) -> Outcome {
+    integrate(
+        osc,
+        method,
+        0.0,
+        &[1.0, 0.0],
+        20.0,
+        &Options::default(),
+        observer,
+    )
+    .expect("integrates")
+}
+
 fn oscillator_closed_form_time(event: usize, occurrence: u64) -> f64 {
     let k = occurrence as f64;
     match event {
@@ -552,16 +566,7 @@ fn events_match_bisection_and_closed_form() {
             }
             control
         });
-        integrate(
-            &osc,
-            method,
-            0.0,
-            &[1.0, 0.0],
-            20.0,
-            &Options::default(),
-            observer,
-        )
-        .expect("integrates");
+        oscillator_run(&osc, method, observer);
         // 20 s: 6 zeros, 3 maxima (2 pi, 4 pi, 6 pi), 3 minima, 6 x = v crossings.
         let counts: Vec<u64> = (0..4).map(|e| detector.count(e)).collect();
         assert_eq!(counts, [6, 3, 3, 6], "{}", method.name());
@@ -620,16 +625,7 @@ fn only_if_skips_the_crossings_its_filter_refuses() {
             xa[1] < 0.0 && xb[1] < 0.0
         });
         let mut detector = EventDetector::new(vec![Event::zero_of(0), filtered]).with_scan(scan);
-        integrate(
-            &osc,
-            method,
-            0.0,
-            &[1.0, 0.0],
-            20.0,
-            &Options::default(),
-            &mut detector,
-        )
-        .expect("integrates");
+        oscillator_run(&osc, method, &mut detector);
         let all: Vec<f64> = detector.hits_of(0).map(|h| h.t).collect();
         let kept: Vec<f64> = detector.hits_of(1).map(|h| h.t).collect();
         // Zeros at pi/2 + k pi within 20 s: 3 falling (velocity -1), 3 rising.
@@ -659,16 +655,7 @@ fn drained_and_recycled_hits_are_the_collected_ones() {
         atol: 1e-12,
     };
     let run = |observer: &mut dyn FnMut(&Step<'_>) -> Control| {
-        integrate(
-            &osc,
-            method,
-            0.0,
-            &[1.0, 0.0],
-            20.0,
-            &Options::default(),
-            from_fn(observer),
-        )
-        .expect("integrates");
+        oscillator_run(&osc, method, from_fn(observer));
     };
     let mut collecting = EventDetector::new(oscillator_events());
     run(&mut |step| collecting.observe(step));
