@@ -619,6 +619,12 @@ pub fn stride(
     })
 }
 
+/// dK_ij/dq_k from the output of [`impact_map`] for a map K of `rows` x `n` (the knee
+/// lock 2 x 3, the heel strike 3 x 2): after K itself, one `rows` x `n` block per k.
+fn map_derivative(out: &[f64], rows: usize, n: usize, k: usize, i: usize, j: usize) -> f64 {
+    out[rows * n * (1 + k) + i * n + j]
+}
+
 /// dP/dx0 = dDelta_hs (I - f- dh/(dh f-)) S_locked Xi S_unlocked (module docs).
 fn stride_jacobian(
     e: &dyn KneedEquations,
@@ -644,7 +650,9 @@ fn stride_jacobian(
     for i in 0..2 {
         for k in 0..3 {
             // d(K w)_i / d q_k = sum_j dK_ij/dq_k w_j.
-            d_lock[(2 + i, k)] = (0..3).map(|j| k_out[6 + k * 6 + i * 3 + j] * w[j]).sum();
+            d_lock[(2 + i, k)] = (0..3)
+                .map(|j| map_derivative(k_out, 2, 3, k, i, j) * w[j])
+                .sum();
             d_lock[(2 + i, 3 + k)] = k_out[i * 3 + k];
         }
     }
@@ -663,7 +671,9 @@ fn stride_jacobian(
     d_strike[(2, 0)] = 1.0;
     for i in 0..3 {
         for k in 0..2 {
-            d_strike[(3 + i, k)] = (0..2).map(|j| g_out[6 + k * 6 + i * 2 + j] * ws[j]).sum();
+            d_strike[(3 + i, k)] = (0..2)
+                .map(|j| map_derivative(g_out, 3, 2, k, i, j) * ws[j])
+                .sum();
             d_strike[(3 + i, 2 + k)] = g_out[i * 2 + k];
         }
     }
