@@ -54,7 +54,14 @@ impl CsvRows {
 impl SampleSink for CsvRows {
     fn sample(&mut self, row: &SampleRow<'_>) -> Result<(), SinkError> {
         let before = self.batch.len();
-        self.batch.extend(row.values());
+        // The columns of `SampleRow::values`, slice by slice (the chained iterator
+        // was a few per cent of the run).
+        self.batch.push(row.t);
+        self.batch.extend_from_slice(row.q);
+        self.batch.extend_from_slice(row.w);
+        self.batch.push(row.energy);
+        self.batch.extend_from_slice(row.torque);
+        self.batch.extend_from_slice(row.work);
         if self.columns == 0 {
             self.columns = self.batch.len() - before;
         }
@@ -127,8 +134,9 @@ mod tests {
             q,
             w,
             energy: -1.0 / (k as f64 + 3.0),
-            torque: &[],
-            work: &[],
+            // Joint columns too, so that their order is checked against `values`.
+            torque: &[0.25, -3.5],
+            work: &[1e-3, 2.0e5],
         }
     }
 
