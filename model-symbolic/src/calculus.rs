@@ -3,6 +3,7 @@
 use crate::expr::{Expr, Node, Symbol};
 use crate::num::Num;
 use std::collections::HashMap;
+use std::ops::Mul;
 
 /// d e / d x, canonical. Memoised over shared subtrees within one call.
 pub fn diff(e: &Expr, x: &Symbol) -> Expr {
@@ -139,9 +140,9 @@ pub fn split_quadratic(e: &Expr, vars: &[Symbol]) -> QuadraticSplit {
         .map(|(v, d)| substitute(&diff(d, v), &zero).scale(Num::rat(1, 2)))
         .collect();
     let mut cross = Vec::new();
-    for i in 0..vars.len() {
-        for j in i + 1..vars.len() {
-            let c = substitute(&diff(&first[i], &vars[j]), &zero);
+    for (i, d) in first.iter().enumerate() {
+        for (j, v) in vars.iter().enumerate().skip(i + 1) {
+            let c = substitute(&diff(d, v), &zero);
             if !c.is_zero() {
                 cross.push((i, j, c));
             }

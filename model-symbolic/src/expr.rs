@@ -21,6 +21,7 @@ use std::collections::hash_map::DefaultHasher;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::hash::{Hash, Hasher};
+use std::ops::{Add, Mul};
 use std::sync::Arc;
 
 /// What a symbol stands for; also its place in the canonical order of factors.

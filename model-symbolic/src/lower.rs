@@ -10,6 +10,7 @@
 use crate::expr::{Expr, Node, Symbol, SymbolKind};
 use crate::program::{Function, Input, Op, Value};
 use std::collections::{BTreeMap, HashMap};
+use std::ops::Mul;
 
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 enum OpKey {
@@ -234,8 +235,8 @@ impl FunctionBuilder<'_> {
     /// p * q in the prelude, skipping a factor of one.
     fn mul_pre(&mut self, p: Value, q: Value) -> Value {
         match (self.const_value(p), self.const_value(q)) {
-            (Some(a), _) if a == 1.0 => q,
-            (_, Some(b)) if b == 1.0 => p,
+            (Some(1.0), _) => q,
+            (_, Some(1.0)) => p,
             _ => self.push(Op::Mul(p, q)),
         }
     }
@@ -274,8 +275,8 @@ impl FunctionBuilder<'_> {
     fn combine(&mut self, p: Value, local: Option<Value>) -> Value {
         match (local, self.const_value(p)) {
             (None, _) => p,
-            (Some(l), Some(x)) if x == 1.0 => l,
-            (Some(l), Some(x)) if x == -1.0 => self.push(Op::Neg(l)),
+            (Some(l), Some(1.0)) => l,
+            (Some(l), Some(-1.0)) => self.push(Op::Neg(l)),
             (Some(l), _) => self.push(Op::Mul(p, l)),
         }
     }
@@ -300,7 +301,7 @@ impl FunctionBuilder<'_> {
     fn power(&mut self, base: Value, k: u32) -> Value {
         match k {
             1 => base,
-            _ if k % 2 == 0 => {
+            _ if k.is_multiple_of(2) => {
                 let h = self.power(base, k / 2);
                 self.push(Op::Mul(h, h))
             }

@@ -74,36 +74,6 @@ impl Num {
         self.to_f64() < 0.0
     }
 
-    /// Sum.
-    pub fn add(self, other: Num) -> Num {
-        match (self, other) {
-            (Num::Rat(a, b), Num::Rat(c, d)) => {
-                let num = (a as i128) * (d as i128) + (c as i128) * (b as i128);
-                let den = (b as i128) * (d as i128);
-                Self::from_i128(num, den)
-            }
-            _ => Num::Float(self.to_f64() + other.to_f64()),
-        }
-    }
-
-    /// Product.
-    pub fn mul(self, other: Num) -> Num {
-        match (self, other) {
-            (Num::Rat(a, b), Num::Rat(c, d)) => {
-                Self::from_i128((a as i128) * (c as i128), (b as i128) * (d as i128))
-            }
-            _ => Num::Float(self.to_f64() * other.to_f64()),
-        }
-    }
-
-    /// Negation.
-    pub fn neg(self) -> Num {
-        match self {
-            Num::Rat(p, q) => Num::Rat(-p, q),
-            Num::Float(x) => Num::Float(-x),
-        }
-    }
-
     /// Integer power; None for 0 to a negative power.
     pub fn powi(self, k: i32) -> Option<Num> {
         if k < 0 && self.is_zero() {
@@ -214,6 +184,45 @@ impl fmt::Display for Num {
     }
 }
 
+/// Sum: exact for two rationals (unless the result overflows `i64`), else in f64.
+impl std::ops::Add for Num {
+    type Output = Num;
+    fn add(self, other: Num) -> Num {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                let num = (a as i128) * (d as i128) + (c as i128) * (b as i128);
+                let den = (b as i128) * (d as i128);
+                Num::from_i128(num, den)
+            }
+            _ => Num::Float(self.to_f64() + other.to_f64()),
+        }
+    }
+}
+
+/// Product: exact for two rationals (unless the result overflows `i64`), else in f64.
+impl std::ops::Mul for Num {
+    type Output = Num;
+    fn mul(self, other: Num) -> Num {
+        match (self, other) {
+            (Num::Rat(a, b), Num::Rat(c, d)) => {
+                Num::from_i128((a as i128) * (c as i128), (b as i128) * (d as i128))
+            }
+            _ => Num::Float(self.to_f64() * other.to_f64()),
+        }
+    }
+}
+
+/// Negation.
+impl std::ops::Neg for Num {
+    type Output = Num;
+    fn neg(self) -> Num {
+        match self {
+            Num::Rat(p, q) => Num::Rat(-p, q),
+            Num::Float(x) => Num::Float(-x),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,15 +230,15 @@ mod tests {
     #[test]
     fn rationals_are_exact_and_normalised() {
         assert_eq!(Num::rat(2, -4), Num::Rat(-1, 2));
-        assert_eq!(Num::rat(1, 2).add(Num::rat(1, 3)), Num::Rat(5, 6));
-        assert_eq!(Num::rat(2, 3).mul(Num::rat(3, 4)), Num::Rat(1, 2));
+        assert_eq!(Num::rat(1, 2) + Num::rat(1, 3), Num::Rat(5, 6));
+        assert_eq!(Num::rat(2, 3) * Num::rat(3, 4), Num::Rat(1, 2));
         assert_eq!(Num::rat(2, 3).powi(-2), Some(Num::Rat(9, 4)));
         assert_eq!(Num::ZERO.powi(-1), None);
     }
 
     #[test]
     fn floats_absorb_rationals() {
-        assert_eq!(Num::Float(0.5).add(Num::rat(1, 2)).to_f64(), 1.0);
-        assert!(matches!(Num::Float(0.5).mul(Num::ONE), Num::Float(_)));
+        assert_eq!((Num::Float(0.5) + Num::rat(1, 2)).to_f64(), 1.0);
+        assert!(matches!(Num::Float(0.5) * Num::ONE, Num::Float(_)));
     }
 }

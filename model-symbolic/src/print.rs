@@ -8,6 +8,7 @@
 use crate::expr::{Expr, Node, Symbol, SymbolKind};
 use crate::num::Num;
 use std::collections::BTreeMap;
+use std::ops::Neg;
 
 #[derive(Clone, Copy, PartialEq)]
 enum Style {

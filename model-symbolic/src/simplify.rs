@@ -10,6 +10,7 @@
 use crate::expr::{factors_of, Expr, Node};
 use crate::num::Num;
 use std::collections::{BTreeMap, HashMap};
+use std::ops::Add;
 
 type Factors = BTreeMap<Expr, i32>;
 

@@ -141,6 +141,8 @@ fn model_legs(args: &AsymmetryArgs) -> CliResult<ModelLegs> {
 }
 
 /// The walk's duration (--t-end, s, positive) and the right leg's clock (--timing).
+// `!(t > 0)` on purpose: NaN is refused too.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn bilateral_options(args: &AsymmetryArgs) -> CliResult<BilateralOptions> {
     let t_end =
         units::parse_time(&args.t_end).map_err(|e| CliError::input(format!("--t-end: {e}")))?;

@@ -85,6 +85,8 @@ pub struct FitArgs {
     pub json: bool,
 }
 
+// `!(lo < hi)` on purpose: NaN bounds are refused too.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn parse_bound(spec: &str, bounds: &mut FitBounds) -> CliResult {
     let (name, range) = spec.split_once('=').ok_or_else(|| {
         CliError::input(format!(

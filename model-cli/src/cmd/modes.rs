@@ -106,8 +106,12 @@ fn omega_r(omega: f64, r: f64) -> OmegaR {
     }
 }
 
+/// Per population: the comparison with the paper, gravity (m/s^2) and the residuals of
+/// the slow and fast modes.
+type Comparisons = (Vec<PaperComparison>, Vec<f64>, Vec<[f64; 2]>);
+
 /// Computes the comparison for the selected populations.
-fn compute(args: &ModesArgs) -> CliResult<(Vec<PaperComparison>, Vec<f64>, Vec<[f64; 2]>)> {
+fn compute(args: &ModesArgs) -> CliResult<Comparisons> {
     if let Some(chain) = args.data.individual_chain()? {
         let model = PaperLeg::from_chain(&chain)?;
         let lin = model.linearisation();

@@ -290,11 +290,14 @@ fn check_times(what: &'static str, t: &[f64]) -> Result<(), AsymmetryError> {
     }
 }
 
+/// A line of a text with its number (from 1).
+type NumberedLine<'a> = (usize, &'a str);
+
 /// The header of a CSV text and the rows after it, each with its line number (from 1);
 /// blank lines and `#` comments are skipped, fields are not split.
 fn csv_lines(
     text: &str,
-) -> Result<((usize, &str), impl Iterator<Item = (usize, &str)>), AsymmetryError> {
+) -> Result<(NumberedLine<'_>, impl Iterator<Item = NumberedLine<'_>>), AsymmetryError> {
     let mut lines = text
         .lines()
         .enumerate()

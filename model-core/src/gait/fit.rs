@@ -533,9 +533,9 @@ fn check_inputs(
     }
     check_interval("knee", &bounds.knee)?;
     for (j, name) in UNKNOWNS.iter().enumerate() {
-        if !options.free[j]
-            && !(start[j] >= bounds.unknowns[j].lower && start[j] <= bounds.unknowns[j].upper)
-        {
+        let bound = &bounds.unknowns[j];
+        // Not inside (NaN included).
+        if !options.free[j] && !(bound.lower..=bound.upper).contains(&start[j]) {
             return bad(
                 &format!("{name} (fixed)"),
                 start[j],

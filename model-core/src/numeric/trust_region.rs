@@ -446,6 +446,8 @@ impl<E> Fit<E> {
 
     /// The trust-region loop: converged or out of iterations? -> QP step -> evaluate the
     /// candidate -> ratio test and radius update -> take or reject it -> stall checks.
+    // `!(a > b)` on purpose: a NaN prediction stops the iteration too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn iterate<R: Residuals<Error = E>>(
         &mut self,
         residuals: &mut R,

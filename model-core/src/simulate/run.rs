@@ -354,7 +354,7 @@ fn finish<R: RunModel + ?Sized>(
     let n = model.dof();
     // The full state's tail is the joints' work.
     let work = final_state.split_off(2 * n);
-    let joints = (!model_names.is_empty()).then(|| JointReport {
+    let joints = (!model_names.is_empty()).then_some(JointReport {
         names: model_names,
         work_j: work,
     });

@@ -15,8 +15,8 @@
 //! The free accelerations a = M^-1 (f + Q) under the inputs give the generalised forces
 //! f + Q = M a, whatever the elements; projected on the admissible direction (1, 1):
 //! (sum_ij M_ij) theta'' = (M a)_1 + (M a)_2, where Q_1 + Q_2 = tau_hip, so only the
-//! hip's torque moves the rigid leg. The stop's moment is lambda = (M_11 + M_12) theta''
-//! - (M a)_1 (see [`knee`](super::knee)): the knee's own torque (its input, and its
+//! hip's torque moves the rigid leg. The stop's moment is lambda = (M_11 + M_12)
+//! theta'' minus (M a)_1 (see [`knee`](super::knee)): the knee's own torque (its input, and its
 //! spring about a rest angle other than straight) presses the knee into the stop or
 //! pulls it off, so it decides when the knee unlocks, but it does no work while locked
 //! (phi_knee' = 0), and the knee damper exerts no torque.

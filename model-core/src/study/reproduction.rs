@@ -337,7 +337,7 @@ pub fn modes_study(
     Ok(out)
 }
 
-fn bulgarian<'a>(modes: &'a [ModesStudy], convention: InertiaConvention) -> &'a ModesStudy {
+fn bulgarian(modes: &[ModesStudy], convention: InertiaConvention) -> &ModesStudy {
     modes
         .iter()
         .find(|m| m.population == FIGURE_POPULATION && m.convention == convention)
@@ -345,6 +345,7 @@ fn bulgarian<'a>(modes: &'a [ModesStudy], convention: InertiaConvention) -> &'a 
 }
 
 /// One run of the leg and its gait numbers under both half-period definitions.
+#[allow(clippy::too_many_arguments)]
 fn run_figure(
     figure: Figure,
     leg: &PaperLeg,

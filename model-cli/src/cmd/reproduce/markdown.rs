@@ -433,9 +433,11 @@ fn section8(md: &mut String, study: &Reproduction) {
             cell(joint("hip").map(|j| j.positive_work_j), 2),
             cell(joint("knee").map(|j| j.positive_work_j), 2),
             cell(solved.then_some(c.positive_power_w), 2),
-            solved
-                .then(|| format!("{:.1e}", sol.defect_rad))
-                .unwrap_or_else(|| "-".into()),
+            if solved {
+                format!("{:.1e}", sol.defect_rad)
+            } else {
+                "-".into()
+            },
         );
     }
     for c in s
