@@ -73,11 +73,16 @@ impl Scheme for Dop853 {
         tol: Option<&Tolerance>,
     ) -> Result<f64, IntegrationError> {
         let n = self.n;
-        match n {
-            2 => self.stages_fixed::<2, S>(sys, t, h, x0, x1),
-            4 => self.stages_fixed::<4, S>(sys, t, h, x0, x1),
-            6 => self.stages_fixed::<6, S>(sys, t, h, x0, x1),
-            8 => self.stages_fixed::<8, S>(sys, t, h, x0, x1),
+        // Hairer, Norsett & Wanner, Section II.10: err = h E5^2 / sqrt(n (E5^2 + 0.01 E3^2)),
+        // with E5, E3 the scaled 2-norms of the 5th- and 3rd-order estimates; it behaves
+        // like the 5th-order estimate for small h and stays reliable for large h.
+        // The norm runs over the first m components (all unless the options restrict
+        // it); restricted, the general loop with the stage stride n.
+        let sums = match n {
+            2 => self.attempt_fixed::<2, S>(sys, t, h, x0, x1, tol),
+            4 => self.attempt_fixed::<4, S>(sys, t, h, x0, x1, tol),
+            6 => self.attempt_fixed::<6, S>(sys, t, h, x0, x1, tol),
+            8 => self.attempt_fixed::<8, S>(sys, t, h, x0, x1, tol),
             _ => {
                 for s in 1..STAGES {
                     let (done, rest) = self.k.split_at_mut(s * n);
@@ -85,23 +90,13 @@ impl Scheme for Dop853 {
                     sys.rhs(t + C[s] * h, &self.y, &mut rest[..n]);
                 }
                 combine(x1, x0, h, &B, &self.k);
+                tol.map(|tol| error_sums_any(&self.k, n, tol.controlled(n), x0, x1, tol))
             }
-        }
-        let Some(tol) = tol else { return Ok(0.0) };
-        // Hairer, Norsett & Wanner, Section II.10: err = h E5^2 / sqrt(n (E5^2 + 0.01 E3^2)),
-        // with E5, E3 the scaled 2-norms of the 5th- and 3rd-order estimates; it behaves
-        // like the 5th-order estimate for small h and stays reliable for large h.
-        // The norm runs over the first m components (all unless the options restrict
-        // it); restricted, the general loop with the stage stride n.
-        let m = tol.controlled(n);
-        let (e5, e3) = match n {
-            _ if m < n => error_sums_any(&self.k, n, m, x0, x1, tol),
-            2 => error_sums_fixed::<2>(&self.k, x0, x1, tol),
-            4 => error_sums_fixed::<4>(&self.k, x0, x1, tol),
-            6 => error_sums_fixed::<6>(&self.k, x0, x1, tol),
-            8 => error_sums_fixed::<8>(&self.k, x0, x1, tol),
-            _ => error_sums_any(&self.k, n, n, x0, x1, tol),
         };
+        let (Some(tol), Some((e5, e3))) = (tol, sums) else {
+            return Ok(0.0);
+        };
+        let m = tol.controlled(n);
         let mut deno = e5 + 0.01 * e3;
         if !(deno > 0.0) {
             deno = 1.0;
@@ -159,19 +154,52 @@ macro_rules! stage {
 }
 
 impl Dop853 {
-    /// The eleven stages after the first and the 8th-order solution, for dimension N.
+    /// The eleven stages after the first and the 8th-order solution, for dimension N,
+    /// then with `tol` the error sums (E5^2, E3^2) of [`error_sums_fixed`], which reuse
+    /// the solution's weighted sum of the stages.
     #[inline(always)]
-    fn stages_fixed<const N: usize, S: OdeSystem + ?Sized>(
+    fn attempt_fixed<const N: usize, S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
         t: f64,
         h: f64,
         x0: &[f64],
         x1: &mut [f64],
-    ) {
+        tol: Option<&Tolerance>,
+    ) -> Option<(f64, f64)> {
         stage!(self, sys, t, h, x0, N; 1 2 3 4 5 6 7 8 9 10 11);
-        combine_fixed::<N>(x1, x0, h, &B, &self.k);
+        // combine_fixed's x1 = x0 + h sum_j B_j k_j, keeping the sum.
+        let b = weighted_sum::<N>(&B, &self.k);
+        {
+            let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
+            let x1: &mut [f64; N] = (&mut x1[..N]).try_into().expect("x1 has N components");
+            for i in 0..N {
+                x1[i] = x0[i] + h * b[i];
+            }
+        }
+        let tol = tol?;
+        let m = tol.controlled(N);
+        Some(if m < N {
+            error_sums_any(&self.k, N, m, x0, x1, tol)
+        } else {
+            error_sums_fixed::<N>(&self.k, &b, x0, x1, tol)
+        })
     }
+}
+
+/// sum_j w_j k_j over a sparse list of (stage, weight), for dimension N: each
+/// component's terms in the order of `weights` from 0.0, as `combine_fixed` adds them.
+#[inline(always)]
+fn weighted_sum<const N: usize>(weights: &[(usize, f64)], k: &[f64]) -> [f64; N] {
+    let (stages, _) = k.as_chunks::<N>();
+    let mut s = [0.0; N];
+    for &(j, w) in weights {
+        let kj = &stages[j];
+        for i in 0..N {
+            s[i] += w * kj[i];
+        }
+    }
+    s
 }
 
 /// The squared scaled 2-norms (E5^2, E3^2) of the 5th- and 3rd-order error estimates
@@ -208,27 +236,18 @@ fn error_sums_any(
     (e5, e3)
 }
 
-/// [`error_sums_any`] over all components, compiled for the state dimension N (the same sums in the same
+/// [`error_sums_any`] over all components, compiled for the state dimension N, with
+/// `b` = sum_j B_j k_j already summed for the solution (the same sums in the same
 /// order, so the same result to the last bit; see `scheme::combine`).
 #[inline(always)]
 fn error_sums_fixed<const N: usize>(
     k: &[f64],
+    b: &[f64; N],
     x0: &[f64],
     x1: &[f64],
     tol: &Tolerance,
 ) -> (f64, f64) {
-    let (stages, _) = k.as_chunks::<N>();
-    let sum = |weights: &[(usize, f64)]| {
-        let mut s = [0.0; N];
-        for &(j, w) in weights {
-            let kj = &stages[j];
-            for i in 0..N {
-                s[i] += w * kj[i];
-            }
-        }
-        s
-    };
-    let (b, bhh, er) = (sum(&B), sum(&BHH), sum(&E5));
+    let (bhh, er) = (weighted_sum::<N>(&BHH, k), weighted_sum::<N>(&E5, k));
     let (mut e5, mut e3) = (0.0, 0.0);
     for i in 0..N {
         let sk = tol.scale(x0[i], x1[i]);
