@@ -57,7 +57,7 @@ fn main() {
                     println!("{row}");
                     if best
                         .as_ref()
-                        .map_or(true, |(e, _)| r.stats.rhs_evaluations < *e)
+                        .is_none_or(|(e, _)| r.stats.rhs_evaluations < *e)
                     {
                         best = Some((r.stats.rhs_evaluations, row));
                     }

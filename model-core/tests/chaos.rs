@@ -226,7 +226,9 @@ fn spectrum_comes_in_pairs_summing_to_zero() {
 fn chaotic_spectrum_is_the_one_before_the_merge() {
     let h = std::f64::consts::FRAC_PI_2;
     let t150 = 150f64.to_radians();
-    let cases: [(&str, PaperLeg, [f64; 4], [f64; 4], (u64, u64)); 2] = [
+    // (name, leg, start, pinned spectrum (/s), (accepted, rejected) steps)
+    type Pinned = (&'static str, PaperLeg, [f64; 4], [f64; 4], (u64, u64));
+    let cases: [Pinned; 2] = [
         (
             "point-mass pendulum from (pi/2, pi/2)",
             point_mass_pendulum(),

@@ -182,9 +182,9 @@ fn springs_shift_the_hanging_equilibrium_to_where_gravity_balances_them() {
     let run = simulate_driven(&leg, &ZeroInputs, &[q[0], q[1], 0.0, 0.0], 5.0, &options).unwrap();
     let s = samples(&run);
     for k in 0..s.len() {
-        for i in 0..2 {
+        for (i, qi) in q.iter().enumerate() {
             assert!(
-                (s.theta[i][k] - q[i]).abs() < 1e-9,
+                (s.theta[i][k] - qi).abs() < 1e-9,
                 "theta{} moved at t = {}",
                 i + 1,
                 s.t[k]

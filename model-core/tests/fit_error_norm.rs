@@ -262,7 +262,9 @@ fn state_only_norm_saves_steps_of_the_fits_integrations() {
     let model = bulgarian();
     let defs = GaitDefinitions::default();
     let work = |s: &Stats| (s.accepted_steps, s.rejected_steps, s.rhs_evaluations);
-    let pinned: [((u64, u64, u64), (u64, u64, u64)); 3] = [
+    // (accepted, rejected, rhs evaluations)
+    type Work = (u64, u64, u64);
+    let pinned: [(Work, Work); 3] = [
         ((156, 28, 2215), (191, 11, 2448)),
         ((135, 25, 1927), (168, 15, 2213)),
         ((114, 20, 1620), (147, 22, 2038)),

@@ -68,13 +68,12 @@ fn symbolic_a1_to_a6_and_delta0_match_the_paper() {
         assert!((delta - expected_delta).abs() <= 1e-12 * expected_delta.abs());
         let env2 = |s: &Symbol| if *s == delta_sym { Some(delta) } else { env(s) };
         let paper = leg.paper_a(t1, t2);
-        for k in 0..6 {
-            let got = evaluate(&form.a[k], &env2).expect("a_k evaluates");
+        for (k, (a, paper)) in form.a.iter().zip(paper).enumerate() {
+            let got = evaluate(a, &env2).expect("a_k evaluates");
             assert!(
-                (got - paper[k]).abs() <= 1e-12 * paper[k].abs().max(1e-300) + 1e-15,
-                "a{}: {got} vs paper {}",
+                (got - paper).abs() <= 1e-12 * paper.abs().max(1e-300) + 1e-15,
+                "a{}: {got} vs paper {paper}",
                 k + 1,
-                paper[k]
             );
         }
         // The paper's remark after Eq. 31: a2 = a6 for any angles.

@@ -368,7 +368,8 @@ fn joints_are_named_and_filled_from_joint_data() {
         stiffness: 2.0,
         rest: 0.1,
     };
-    let leg = DrivenLeg::from_chain_and_joints(&chain, &[knee.clone()]).expect("valid joints");
+    let leg = DrivenLeg::from_chain_and_joints(&chain, std::slice::from_ref(&knee))
+        .expect("valid joints");
     let p = leg.params();
     assert_eq!(
         (p.c_knee, p.k_knee, p.r_knee, p.c_hip, p.k_hip, p.r_hip),
