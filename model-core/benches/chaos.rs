@@ -33,11 +33,8 @@ const FIGURE5: [f64; 4] = [
 ];
 
 fn leg() -> PaperLeg {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     PaperLeg::from_chain(&chain).expect("leg")
 }
 

@@ -12,11 +12,7 @@ use model_core::model::leg::DrivenLeg;
 
 fn swing(c: &mut Criterion) {
     let leg = DrivenLeg::from_chain(
-        &PopulationTable::embedded()
-            .unwrap()
-            .get("bulgarian")
-            .unwrap()
-            .chain_parameters(InertiaConvention::Paper),
+        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
     )
     .unwrap();
     let target = ControlTarget {

@@ -9,11 +9,7 @@ use model_core::model::leg::PaperLeg;
 
 fn fits(c: &mut Criterion) {
     let leg = PaperLeg::from_chain(
-        &PopulationTable::embedded()
-            .unwrap()
-            .get("bulgarian")
-            .unwrap()
-            .chain_parameters(InertiaConvention::Paper),
+        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
     )
     .unwrap();
     let target = GaitTarget {

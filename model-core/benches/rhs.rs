@@ -109,11 +109,8 @@ impl OdeSystem for HandLeg {
 }
 
 fn leg() -> PaperLeg {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     PaperLeg::from_chain(&chain).expect("leg")
 }
 

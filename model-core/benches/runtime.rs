@@ -41,11 +41,8 @@ fn values(pairs: &[(&str, f64)]) -> Vec<(String, f64)> {
 }
 
 fn paper_leg() -> (PaperLeg, RuntimeModel) {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     let leg = PaperLeg::from_chain(&chain).expect("leg");
     let p: &PaperLegParams = leg.params();
     let pairs = [

@@ -16,11 +16,8 @@ use model_core::model::leg::PaperLeg;
 use model_core::FirstOrder;
 
 fn main() {
-    let table = PopulationTable::embedded().expect("embedded Table 1");
-    let chain = table
-        .get("bulgarian")
-        .expect("Table 1 has the Bulgarian population")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
     let angle = 5.0 * std::f64::consts::PI / 36.0;
     let x0 = [angle, angle, 0.1, 0.1];

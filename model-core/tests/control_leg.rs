@@ -17,11 +17,8 @@ use nalgebra::Matrix2;
 /// The generated leg with hip and knee torque inputs and no passive elements, from
 /// the Bulgarian population of Table 1.
 fn bulgarian() -> DrivenLeg {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     DrivenLeg::from_chain(&chain).expect("leg")
 }
 

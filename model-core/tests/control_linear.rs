@@ -29,11 +29,8 @@ struct LinearLeg {
 
 impl LinearLeg {
     fn bulgarian() -> Self {
-        let table = PopulationTable::embedded().expect("embedded table");
-        let chain = table
-            .get("bulgarian")
-            .expect("bulgarian")
-            .chain_parameters(InertiaConvention::Paper);
+        let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+            .expect("Table 1 has the Bulgarian population");
         let leg = PaperLeg::from_chain(&chain).expect("leg");
         let lin = leg.linearisation();
         let m0 = Matrix2::from_row_slice(&lin.mass);

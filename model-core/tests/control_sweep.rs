@@ -7,11 +7,8 @@ use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::model::leg::DrivenLeg;
 
 fn bulgarian() -> DrivenLeg {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     DrivenLeg::from_chain(&chain).expect("leg")
 }
 

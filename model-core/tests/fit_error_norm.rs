@@ -40,11 +40,8 @@ const TIGHT: Method = Method::Dop853 {
 const FD_STEP: f64 = 2.5e-4;
 
 fn bulgarian() -> PaperLeg {
-    let table = PopulationTable::embedded().expect("embedded population table");
-    let chain = table
-        .get("bulgarian")
-        .expect("Table 1 has the Bulgarian population")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid")
 }
 

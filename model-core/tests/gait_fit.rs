@@ -11,11 +11,7 @@ use model_core::simulate::{simulate, SimulationOptions};
 
 fn leg() -> PaperLeg {
     PaperLeg::from_chain(
-        &PopulationTable::embedded()
-            .unwrap()
-            .get("bulgarian")
-            .unwrap()
-            .chain_parameters(InertiaConvention::Paper),
+        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
     )
     .unwrap()
 }

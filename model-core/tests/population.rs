@@ -463,3 +463,23 @@ fn paper_results_reject_a_wrong_unit() {
     let msg = PaperResults::from_toml_str(&text).unwrap_err().to_string();
     assert!(msg.contains("furlong"), "{msg}");
 }
+
+/// `embedded_chain` is the embedded table's population under the convention, and an
+/// unknown name is the table's own error.
+#[test]
+fn embedded_chain_is_the_tables_population() {
+    let table = PopulationTable::embedded().expect("embedded Table 1");
+    for name in ["bulgarian", "german"] {
+        for convention in [InertiaConvention::Paper, InertiaConvention::Rigid] {
+            let chain = PopulationTable::embedded_chain(name, convention).expect(name);
+            let expected = table.get(name).expect(name).chain_parameters(convention);
+            assert_eq!(chain, expected, "{name}");
+        }
+    }
+    let unknown = PopulationTable::embedded_chain("atlantean", InertiaConvention::Paper);
+    assert_eq!(
+        unknown.unwrap_err(),
+        table.get("atlantean").unwrap_err(),
+        "the table's error for an unknown population"
+    );
+}

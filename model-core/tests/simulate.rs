@@ -21,11 +21,8 @@ use model_core::simulate::{
 use model_core::{limb_model, Dynamics, FirstOrder};
 
 fn bulgarian() -> PaperLeg {
-    let table = PopulationTable::embedded().expect("embedded table");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     PaperLeg::from_chain(&chain).expect("leg")
 }
 

@@ -33,11 +33,8 @@ const REFERENCE_TOL: f64 = 1e-13;
 
 /// Integrates the Figure 5 case with `method`, bare, to the caption's 20 s.
 fn figure5(method: Method) -> Outcome {
-    let table = PopulationTable::embedded().expect("embedded population table");
-    let chain = table
-        .get("bulgarian")
-        .expect("Table 1 has the Bulgarian population")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
     let printed = PaperResults::embedded()
         .expect("embedded paper results")

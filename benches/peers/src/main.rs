@@ -68,11 +68,8 @@ fn peer_solver<'a>(leg: &'a PaperLeg, x0: [f64; 4]) -> Dop853<f64, Vector4<f64>,
 }
 
 fn leg() -> PaperLeg {
-    let table = PopulationTable::embedded().expect("the embedded Table 1");
-    let chain = table
-        .get("bulgarian")
-        .expect("bulgarian")
-        .chain_parameters(InertiaConvention::Paper);
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
     PaperLeg::from_chain(&chain).expect("a valid leg")
 }
 

@@ -850,6 +850,16 @@ impl PopulationTable {
         Self::from_toml_str(EMBEDDED_POPULATIONS)
     }
 
+    /// The chain of population `name` of the embedded Table 1 under `convention`: what
+    /// a model's `from_chain` takes to be the paper's leg of that population (Figures 4
+    /// and 5 use `bulgarian` with [`InertiaConvention::Paper`]).
+    pub fn embedded_chain(
+        name: &str,
+        convention: InertiaConvention,
+    ) -> Result<ChainParameters, PopulationError> {
+        Ok(Self::embedded()?.get(name)?.chain_parameters(convention))
+    }
+
     /// Reads and validates a population file (the format of
     /// `fixtures/populations.toml`). Errors carry the path.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, PopulationError> {
