@@ -54,14 +54,7 @@ impl CsvRows {
 impl SampleSink for CsvRows {
     fn sample(&mut self, row: &SampleRow<'_>) -> Result<(), SinkError> {
         let before = self.batch.len();
-        // The columns of `SampleRow::values`, slice by slice (the chained iterator
-        // was a few per cent of the run).
-        self.batch.push(row.t);
-        self.batch.extend_from_slice(row.q);
-        self.batch.extend_from_slice(row.w);
-        self.batch.push(row.energy);
-        self.batch.extend_from_slice(row.torque);
-        self.batch.extend_from_slice(row.work);
+        row.push_values(&mut self.batch);
         if self.columns == 0 {
             self.columns = self.batch.len() - before;
         }

@@ -42,6 +42,17 @@ impl SampleRow<'_> {
             .chain(self.torque.iter().copied())
             .chain(self.work.iter().copied())
     }
+
+    /// Appends [`SampleRow::values`] to `out`, slice by slice (for writers that batch
+    /// rows' numbers; the chained iterator is slower there).
+    pub fn push_values(&self, out: &mut Vec<f64>) {
+        out.push(self.t);
+        out.extend_from_slice(self.q);
+        out.extend_from_slice(self.w);
+        out.push(self.energy);
+        out.extend_from_slice(self.torque);
+        out.extend_from_slice(self.work);
+    }
 }
 
 /// Column names of a trajectory of an N-segment chain: `t`, `theta1`..`thetaN`,
@@ -382,6 +393,23 @@ mod csv_tests {
             String::from_utf8(out).unwrap(),
             "0.01,0.1,-0.2,1.5,0,-12.25\n"
         );
+    }
+
+    #[test]
+    fn pushed_values_are_the_values_in_order() {
+        let row = SampleRow {
+            t: 0.5,
+            q: &[0.1, -0.2, 0.3],
+            w: &[1.5, 0.0, -2.0],
+            energy: -12.25,
+            torque: &[0.25, -3.5],
+            work: &[1e-3, 2.0e5],
+        };
+        let mut pushed = vec![7.0];
+        row.push_values(&mut pushed);
+        let expected: Vec<f64> = std::iter::once(7.0).chain(row.values()).collect();
+        assert_eq!(pushed, expected);
+        assert_eq!(pushed.len(), 1 + 1 + 3 + 3 + 1 + 2 + 2);
     }
 
     #[test]
