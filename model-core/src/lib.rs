@@ -51,4 +51,5 @@ pub mod __private {
     pub use crate::numeric::linalg::Cholesky;
     pub use crate::walk::kneed::{KneedConstants, KneedEquations};
     pub use crate::walk::section::StraightWalker;
+    pub use model_symbolic::trig;
 }

@@ -217,8 +217,14 @@ fn spectrum_comes_in_pairs_summing_to_zero() {
 /// block give lambda1 = 0.9474 instead of 1.0475 /s for the pendulum). Agreement to
 /// 1e-12 and the same accepted and rejected step counts show the step sequence is the
 /// old one, and so that `limb chaos --spectrum` gives what it gave. The numbers rest
-/// on the platform's `sin`, `cos` and `ln` too (pinned on x86_64 Linux); if a libm
-/// that rounds differently moves them, re-pin them from 7b72d56 on that platform.
+/// on the generated code's sine and cosine (`model_symbolic::trig`) and on the
+/// platform's `ln` (pinned on x86_64 Linux). They were re-pinned when the generated
+/// code moved from the platform's sine and cosine to its own: from 7b72d56 with only
+/// that change applied (its emitted `sin`, `cos`, `sin_cos` and its constant folding
+/// calling `trig`), which the code of today reproduces bit for bit. With glibc's they
+/// were 1.0475413827159583 and 2.1593595421765652 /s for lambda1, (2705, 378) and
+/// (7513, 1222) steps. If a libm whose `ln` rounds differently moves them, re-pin
+/// them the same way on that platform.
 #[test]
 fn chaotic_spectrum_is_the_one_before_the_merge() {
     let h = std::f64::consts::FRAC_PI_2;
@@ -231,24 +237,24 @@ fn chaotic_spectrum_is_the_one_before_the_merge() {
             point_mass_pendulum(),
             [h, h, 0.0, 0.0],
             [
-                1.0475413827159583,
-                0.04946563634749646,
-                -0.0381957484718092,
-                -1.070842010004298,
+                1.0568246878581293,
+                0.07173974279407741,
+                -0.07569853865581344,
+                -1.055715402042301,
             ],
-            (2705, 378),
+            (2720, 376),
         ),
         (
             "Bulgarian leg from (150 deg, 150 deg)",
             bulgarian(),
             [t150, t150, 0.0, 0.0],
             [
-                2.1593595421765652,
-                0.08982640968088088,
-                -0.03174647508973063,
-                -2.227965954760871,
+                2.596717206483388,
+                0.12803445039975664,
+                -0.10805452526126771,
+                -2.6289005080934533,
             ],
-            (7513, 1222),
+            (7727, 1299),
         ),
     ];
     for (name, leg, x0, pinned, (accepted, rejected)) in cases {

@@ -491,7 +491,7 @@ impl Expr {
             return if n.is_zero() {
                 Expr::zero()
             } else {
-                Expr::float(n.to_f64().sin())
+                Expr::float(crate::trig::sin(n.to_f64()))
             };
         }
         if self.has_negative_lead() {
@@ -506,7 +506,7 @@ impl Expr {
             return if n.is_zero() {
                 Expr::one()
             } else {
-                Expr::float(n.to_f64().cos())
+                Expr::float(crate::trig::cos(n.to_f64()))
             };
         }
         if self.has_negative_lead() {

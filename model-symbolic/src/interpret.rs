@@ -70,7 +70,7 @@ fn eval_op(
         Op::Mul(a, b) => get(a) * get(b),
         Op::Div(a, b) => get(a) / get(b),
         Op::Neg(a) => -get(a),
-        Op::Sin(a) => get(a).sin(),
-        Op::Cos(a) => get(a).cos(),
+        Op::Sin(a) => crate::trig::sin(get(a)),
+        Op::Cos(a) => crate::trig::cos(get(a)),
     }
 }

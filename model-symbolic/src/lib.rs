@@ -32,6 +32,7 @@ pub mod pinned;
 pub mod print;
 pub mod program;
 pub mod simplify;
+pub mod trig;
 pub mod walker;
 pub mod walker_print;
 

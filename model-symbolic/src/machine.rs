@@ -248,10 +248,10 @@ impl Machine {
                 Instr::DivRK(d, a, b) => r[d as usize] = r[a as usize] / k[b as usize],
                 Instr::DivKR(d, a, b) => r[d as usize] = k[a as usize] / r[b as usize],
                 Instr::Neg(d, a) => r[d as usize] = -r[a as usize],
-                Instr::Sin(d, a) => r[d as usize] = r[a as usize].sin(),
-                Instr::Cos(d, a) => r[d as usize] = r[a as usize].cos(),
+                Instr::Sin(d, a) => r[d as usize] = crate::trig::sin(r[a as usize]),
+                Instr::Cos(d, a) => r[d as usize] = crate::trig::cos(r[a as usize]),
                 Instr::SinCos(s, c, a) => {
-                    let (sin, cos) = r[a as usize].sin_cos();
+                    let (sin, cos) = crate::trig::sin_cos(r[a as usize]);
                     r[s as usize] = sin;
                     r[c as usize] = cos;
                 }
@@ -271,7 +271,7 @@ impl Machine {
                     r[d as usize] = r[a as usize] * r[b as usize] * k[c as usize] + k[e as usize]
                 }
                 Instr::SinCosSub(s, c, a, b) => {
-                    let (sin, cos) = (r[a as usize] - r[b as usize]).sin_cos();
+                    let (sin, cos) = crate::trig::sin_cos(r[a as usize] - r[b as usize]);
                     r[s as usize] = sin;
                     r[c as usize] = cos;
                 }
@@ -360,8 +360,8 @@ impl<'f> Translation<'f> {
                     both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a / b))
                 }
                 Op::Neg(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(-a)),
-                Op::Sin(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(a.sin())),
-                Op::Cos(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(a.cos())),
+                Op::Sin(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(crate::trig::sin(a))),
+                Op::Cos(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(crate::trig::cos(a))),
             };
             known.push(k);
         }

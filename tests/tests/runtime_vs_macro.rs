@@ -94,6 +94,19 @@ fn compare(label: &str, generated: &dyn Driven, runtime: &RuntimeModel, rng: &mu
                 generated.potential_energy(&q),
             ],
         );
+        // The generated H runs K's and V's programs in one body: the same bits as
+        // the sum of the two.
+        let h = generated.kinetic_energy(&q, &w) + generated.potential_energy(&q);
+        assert_eq!(
+            generated.energy(&q, &w).to_bits(),
+            h.to_bits(),
+            "{label} H = K + V"
+        );
+        agree(
+            &format!("{label} H"),
+            &[runtime.energy(&q, &w)],
+            &[generated.energy(&q, &w)],
+        );
     }
 }
 

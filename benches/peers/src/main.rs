@@ -1,11 +1,13 @@
 //! Figure 5 (the Bulgarian leg, paper inertia, theta1 = theta2 = 25 deg, omega1 =
 //! omega2 = 0.1 rad/s, 20 s) with DOP853 at rtol = atol = 1e-10: limb's bare
-//! `integrate`, ode_solvers 0.6's `Dop853` on the same generated right-hand side, and
-//! the right-hand side alone for as many evaluations as limb makes (independent, the
+//! `integrate`; ode_solvers 0.6's `Dop853` on the equations written by hand with the
+//! platform's sine and cosine (what a user of that crate writes) and on limb's
+//! generated right-hand side (the integrators alone compared); and the generated
+//! right-hand side alone for as many evaluations as limb makes (independent, the
 //! throughput-bound figure, and chained, each waiting for the last, as the stages of
-//! a step do). The three are timed
-//! in turn, round after round, so that they see the same load; the fastest round of
-//! each is reported, with the ratios. Nothing is asserted: this is a measurement.
+//! a step do). They are timed in turn, round after round, so that they see the same
+//! load; the fastest round of each is reported, with the ratios. Only the agreement
+//! of the hand-written and generated equations is asserted: this is a measurement.
 //!
 //! Run with `cargo run --release --manifest-path benches/peers/Cargo.toml [ROUNDS]`.
 
@@ -13,6 +15,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use model_core::data::population::{InertiaConvention, PopulationTable};
+use model_core::model::chain::ChainParameters;
 use model_core::integrate::{integrate, Method, Options};
 use model_core::model::leg::PaperLeg;
 use model_core::{Dynamics, FirstOrder, OdeSystem};
@@ -43,12 +46,63 @@ impl System<f64, Vector4<f64>> for Peer<'_> {
     }
 }
 
+/// The paper leg's equations written by hand, as a user of ode_solvers would: the
+/// paper's Eq. 28-29 solved for the accelerations by Cramer's rule (Eq. 30-31 in
+/// another arrangement), with the platform's `sin` and `cos`.
+struct HandWritten {
+    /// I1 + m2 L1^2 (kg m^2): the thigh's inertia about the hip with the shank's mass
+    /// at the knee.
+    a11: f64,
+    /// m2 L1 C2 (kg m^2).
+    coupling: f64,
+    /// I2 (kg m^2).
+    a22: f64,
+    /// (m1 C1 + m2 L1) g and m2 C2 g (N m).
+    gravity1: f64,
+    gravity2: f64,
+}
+
+impl HandWritten {
+    fn new(chain: &ChainParameters) -> Self {
+        let (thigh, shank) = (&chain.segments[0], &chain.segments[1]);
+        HandWritten {
+            a11: thigh.inertia + shank.mass * thigh.length * thigh.length,
+            coupling: shank.mass * thigh.length * shank.com,
+            a22: shank.inertia,
+            gravity1: (thigh.mass * thigh.com + shank.mass * thigh.length) * chain.gravity,
+            gravity2: shank.mass * shank.com * chain.gravity,
+        }
+    }
+
+    fn accelerations(&self, q: [f64; 2], w: [f64; 2]) -> [f64; 2] {
+        let (s, c) = (q[0] - q[1]).sin_cos();
+        let a12 = self.coupling * c;
+        let f1 = -self.coupling * s * w[1] * w[1] - self.gravity1 * q[0].sin();
+        let f2 = self.coupling * s * w[0] * w[0] - self.gravity2 * q[1].sin();
+        let det = self.a11 * self.a22 - a12 * a12;
+        [
+            (f1 * self.a22 - a12 * f2) / det,
+            (self.a11 * f2 - a12 * f1) / det,
+        ]
+    }
+}
+
+impl System<f64, Vector4<f64>> for &HandWritten {
+    fn system(&self, _t: f64, y: &Vector4<f64>, dy: &mut Vector4<f64>) {
+        let acc = self.accelerations([y[0], y[1]], [y[2], y[3]]);
+        dy[0] = y[2];
+        dy[1] = y[3];
+        dy[2] = acc[0];
+        dy[3] = acc[1];
+    }
+}
+
 /// ode_solvers' DOP853 with its defaults (Hairer's: safety 0.9, beta 0, step ratio
 /// within [0.333, 6]) and output at the steps only (`Sparse`): its `Dense` output at
 /// an interval equal to the whole run returned a wrong end state (1e14 rad) here.
-fn peer_solver<'a>(leg: &'a PaperLeg, x0: [f64; 4]) -> Dop853<f64, Vector4<f64>, Peer<'a>> {
+fn peer_solver<S: System<f64, Vector4<f64>>>(system: S, x0: [f64; 4]) -> Dop853<f64, Vector4<f64>, S> {
     Dop853::from_param(
-        Peer(leg),
+        system,
         0.0,
         T_END,
         T_END,
@@ -67,10 +121,9 @@ fn peer_solver<'a>(leg: &'a PaperLeg, x0: [f64; 4]) -> Dop853<f64, Vector4<f64>,
     )
 }
 
-fn leg() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("a valid leg")
+fn chain() -> ChainParameters {
+    PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population")
 }
 
 fn ms(start: Instant) -> f64 {
@@ -82,7 +135,23 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(400);
-    let leg = leg();
+    let chain = chain();
+    let leg = PaperLeg::from_chain(&chain).expect("a valid leg");
+    let hand = HandWritten::new(&chain);
+    // The hand-written equations are the generated ones (to rounding).
+    for k in 0..100 {
+        let phase = k as f64 * 0.37;
+        let (q, w) = ([phase.sin(), (1.7 * phase).cos()], [2.0 * phase.cos(), -phase.sin()]);
+        let mut acc = [0.0; 2];
+        leg.accelerations(&q, &w, &mut acc);
+        let by_hand = hand.accelerations(q, w);
+        for i in 0..2 {
+            assert!(
+                (acc[i] - by_hand[i]).abs() <= 1e-12 * acc[i].abs().max(1.0),
+                "the hand-written accelerations differ from the generated ones: {acc:?} against {by_hand:?}"
+            );
+        }
+    }
     let system = FirstOrder(&leg);
     let method = Method::Dop853 {
         rtol: TOL,
@@ -91,8 +160,11 @@ fn main() {
     let options = Options::default();
 
     let ours = integrate(&system, method, 0.0, &X0, T_END, &options, ()).expect("limb");
-    let mut peer = peer_solver(&leg, X0);
+    let mut peer = peer_solver(Peer(&leg), X0);
     let peer_stats = peer.integrate().expect("ode_solvers");
+    let mut by_hand = peer_solver(&hand, X0);
+    let hand_stats = by_hand.integrate().expect("ode_solvers, hand-written");
+    let hand_end = by_hand.y_out().last().expect("an end state").clone();
     let (peer_t, peer_y) = (peer.x_out(), peer.y_out());
     let peer_end = peer_y.last().expect("an end state").clone();
     assert_eq!(
@@ -116,8 +188,10 @@ fn main() {
             .fold(0.0, f64::max)
     };
     let (our_error, peer_error) = (error_of(&|i| ours.x[i]), error_of(&|i| peer_end[i]));
+    let hand_error = error_of(&|i| hand_end[i]);
     println!(
-        "end-state error against limb at 1e-13 (max over components): limb {our_error:.2e}, ode_solvers {peer_error:.2e}"
+        "end-state error against limb at 1e-13 (max over components): limb {our_error:.2e}, ode_solvers {peer_error:.2e}, ode_solvers hand-written {hand_error:.2e} ({} rhs evaluations)",
+        hand_stats.num_eval
     );
     let evaluations = ours.stats.rhs_evaluations as usize;
     println!(
@@ -143,6 +217,7 @@ fn main() {
         .collect();
     let (mut best_ours, mut best_peer, mut best_rhs, mut best_chained) =
         (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut best_hand = f64::INFINITY;
     let mut dx = [0.0; 4];
     for _ in 0..rounds {
         let start = Instant::now();
@@ -152,9 +227,14 @@ fn main() {
         best_ours = best_ours.min(ms(start));
 
         let start = Instant::now();
-        let mut peer = peer_solver(&leg, black_box(X0));
+        let mut peer = peer_solver(Peer(&leg), black_box(X0));
         let _ = black_box(peer.integrate().map(|s| s.num_eval));
         best_peer = best_peer.min(ms(start));
+
+        let start = Instant::now();
+        let mut peer = peer_solver(&hand, black_box(X0));
+        let _ = black_box(peer.integrate().map(|s| s.num_eval));
+        best_hand = best_hand.min(ms(start));
 
         // The right-hand side alone, at as many states as limb evaluates it, each
         // independent of the last (so this is the faster, throughput-bound figure).
@@ -180,7 +260,8 @@ fn main() {
         best_chained = best_chained.min(ms(start));
     }
     println!(
-        "fastest of {rounds} interleaved rounds: limb {best_ours:.3} ms, ode_solvers {best_peer:.3} ms (limb {:.2} x faster), the {evaluations} rhs evaluations alone {best_rhs:.3} ms (limb = {:.2} x its rhs); chained, each waiting for the last, {best_chained:.3} ms (limb = {:.2} x)",
+        "fastest of {rounds} interleaved rounds: limb {best_ours:.3} ms; ode_solvers {best_hand:.3} ms with the hand-written rhs (limb {:.2} x faster), {best_peer:.3} ms with limb's generated rhs (limb {:.2} x faster); the {evaluations} rhs evaluations alone {best_rhs:.3} ms (limb = {:.2} x its rhs); chained, each waiting for the last, {best_chained:.3} ms (limb = {:.2} x)",
+        best_hand / best_ours,
         best_peer / best_ours,
         best_ours / best_rhs,
         best_ours / best_chained,

@@ -426,7 +426,9 @@ impl Observer for EventDetector<'_> {
         if *t_last != Some(step.t0) {
             values_into(events, need_rate, step, step.t0, step.x0, dx, g_a);
         } else {
-            g_a.copy_from_slice(g_last);
+            // The values at the last step's end, kept by the swap below; g_last is
+            // written again before it is read.
+            std::mem::swap(g_a, g_last);
         }
         found.clear();
         let m = *scan;
@@ -440,10 +442,7 @@ impl Observer for EventDetector<'_> {
             };
             if k == m {
                 match step.rate_at_end() {
-                    Some(rate) if need_rate => {
-                        dx.copy_from_slice(rate);
-                        values_into(events, false, step, tb, step.x1, dx, g_b);
-                    }
+                    Some(rate) if need_rate => values_at(events, tb, step.x1, rate, g_b),
                     _ => values_into(events, need_rate, step, tb, step.x1, dx, g_b),
                 }
             } else {
@@ -474,11 +473,13 @@ impl Observer for EventDetector<'_> {
                 let te = locate_crossing(g, ta, g_a[ie], tb, g_b[ie], *time_tolerance);
                 found.push((te, ie, dir));
             }
-            g_a.copy_from_slice(g_b);
+            // Swaps, not copies: the vectors are short, and a copy of a few values
+            // through memcpy was 3 % of a simulation.
+            std::mem::swap(g_a, g_b);
             std::mem::swap(x_a, x_b);
             ta = tb;
         }
-        g_last.copy_from_slice(g_a);
+        std::mem::swap(g_last, g_a);
         *t_last = Some(step.t1);
 
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -519,6 +520,12 @@ fn values_into(
     if need_rate {
         step.rhs(t, x, dx);
     }
+    values_at(events, t, x, dx, out);
+}
+
+/// The event functions at (t, x) with the rate `dx` = f(t, x) (read only by rate
+/// events) into `out`.
+fn values_at(events: &[Event<'_>], t: f64, x: &[f64], dx: &[f64], out: &mut [f64]) {
     for (o, e) in out.iter_mut().zip(events) {
         *o = e.function.value(t, x, dx);
     }

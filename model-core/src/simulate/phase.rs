@@ -410,9 +410,10 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
     /// crossing and would not see it either. So a change of sign of theta1 or omega1
     /// over the step that the recorded hits (`last`) do not account for is located on
     /// [last hit or t0, te] and recorded.
-    fn crossings_at_the_stop(&mut self, step: &Step<'_>, te: f64, last: LastHits) {
+    /// `end` is the state at `te`.
+    fn crossings_at_the_stop(&mut self, step: &Step<'_>, te: f64, end: &[f64], last: LastHits) {
         for (f, last) in [(Watch::Zero, last.zero), (Watch::Turn, last.turn)] {
-            let (g0, ge) = (self.value(f, step.x0), self.value(f, &self.end));
+            let (g0, ge) = (self.value(f, step.x0), self.value(f, end));
             let changed = (g0 < 0.0 && ge >= 0.0) || (g0 > 0.0 && ge <= 0.0);
             let (count, from) = last.unwrap_or((0, step.t0));
             if !changed || count % 2 == 1 {
@@ -490,7 +491,7 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
 
     /// Sends the grid samples of the step up to `t1` (s), the step's (cut) end; the
     /// run's last step (not `cut`) also takes a grid time that rounds just past t_end.
-    fn emit_samples(&mut self, step: &Step<'_>, t1: f64, cut: bool) -> Control {
+    fn emit_samples(&mut self, step: &Step<'_>, t1: f64, end: &[f64], cut: bool) -> Control {
         let rec = &mut *self.rec;
         let Some(dt) = rec.dt else {
             return Control::Continue;
@@ -505,7 +506,7 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
             }
             rec.next_sample += 1;
             if tk >= t1 {
-                self.kind.write_full(&self.end, &mut rec.full);
+                self.kind.write_full(end, &mut rec.full);
             } else {
                 step.state_at(tk, &mut self.y);
                 self.kind.write_full(&self.y, &mut rec.full);
@@ -520,13 +521,22 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
         control
     }
 
-    /// Checks the energy at the (cut) step end `t1` (s) and reports progress.
-    fn check_step_end(&mut self, t1: f64) {
+    /// Checks the energy at the (cut) step end `t1` (s), where the state is `end`, and
+    /// reports progress.
+    fn check_step_end(&mut self, t1: f64, end: &[f64]) {
         let rec = &mut *self.rec;
-        self.kind.write_full(&self.end, &mut rec.full);
-        let full = std::mem::take(&mut rec.full);
-        rec.check_energy(self.model, &full);
-        rec.full = full;
+        match self.kind {
+            // The free chain's phase state is already the full state (q, w, work).
+            PhaseKind::Free => {
+                rec.check_energy(self.model, end);
+            }
+            PhaseKind::Locked => {
+                self.kind.write_full(end, &mut rec.full);
+                let full = std::mem::take(&mut rec.full);
+                rec.check_energy(self.model, &full);
+                rec.full = full;
+            }
+        }
         rec.progress.step(t1, rec.t_end);
     }
 }
@@ -569,22 +579,32 @@ impl<R: RunModel + ?Sized> Observer for PhaseObserver<'_, '_, R> {
 
     fn observe(&mut self, step: &Step<'_>) -> Control {
         let detected = self.detector.observe(step);
-        let hits = self.hits(step);
-        let (control, last) = self.record_until_terminal(hits, detected);
+        let (control, last) = if self.detector.hits().is_empty() {
+            // Most steps: nothing crossed, nothing to pair or record.
+            (detected, LastHits::default())
+        } else {
+            let hits = self.hits(step);
+            self.record_until_terminal(hits, detected)
+        };
         let (t1, cut) = match control {
             Control::StopAt(te) if te < step.t1 => (te.max(step.t0), true),
             _ => (step.t1, false),
         };
-        if cut {
-            step.state_at(t1, &mut self.end);
+        // The state at t1: the step's own end, or, cut at a terminal event, the dense
+        // output there (in `end`, taken out of self for the calls below).
+        let mut cut_end = std::mem::take(&mut self.end);
+        let end: &[f64] = if cut {
+            step.state_at(t1, &mut cut_end);
+            &cut_end
         } else {
-            self.end.copy_from_slice(step.x1);
-        }
+            step.x1
+        };
         if matches!(control, Control::StopAt(_)) {
-            self.crossings_at_the_stop(step, t1, last);
+            self.crossings_at_the_stop(step, t1, end, last);
         }
-        let sink_control = self.emit_samples(step, t1, cut);
-        self.check_step_end(t1);
+        let sink_control = self.emit_samples(step, t1, end, cut);
+        self.check_step_end(t1, end);
+        self.end = cut_end;
         control.earliest(sink_control)
     }
 }

@@ -52,11 +52,11 @@ fn op_rhs(op: &Op, param: &dyn Fn(&str) -> TokenStream) -> TokenStream {
         }
         Op::Sin(a) => {
             let a = value_ref(a);
-            quote!(#a.sin())
+            quote!(::model_core::__private::trig::sin(#a))
         }
         Op::Cos(a) => {
             let a = value_ref(a);
-            quote!(#a.cos())
+            quote!(::model_core::__private::trig::cos(#a))
         }
     }
 }
@@ -91,7 +91,7 @@ pub fn body(f: &Function) -> (TokenStream, Vec<TokenStream>) {
         };
         if let Some((arg, sin_id, cos_id, j)) = pair {
             let a = value_ref(arg);
-            stmts.extend(quote!(let (#sin_id, #cos_id): (f64, f64) = #a.sin_cos();));
+            stmts.extend(quote!(let (#sin_id, #cos_id): (f64, f64) = ::model_core::__private::trig::sin_cos(#a);));
             fused.push(j);
             continue;
         }

@@ -202,6 +202,7 @@ pub fn dynamics_impl(model: &Model) -> TokenStream {
     let forces = forces_method(model);
     let kinetic_energy = kinetic_energy_method(model);
     let potential_energy = potential_energy_method(model);
+    let energy = energy_method(model);
     let segment_lengths = segment_lengths_method(model);
     let linearisation = linearisation_method(model);
     let gravity = gravity_method(model);
@@ -221,6 +222,7 @@ pub fn dynamics_impl(model: &Model) -> TokenStream {
             #forces
             #kinetic_energy
             #potential_energy
+            #energy
             #segment_lengths
             #linearisation
             #gravity
@@ -315,6 +317,29 @@ fn potential_energy_method(model: &Model) -> TokenStream {
             let _ = c;
             #stmts
             #value
+        }
+    }
+}
+
+/// H = K + V (J), both programs in one body instead of the trait's two calls: the
+/// simulation checks H at every step end. The same operations as K and V apart, so
+/// the same bits.
+fn energy_method(model: &Model) -> TokenStream {
+    let n = model.n;
+    let (k_stmts, k_out) = body(&model.programs.kinetic_energy.function);
+    let k_value = &k_out[model.programs.kinetic_energy.layout.value()];
+    let (v_stmts, v_out) = body(&model.programs.potential_energy.function);
+    let v_value = &v_out[model.programs.potential_energy.layout.value()];
+    quote! {
+        fn energy(&self, q: &[f64], w: &[f64]) -> f64 {
+            let q: &[f64; #n] = q.try_into().expect("q has DOF entries");
+            let w: &[f64; #n] = w.try_into().expect("w has DOF entries");
+            let _ = (q, w);
+            let c = &self.consts;
+            let _ = c;
+            let kinetic: f64 = { #k_stmts #k_value };
+            let potential: f64 = { #v_stmts #v_value };
+            kinetic + potential
         }
     }
 }

@@ -219,6 +219,7 @@ mod tests {
                     "forces",
                     "kinetic_energy",
                     "potential_energy",
+                    "energy",
                     "segment_lengths",
                     "linearisation",
                     "gravity"
