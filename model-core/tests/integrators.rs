@@ -1489,3 +1489,62 @@ fn dop853_conserves_double_pendulum_energy() {
     println!("double pendulum: energy drift {worst:.1e}, {:?}", out.stats);
     assert!(worst < 1e-10, "{worst:e}");
 }
+
+/// n coupled rotations: x' = A x with A antisymmetric, for any dimension n.
+struct Rotations(usize);
+
+impl OdeSystem for Rotations {
+    fn dim(&self) -> usize {
+        self.0
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.0;
+        for i in 0..n {
+            dx[i] = x[(i + 1) % n] - x[(i + n - 1) % n] + 0.3 * x[(i + 2) % n];
+        }
+    }
+}
+
+/// `Step::component_at` is `state_at`'s component to the bit, for every method, for
+/// state dimensions with (4) and without (3, 5) a fixed-size interpolant, inside the
+/// step and at its ends.
+#[test]
+fn one_interpolated_component_is_the_same_as_in_the_whole_state() {
+    for n in [3, 4, 5] {
+        for method in [
+            Method::Rk4 { step: 0.1 },
+            Method::Dopri5 {
+                rtol: 1e-8,
+                atol: 1e-8,
+            },
+            Method::Dop853 {
+                rtol: 1e-8,
+                atol: 1e-8,
+            },
+            Method::Gauss2 { step: 0.1 },
+        ] {
+            let (mut x, mut scratch) = (vec![0.0; n], vec![0.0; n]);
+            let mut compared = 0;
+            let observer = from_fn(|step: &Step<'_>| {
+                for f in [0.0, 0.13, 0.5, 0.91, 1.0] {
+                    let t = if f == 1.0 {
+                        step.t1
+                    } else {
+                        step.t0 + f * step.h()
+                    };
+                    step.state_at(t, &mut x);
+                    for (i, xi) in x.iter().enumerate() {
+                        let one = step.component_at(t, i, &mut scratch);
+                        assert_eq!(one.to_bits(), xi.to_bits(), "{} n = {n}", method.name());
+                        compared += 1;
+                    }
+                }
+                Control::Continue
+            });
+            let x0: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
+            integrate(&Rotations(n), method, 0.0, &x0, 2.0, &Options::default(), observer)
+                .expect("integrates");
+            assert!(compared > 5 * n, "{}", method.name());
+        }
+    }
+}

@@ -376,15 +376,31 @@ impl DenseOutput for Dop853Dense<'_> {
             6 => interpolate_fixed::<6>(&cache.r, self.x0, s, out),
             8 => interpolate_fixed::<8>(&cache.r, self.x0, s, out),
             n => {
-                let s1 = 1.0 - s;
                 for (i, o) in out.iter_mut().enumerate() {
-                    let r = |m: usize| cache.r[m * n + i];
-                    let inner = r(3) + s * (r(4) + s1 * (r(5) + s * r(6)));
-                    *o = self.x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)));
+                    *o = interpolate_component(&cache.r, n, self.x0, s, i);
                 }
             }
         }
     }
+
+    fn component_at(&self, t: f64, i: usize, _scratch: &mut [f64]) -> f64 {
+        let mut cache = self.scheme.dense.borrow_mut();
+        if !cache.ready {
+            self.prepare(&mut cache);
+        }
+        let s = (t - self.t0) / self.h;
+        interpolate_component(&cache.r, self.scheme.n, self.x0, s, i)
+    }
+}
+
+/// Component `i` of the interpolant at the fraction `s` of the step, for the state
+/// dimension `n` (the coefficients `r` stored one block of n per order).
+#[inline(always)]
+fn interpolate_component(r: &[f64], n: usize, x0: &[f64], s: f64, i: usize) -> f64 {
+    let s1 = 1.0 - s;
+    let r = |m: usize| r[m * n + i];
+    let inner = r(3) + s * (r(4) + s1 * (r(5) + s * r(6)));
+    x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)))
 }
 
 /// The interpolant at the fraction `s` of the step, for the state dimension N: the

@@ -463,12 +463,20 @@ impl Observer for EventDetector<'_> {
                         continue;
                     }
                 }
-                let g = |t: f64| {
-                    step.state_at(t, x);
-                    if ev.function.needs_rate() {
-                        step.rhs(t, x, dx);
+                // A component or a difference of two is interpolated alone (the
+                // same values as in the whole state); anything else needs the state.
+                let g = |t: f64| match ev.function {
+                    Function::Component(i) => step.component_at(t, i, x),
+                    Function::Difference(i, j) => {
+                        step.component_at(t, i, x) - step.component_at(t, j, x)
                     }
-                    ev.function.value(t, x, dx)
+                    _ => {
+                        step.state_at(t, x);
+                        if ev.function.needs_rate() {
+                            step.rhs(t, x, dx);
+                        }
+                        ev.function.value(t, x, dx)
+                    }
                 };
                 let te = locate_crossing(g, ta, g_a[ie], tb, g_b[ie], *time_tolerance);
                 found.push((te, ie, dir));

@@ -49,6 +49,15 @@ pub trait DenseOutput {
     /// Writes the interpolated state at time `t` (s) into `out` (length = dimension).
     /// Meant for t in the step; outside it the polynomial is extrapolated.
     fn state_at(&self, t: f64, out: &mut [f64]);
+
+    /// Component `i` of the interpolated state at `t` (s), the same value as
+    /// `state_at`'s: for root finding on one component, where the rest of the state
+    /// is not needed. `scratch` (length = dimension) is free for the default, which
+    /// interpolates the whole state into it.
+    fn component_at(&self, t: f64, i: usize, scratch: &mut [f64]) -> f64 {
+        self.state_at(t, scratch);
+        scratch[i]
+    }
 }
 
 /// One accepted step from `t0` to `t1` (s), as shown to an [`Observer`].
@@ -123,6 +132,18 @@ impl<'a> Step<'a> {
             out.copy_from_slice(self.x0);
         } else {
             self.dense.state_at(t, out);
+        }
+    }
+
+    /// Component `i` of [`Step::state_at`]`(t)`, computing only that component where
+    /// the interpolant allows; `scratch` has the state's length.
+    pub fn component_at(&self, t: f64, i: usize, scratch: &mut [f64]) -> f64 {
+        if t == self.t1 {
+            self.x1[i]
+        } else if t == self.t0 {
+            self.x0[i]
+        } else {
+            self.dense.component_at(t, i, scratch)
         }
     }
 

@@ -30,14 +30,13 @@ pub fn push_shortest(out: &mut Vec<u8>, v: f64) {
     let mut buffer = zmij::Buffer::new();
     let text = buffer.format_finite(v).as_bytes();
     // Positional with a fraction (most numbers of a trajectory): already std's text.
-    // One pass over the few bytes (three `contains` were three memchr calls per
-    // number, a fifth of the formatting time).
-    let (mut has_e, mut has_point) = (false, false);
-    for &c in text {
-        has_e |= c == b'e';
-        has_point |= c == b'.';
-    }
-    if !has_e && has_point && !text.ends_with(b".0") {
+    // An exponent has at most three digits and a sign, so its 'e' is among the last
+    // five bytes; the point of a positional number is near the front, where the
+    // search stops. (`contains` was a memchr call per number; a loop over every byte
+    // was a third of this function's time.)
+    let has_e = text[text.len().saturating_sub(5)..].iter().any(|&c| c == b'e');
+    let has_point = || text.iter().any(|&c| c == b'.');
+    if !has_e && !text.ends_with(b".0") && has_point() {
         out.extend_from_slice(text);
         return;
     }
