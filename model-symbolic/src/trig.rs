@@ -62,21 +62,21 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 const FRAC_PI_4: f64 = std::f64::consts::FRAC_PI_4;
 /// Below 2^-27, x³/6 is under half an ulp of x.
-const TINY: f64 = 7.450_580_596_923_828e-9;
+const TINY: f64 = 7.450580596923828e-09;
 /// 2^20 π/2: the reduction's n·(33-bit part) products stay exact below this.
-const MEDIUM: f64 = 1_647_099.361_246_375_3;
+const MEDIUM: f64 = 1647099.3612463754;
 
 /// 2/π.
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// π/2 = PIO2_1 + PIO2_1T, PIO2_1 its first 33 bits.
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
-const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+const PIO2_1: f64 = 1.5707963267341256;
+const PIO2_1T: f64 = 6.077100506506192e-11;
 /// PIO2_1T = PIO2_2 + PIO2_2T, PIO2_2 the next 33 bits.
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+const PIO2_2: f64 = 6.077100506303966e-11;
+const PIO2_2T: f64 = 2.0222662487959506e-21;
 /// PIO2_2T = PIO2_3 + PIO2_3T, PIO2_3 the next 33 bits.
-const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
-const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
+const PIO2_3: f64 = 2.0222662487111665e-21;
+const PIO2_3T: f64 = 8.4784276603689e-32;
 
 /// x = n π/2 + (y0 + y1), |y0 + y1| ≤ π/4 (a hair over at the rounding of n), for
 /// π/4 < |x| < 2^20 π/2.
@@ -111,12 +111,12 @@ fn reduce(x: f64) -> (i64, f64, f64) {
 }
 
 // fdlibm's k_sin.c: sin x ≈ x + S1 x³ + ... + S6 x¹³ on [-π/4, π/4].
-const S1: f64 = -1.666_666_666_666_663_243_48e-01;
-const S2: f64 = 8.333_333_333_322_489_461_24e-03;
-const S3: f64 = -1.984_126_982_985_794_931_34e-04;
-const S4: f64 = 2.755_731_370_707_006_767_89e-06;
-const S5: f64 = -2.505_076_025_340_686_341_95e-08;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+const S1: f64 = -0.16666666666666632;
+const S2: f64 = 0.00833333333332249;
+const S3: f64 = -0.0001984126982985795;
+const S4: f64 = 2.7557313707070068e-06;
+const S5: f64 = -2.5050760253406863e-08;
+const S6: f64 = 1.58969099521155e-10;
 
 /// sin(x + y) for |x| ≤ π/4 (a hair over), y a tail below half an ulp of x.
 #[inline(always)]
@@ -141,12 +141,12 @@ fn kernel_sin_exact(x: f64) -> f64 {
 /// cos(x + y) for |x| ≤ π/4 (a hair over), y a tail below half an ulp of x.
 #[inline(always)]
 fn kernel_cos(x: f64, y: f64) -> f64 {
-    const C1: f64 = 4.166_666_666_666_660_190_37e-02;
-    const C2: f64 = -1.388_888_888_887_410_957_49e-03;
-    const C3: f64 = 2.480_158_728_947_672_941_78e-05;
-    const C4: f64 = -2.755_731_435_139_066_330_35e-07;
-    const C5: f64 = 2.087_572_321_298_174_827_90e-09;
-    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
     let z = x * x;
     let w = z * z;
     let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
@@ -232,7 +232,7 @@ mod tests {
     }
 
     /// π/2 to 106 bits (its double and the double nearest the remainder).
-    const PIO2_DD: Dd = Dd(1.570_796_326_794_896_6, 6.123_233_995_736_766e-17);
+    const PIO2_DD: Dd = Dd(std::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17);
 
     /// (sin x, cos x) in double-double: x - n π/2 in double-double, then the Taylor
     /// series of the remainder (|r| <= π/4, 30 terms: the last below 2^-120).
