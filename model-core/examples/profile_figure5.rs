@@ -9,11 +9,11 @@
 //! perf report --no-children
 //! ```
 //!
-//! Measured this way (2026-12-24, final code): bare, sin and sincos of the right-hand
-//! side take 60 % of the time and the rest of the right-hand side 12 %, the stages and
-//! error norm 18 %, the controller's two powf 6 %. The simulation adds the energy check
-//! at every step (5 %), the event detector's work per step (4 %), the observer (3 %),
-//! dense output (3.5 %) and root finding (2 %).
+//! Measured this way (2026-12-24, final code, `--call-graph dwarf`): bare, the
+//! right-hand side takes 59 % of the time (its sines and cosines, `model_symbolic::trig`
+//! inlined, 41 %), the stage sums and error norm 27 %, the controller's two powf 7 %,
+//! the driver 2 %. The simulation adds the event detector's work per step, the energy
+//! check at each step end, dense output and root finding, each 2-5 % of its time.
 
 use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
