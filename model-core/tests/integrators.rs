@@ -934,22 +934,28 @@ fn streaming_sampler_with_bounded_memory_and_early_stop() {
     assert!(max_abs_diff(&out.x, &oscillator_exact(1.0, 5.0)) < 1e-7);
 }
 
+/// Each method once: the fixed steps at 0.1 s, the adaptive ones at 1e-8.
+fn one_of_each_method() -> [Method; 4] {
+    let tol = 1e-8;
+    [
+        Method::Rk4 { step: 0.1 },
+        Method::Dopri5 {
+            rtol: tol,
+            atol: tol,
+        },
+        Method::Dop853 {
+            rtol: tol,
+            atol: tol,
+        },
+        Method::Gauss2 { step: 0.1 },
+    ]
+}
+
 /// Steps seen by an observer tile [t0, t_end]; `Control::Stop` ends after that step.
 #[test]
 fn observer_sees_contiguous_steps_and_can_stop() {
     let osc = Oscillator { omega: 1.0 };
-    for method in [
-        Method::Rk4 { step: 0.1 },
-        Method::Dopri5 {
-            rtol: 1e-8,
-            atol: 1e-8,
-        },
-        Method::Dop853 {
-            rtol: 1e-8,
-            atol: 1e-8,
-        },
-        Method::Gauss2 { step: 0.1 },
-    ] {
+    for method in one_of_each_method() {
         let mut ends = Vec::new();
         let observer = from_fn(|step: &Step<'_>| {
             ends.push((step.t0, step.t1));
@@ -1511,18 +1517,7 @@ impl OdeSystem for Rotations {
 #[test]
 fn one_interpolated_component_is_the_same_as_in_the_whole_state() {
     for n in [3, 4, 5] {
-        for method in [
-            Method::Rk4 { step: 0.1 },
-            Method::Dopri5 {
-                rtol: 1e-8,
-                atol: 1e-8,
-            },
-            Method::Dop853 {
-                rtol: 1e-8,
-                atol: 1e-8,
-            },
-            Method::Gauss2 { step: 0.1 },
-        ] {
+        for method in one_of_each_method() {
             let (mut x, mut scratch) = (vec![0.0; n], vec![0.0; n]);
             let mut compared = 0;
             let observer = from_fn(|step: &Step<'_>| {

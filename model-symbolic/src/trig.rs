@@ -91,20 +91,17 @@ fn reduce(x: f64) -> (i64, f64, f64) {
     let mut y0 = r - w;
     let exponent = |v: f64| ((v.to_bits() >> 52) & 0x7ff) as i64;
     let e = exponent(x);
-    if e - exponent(y0) > 16 {
-        // The first round cancelled: take the next 33 bits of π/2.
-        let t = r;
-        w = f * PIO2_2;
-        r = t - w;
-        w = f * PIO2_2T - ((t - r) - w);
-        y0 = r - w;
-        if e - exponent(y0) > 49 {
-            let t = r;
-            w = f * PIO2_3;
-            r = t - w;
-            w = f * PIO2_3T - ((t - r) - w);
-            y0 = r - w;
+    // A further round subtracts the next 33 bits of π/2 (`part`, with what is left of
+    // π/2 after it, `tail`) when the last one cancelled more than `bits` bits.
+    for (bits, part, tail) in [(16, PIO2_2, PIO2_2T), (49, PIO2_3, PIO2_3T)] {
+        if e - exponent(y0) <= bits {
+            break;
         }
+        let t = r;
+        w = f * part;
+        r = t - w;
+        w = f * tail - ((t - r) - w);
+        y0 = r - w;
     }
     let y1 = (r - y0) - w;
     (n, y0, y1)
