@@ -1537,8 +1537,16 @@ fn one_interpolated_component_is_the_same_as_in_the_whole_state() {
                 Control::Continue
             });
             let x0: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
-            integrate(&Rotations(n), method, 0.0, &x0, 2.0, &Options::default(), observer)
-                .expect("integrates");
+            integrate(
+                &Rotations(n),
+                method,
+                0.0,
+                &x0,
+                2.0,
+                &Options::default(),
+                observer,
+            )
+            .expect("integrates");
             assert!(compared > 5 * n, "{}", method.name());
         }
     }

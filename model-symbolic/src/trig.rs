@@ -285,8 +285,16 @@ mod tests {
         for (seed, range) in [(5, 1.0), (6, 10.0), (7, 1.0e3), (8, 1.0e6)] {
             for x in arguments(seed, range, 200_000) {
                 let (s, c) = sin_cos(x);
-                assert!(ulps(s, x.sin()) <= 1, "sin {x:?}: {s:?} against {:?}", x.sin());
-                assert!(ulps(c, x.cos()) <= 1, "cos {x:?}: {c:?} against {:?}", x.cos());
+                assert!(
+                    ulps(s, x.sin()) <= 1,
+                    "sin {x:?}: {s:?} against {:?}",
+                    x.sin()
+                );
+                assert!(
+                    ulps(c, x.cos()) <= 1,
+                    "cos {x:?}: {c:?} against {:?}",
+                    x.cos()
+                );
             }
         }
     }
@@ -299,8 +307,16 @@ mod tests {
             let x0 = n as f64 * std::f64::consts::FRAC_PI_2;
             for x in [x0, x0.next_up(), x0.next_down()] {
                 let (s, c) = sin_cos(x);
-                assert!(ulps(s, x.sin()) <= 1, "sin {x:?}: {s:?} against {:?}", x.sin());
-                assert!(ulps(c, x.cos()) <= 1, "cos {x:?}: {c:?} against {:?}", x.cos());
+                assert!(
+                    ulps(s, x.sin()) <= 1,
+                    "sin {x:?}: {s:?} against {:?}",
+                    x.sin()
+                );
+                assert!(
+                    ulps(c, x.cos()) <= 1,
+                    "cos {x:?}: {c:?} against {:?}",
+                    x.cos()
+                );
             }
         }
     }

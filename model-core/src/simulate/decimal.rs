@@ -35,7 +35,9 @@ pub fn push_shortest(out: &mut Vec<u8>, v: f64) {
     // search stops. (`contains` was a memchr call per number; a loop over every byte
     // was a third of this function's time.)
     #[allow(clippy::manual_contains)] // `contains` on bytes is the memchr call above
-    let has_e = text[text.len().saturating_sub(5)..].iter().any(|&c| c == b'e');
+    let has_e = text[text.len().saturating_sub(5)..]
+        .iter()
+        .any(|&c| c == b'e');
     #[allow(clippy::manual_contains)]
     let has_point = || text.iter().any(|&c| c == b'.');
     if !has_e && !text.ends_with(b".0") && has_point() {
