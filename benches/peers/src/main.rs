@@ -15,8 +15,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use model_core::data::population::{InertiaConvention, PopulationTable};
-use model_core::model::chain::ChainParameters;
 use model_core::integrate::{integrate, Method, Options};
+use model_core::model::chain::ChainParameters;
 use model_core::model::leg::PaperLeg;
 use model_core::{Dynamics, FirstOrder, OdeSystem};
 use ode_solvers::dop_shared::OutputType;
@@ -100,7 +100,10 @@ impl System<f64, Vector4<f64>> for &HandWritten {
 /// ode_solvers' DOP853 with its defaults (Hairer's: safety 0.9, beta 0, step ratio
 /// within [0.333, 6]) and output at the steps only (`Sparse`): its `Dense` output at
 /// an interval equal to the whole run returned a wrong end state (1e14 rad) here.
-fn peer_solver<S: System<f64, Vector4<f64>>>(system: S, x0: [f64; 4]) -> Dop853<f64, Vector4<f64>, S> {
+fn peer_solver<S: System<f64, Vector4<f64>>>(
+    system: S,
+    x0: [f64; 4],
+) -> Dop853<f64, Vector4<f64>, S> {
     Dop853::from_param(
         system,
         0.0,
@@ -141,7 +144,10 @@ fn main() {
     // The hand-written equations are the generated ones (to rounding).
     for k in 0..100 {
         let phase = k as f64 * 0.37;
-        let (q, w) = ([phase.sin(), (1.7 * phase).cos()], [2.0 * phase.cos(), -phase.sin()]);
+        let (q, w) = (
+            [phase.sin(), (1.7 * phase).cos()],
+            [2.0 * phase.cos(), -phase.sin()],
+        );
         let mut acc = [0.0; 2];
         leg.accelerations(&q, &w, &mut acc);
         let by_hand = hand.accelerations(q, w);
