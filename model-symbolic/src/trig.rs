@@ -280,21 +280,33 @@ mod tests {
         }
     }
 
+    /// The doubles just above and below a positive finite x.
+    fn above(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() + 1)
+    }
+    fn below(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() - 1)
+    }
+
+    fn assert_within_an_ulp_of_the_platform(x: f64) {
+        let (s, c) = sin_cos(x);
+        assert!(
+            ulps(s, x.sin()) <= 1,
+            "sin {x:?}: {s:?} against {:?}",
+            x.sin()
+        );
+        assert!(
+            ulps(c, x.cos()) <= 1,
+            "cos {x:?}: {c:?} against {:?}",
+            x.cos()
+        );
+    }
+
     #[test]
     fn within_an_ulp_of_the_platform() {
         for (seed, range) in [(5, 1.0), (6, 10.0), (7, 1.0e3), (8, 1.0e6)] {
             for x in arguments(seed, range, 200_000) {
-                let (s, c) = sin_cos(x);
-                assert!(
-                    ulps(s, x.sin()) <= 1,
-                    "sin {x:?}: {s:?} against {:?}",
-                    x.sin()
-                );
-                assert!(
-                    ulps(c, x.cos()) <= 1,
-                    "cos {x:?}: {c:?} against {:?}",
-                    x.cos()
-                );
+                assert_within_an_ulp_of_the_platform(x);
             }
         }
     }
@@ -305,18 +317,8 @@ mod tests {
         // reduction): the doubles at and next to n π/2.
         for n in 1..100_000i64 {
             let x0 = n as f64 * std::f64::consts::FRAC_PI_2;
-            for x in [x0, x0.next_up(), x0.next_down()] {
-                let (s, c) = sin_cos(x);
-                assert!(
-                    ulps(s, x.sin()) <= 1,
-                    "sin {x:?}: {s:?} against {:?}",
-                    x.sin()
-                );
-                assert!(
-                    ulps(c, x.cos()) <= 1,
-                    "cos {x:?}: {c:?} against {:?}",
-                    x.cos()
-                );
+            for x in [x0, above(x0), below(x0)] {
+                assert_within_an_ulp_of_the_platform(x);
             }
         }
     }
@@ -351,9 +353,8 @@ mod tests {
         }
         // Both sides of every branch boundary.
         for b in [TINY, FRAC_PI_4, MEDIUM] {
-            for x in [b.next_down(), b, b.next_up()] {
-                let (s, c) = sin_cos(x);
-                assert!(ulps(s, x.sin()) <= 1 && ulps(c, x.cos()) <= 1, "{x:?}");
+            for x in [below(b), b, above(b)] {
+                assert_within_an_ulp_of_the_platform(x);
             }
         }
     }
