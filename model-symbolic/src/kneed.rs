@@ -91,7 +91,7 @@ pub struct KneedImpact {
     pub system_matrix: Vec<Vec<Expr>>,
     /// B of [`Self::system_matrix`].
     pub system_rhs: Vec<Vec<Expr>>,
-    /// E as indices: w+_i = v[rates_after[i]].
+    /// E as indices: `w+_i = v[rates_after[i]]`.
     pub rates_after: Vec<usize>,
 }
 
