@@ -1,5 +1,6 @@
 //! Sine and cosine for the generated dynamics: faster than the platform's libm on the
-//! angles a limb takes, and as accurate (under one unit in the last place).
+//! angles a limb takes, and accurate to under one unit in the last place (0.77 ulp at
+//! worst in the tests below, against glibc's 0.51).
 //!
 //! Trigonometry was about 60 % of a bare DOP853 run of the paper leg, since every
 //! right-hand side takes the sines and cosines of its angles and their differences.
@@ -15,8 +16,8 @@
 //!   14 (each within 2^-58 of the function on that interval);
 //! - |x| < 2^20 π/2: a Cody-Waite reduction x = n π/2 + r with π/2 split in 33-bit
 //!   parts (each product n·part exact), carrying r as a head and a tail; a second
-//!   round when the first cancels more than 16 bits (x close to a multiple of π/2);
-//!   then the kernels of r and a quadrant swap;
+//!   round when the first cancels more than 16 bits and a third past 49 (x close to a
+//!   multiple of π/2); then the kernels of r and a quadrant swap;
 //! - anything else (larger, infinite or NaN): the platform's functions.
 //!
 //! No fused multiply-adds are used, so the results are the same on every x86-64 and
