@@ -237,13 +237,16 @@ fn simulate_into_out<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
 
 /// Standard output as a writer another thread may own: on Unix a second handle on
 /// file descriptor 1, which also bypasses std's line buffering (it scans every block
-/// for newlines); elsewhere, or if the descriptor cannot be duplicated, std's stdout.
+/// for newlines), behind a buffer for the JSON writer's many small writes (the CSV
+/// pipe's large blocks pass through it); elsewhere, or if the descriptor cannot be
+/// duplicated, std's stdout.
 fn stdout_writer() -> Box<dyn Write + Send> {
     #[cfg(unix)]
     {
         use std::os::fd::AsFd;
         if let Ok(fd) = std::io::stdout().as_fd().try_clone_to_owned() {
-            return Box::new(std::fs::File::from(fd));
+            let file = std::fs::File::from(fd);
+            return Box::new(std::io::BufWriter::with_capacity(1 << 16, file));
         }
     }
     Box::new(std::io::BufWriter::new(std::io::stdout()))
