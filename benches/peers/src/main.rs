@@ -16,7 +16,6 @@ use std::time::Instant;
 
 use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
-use model_core::model::chain::ChainParameters;
 use model_core::model::leg::PaperLeg;
 use model_core::{Dynamics, FirstOrder, OdeSystem};
 use ode_solvers::dop_shared::OutputType;
@@ -46,50 +45,17 @@ impl System<f64, Vector4<f64>> for Peer<'_> {
     }
 }
 
-/// The paper leg's equations written by hand, as a user of ode_solvers would: the
-/// paper's Eq. 28-29 solved for the accelerations by Cramer's rule (Eq. 30-31 in
-/// another arrangement), with the platform's `sin` and `cos`.
-struct HandWritten {
-    /// I1 + m2 L1^2 (kg m^2): the thigh's inertia about the hip with the shank's mass
-    /// at the knee.
-    a11: f64,
-    /// m2 L1 C2 (kg m^2).
-    coupling: f64,
-    /// I2 (kg m^2).
-    a22: f64,
-    /// (m1 C1 + m2 L1) g and m2 C2 g (N m).
-    gravity1: f64,
-    gravity2: f64,
-}
+/// The paper leg's equations written by hand, as a user of ode_solvers would (Eq.
+/// 28-29 solved for the accelerations, with the platform's `sin` and `sin_cos`): the
+/// `rhs` bench's, shared by path. This bench uses only `new` and `accelerations`.
+#[allow(dead_code)]
+#[path = "../../../model-core/benches/support/hand_leg.rs"]
+mod hand_leg;
+use hand_leg::HandLeg;
 
-impl HandWritten {
-    fn new(chain: &ChainParameters) -> Self {
-        let (thigh, shank) = (&chain.segments[0], &chain.segments[1]);
-        HandWritten {
-            a11: thigh.inertia + shank.mass * thigh.length * thigh.length,
-            coupling: shank.mass * thigh.length * shank.com,
-            a22: shank.inertia,
-            gravity1: (thigh.mass * thigh.com + shank.mass * thigh.length) * chain.gravity,
-            gravity2: shank.mass * shank.com * chain.gravity,
-        }
-    }
-
-    fn accelerations(&self, q: [f64; 2], w: [f64; 2]) -> [f64; 2] {
-        let (s, c) = (q[0] - q[1]).sin_cos();
-        let a12 = self.coupling * c;
-        let f1 = -self.coupling * s * w[1] * w[1] - self.gravity1 * q[0].sin();
-        let f2 = self.coupling * s * w[0] * w[0] - self.gravity2 * q[1].sin();
-        let det = self.a11 * self.a22 - a12 * a12;
-        [
-            (f1 * self.a22 - a12 * f2) / det,
-            (self.a11 * f2 - a12 * f1) / det,
-        ]
-    }
-}
-
-impl System<f64, Vector4<f64>> for &HandWritten {
+impl System<f64, Vector4<f64>> for &HandLeg {
     fn system(&self, _t: f64, y: &Vector4<f64>, dy: &mut Vector4<f64>) {
-        let acc = self.accelerations([y[0], y[1]], [y[2], y[3]]);
+        let acc = self.accelerations(&[y[0], y[1]], &[y[2], y[3]]);
         dy[0] = y[2];
         dy[1] = y[3];
         dy[2] = acc[0];
@@ -124,9 +90,10 @@ fn peer_solver<S: System<f64, Vector4<f64>>>(
     )
 }
 
-fn chain() -> ChainParameters {
-    PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population")
+fn leg() -> PaperLeg {
+    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
+        .expect("Table 1 has the Bulgarian population");
+    PaperLeg::from_chain(&chain).expect("a valid leg")
 }
 
 fn ms(start: Instant) -> f64 {
@@ -138,9 +105,8 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(400);
-    let chain = chain();
-    let leg = PaperLeg::from_chain(&chain).expect("a valid leg");
-    let hand = HandWritten::new(&chain);
+    let leg = leg();
+    let hand = HandLeg::new(leg.params());
     // The hand-written equations are the generated ones (to rounding).
     for k in 0..100 {
         let phase = k as f64 * 0.37;
@@ -150,7 +116,7 @@ fn main() {
         );
         let mut acc = [0.0; 2];
         leg.accelerations(&q, &w, &mut acc);
-        let by_hand = hand.accelerations(q, w);
+        let by_hand = hand.accelerations(&q, &w);
         for i in 0..2 {
             assert!(
                 (acc[i] - by_hand[i]).abs() <= 1e-12 * acc[i].abs().max(1.0),
