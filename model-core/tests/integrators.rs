@@ -1511,9 +1511,9 @@ impl OdeSystem for Rotations {
     }
 }
 
-/// `Step::component_at` is `state_at`'s component to the bit, for every method, for
-/// state dimensions with (4) and without (3, 5) a fixed-size interpolant, inside the
-/// step and at its ends.
+/// `Step::component_at` is `state_at`'s component, and `Step::difference_at` the
+/// difference of two, to the bit, for every method, for state dimensions with (4) and
+/// without (3, 5) a fixed-size interpolant, inside the step and at its ends.
 #[test]
 fn one_interpolated_component_is_the_same_as_in_the_whole_state() {
     for n in [3, 4, 5] {
@@ -1532,6 +1532,15 @@ fn one_interpolated_component_is_the_same_as_in_the_whole_state() {
                         let one = step.component_at(t, i, &mut scratch);
                         assert_eq!(one.to_bits(), xi.to_bits(), "{} n = {n}", method.name());
                         compared += 1;
+                        for (j, xj) in x.iter().enumerate() {
+                            let d = step.difference_at(t, i, j, &mut scratch);
+                            assert_eq!(
+                                d.to_bits(),
+                                (xi - xj).to_bits(),
+                                "{} n = {n}",
+                                method.name()
+                            );
+                        }
                     }
                 }
                 Control::Continue

@@ -14,7 +14,7 @@
 //!
 //! - |x| ≤ π/4: the kernel polynomials directly, sin to degree 13 and cos to degree
 //!   14 (each within 2^-58 of the function on that interval);
-//! - |x| < 2^20 π/2: a Cody-Waite reduction x = n π/2 + r with π/2 split in 33-bit
+//! - |x| below about 2^20 π/2: a Cody-Waite reduction x = n π/2 + r with π/2 split in 33-bit
 //!   parts (each product n·part exact), carrying r as a head and a tail; a second
 //!   round when the first cancels more than 16 bits and a third past 49 (x close to a
 //!   multiple of π/2); then the kernels of r and a quadrant swap;
@@ -64,7 +64,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 const FRAC_PI_4: f64 = std::f64::consts::FRAC_PI_4;
 /// Below 2^-27, x³/6 is under half an ulp of x.
 const TINY: f64 = 7.450580596923828e-09;
-/// 2^20 π/2: the reduction's n·(33-bit part) products stay exact below this.
+/// A hair above 2^20 π/2, inside fdlibm's medium case (high word up to 0x413921fb):
+/// below it n <= 2^20, so each n·(33-bit part) product is exact (n = 2^20 being a
+/// power of two).
 const MEDIUM: f64 = 1647099.3612463754;
 
 /// 2/π.

@@ -11,7 +11,9 @@ use std::cell::RefCell;
 use super::error::IntegrationError;
 use super::observer::DenseOutput;
 use super::options::{Options, Tolerance};
-use super::scheme::{combine, combine_fixed, ControllerDefaults, Embedded, Scheme};
+use super::scheme::{
+    advance_fixed, combine, combine_fixed, weighted_sum, ControllerDefaults, Embedded, Scheme,
+};
 use super::tableau::dop853::{A, B, BHH, C, D, E5, STAGES, STAGES_DENSE};
 use crate::model::dynamics::OdeSystem;
 
@@ -170,13 +172,7 @@ impl Dop853 {
         stage!(self, sys, t, h, x0, N; 1 2 3 4 5 6 7 8 9 10 11);
         // combine_fixed's x1 = x0 + h sum_j B_j k_j, keeping the sum.
         let b = weighted_sum::<N>(&B, &self.k);
-        {
-            let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
-            let x1: &mut [f64; N] = (&mut x1[..N]).try_into().expect("x1 has N components");
-            for i in 0..N {
-                x1[i] = x0[i] + h * b[i];
-            }
-        }
+        advance_fixed::<N>(x1, x0, h, &b);
         let tol = tol?;
         let m = tol.controlled(N);
         Some(if m < N {
@@ -185,21 +181,6 @@ impl Dop853 {
             error_sums_fixed::<N>(&self.k, &b, x0, x1, tol)
         })
     }
-}
-
-/// sum_j w_j k_j over a sparse list of (stage, weight), for dimension N: each
-/// component's terms in the order of `weights` from 0.0, as `combine_fixed` adds them.
-#[inline(always)]
-fn weighted_sum<const N: usize>(weights: &[(usize, f64)], k: &[f64]) -> [f64; N] {
-    let (stages, _) = k.as_chunks::<N>();
-    let mut s = [0.0; N];
-    for &(j, w) in weights {
-        let kj = &stages[j];
-        for i in 0..N {
-            s[i] += w * kj[i];
-        }
-    }
-    s
 }
 
 /// The squared scaled 2-norms (E5^2, E3^2) of the 5th- and 3rd-order error estimates
@@ -283,6 +264,16 @@ pub(crate) struct Dop853Dense<'a> {
 }
 
 impl Dop853Dense<'_> {
+    /// The interpolant's coefficients (prepared on first use) and the fraction of the
+    /// step at `t` (s).
+    fn coefficients_at(&self, t: f64) -> (std::cell::RefMut<'_, DenseCache>, f64) {
+        let mut cache = self.scheme.dense.borrow_mut();
+        if !cache.ready {
+            self.prepare(&mut cache);
+        }
+        (cache, (t - self.t0) / self.h)
+    }
+
     fn prepare(&self, cache: &mut DenseCache) {
         match self.scheme.n {
             2 => self.prepare_fixed::<2>(cache),
@@ -365,11 +356,7 @@ impl Dop853Dense<'_> {
 
 impl DenseOutput for Dop853Dense<'_> {
     fn state_at(&self, t: f64, out: &mut [f64]) {
-        let mut cache = self.scheme.dense.borrow_mut();
-        if !cache.ready {
-            self.prepare(&mut cache);
-        }
-        let s = (t - self.t0) / self.h;
+        let (cache, s) = self.coefficients_at(t);
         match self.scheme.n {
             2 => interpolate_fixed::<2>(&cache.r, self.x0, s, out),
             4 => interpolate_fixed::<4>(&cache.r, self.x0, s, out),
@@ -384,12 +371,15 @@ impl DenseOutput for Dop853Dense<'_> {
     }
 
     fn component_at(&self, t: f64, i: usize, _scratch: &mut [f64]) -> f64 {
-        let mut cache = self.scheme.dense.borrow_mut();
-        if !cache.ready {
-            self.prepare(&mut cache);
-        }
-        let s = (t - self.t0) / self.h;
+        let (cache, s) = self.coefficients_at(t);
         interpolate_component(&cache.r, self.scheme.n, self.x0, s, i)
+    }
+
+    fn difference_at(&self, t: f64, i: usize, j: usize, _scratch: &mut [f64]) -> f64 {
+        let (cache, s) = self.coefficients_at(t);
+        let n = self.scheme.n;
+        interpolate_component(&cache.r, n, self.x0, s, i)
+            - interpolate_component(&cache.r, n, self.x0, s, j)
     }
 }
 
@@ -403,16 +393,11 @@ fn interpolate_component(r: &[f64], n: usize, x0: &[f64], s: f64, i: usize) -> f
     x0[i] + s * (r(0) + s1 * (r(1) + s * (r(2) + s1 * inner)))
 }
 
-/// The interpolant at the fraction `s` of the step, for the state dimension N: the
-/// general loop's operations in the same order.
+/// The interpolant at the fraction `s` of the step, for the state dimension N known at
+/// compile time: [`interpolate_component`] for each component, so the same bits.
 #[inline(always)]
 fn interpolate_fixed<const N: usize>(r: &[f64], x0: &[f64], s: f64, out: &mut [f64]) {
-    let (r, _) = r.as_chunks::<N>();
-    let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
-    let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("out has N components");
-    let s1 = 1.0 - s;
-    for i in 0..N {
-        let inner = r[3][i] + s * (r[4][i] + s1 * (r[5][i] + s * r[6][i]));
-        out[i] = x0[i] + s * (r[0][i] + s1 * (r[1][i] + s * (r[2][i] + s1 * inner)));
+    for (i, o) in out[..N].iter_mut().enumerate() {
+        *o = interpolate_component(r, N, x0, s, i);
     }
 }

@@ -82,6 +82,24 @@ impl Function<'_> {
             Function::StateAndRate(g) => g(t, x, dx),
         }
     }
+
+    /// g at time `t` (s) inside `step`, for root finding: a component or a difference
+    /// of two interpolated alone (the same values as in the whole state), anything else
+    /// from the whole state written into `x` (and its rate into `dx`).
+    fn value_on(&self, step: &Step<'_>, t: f64, x: &mut [f64], dx: &mut [f64]) -> f64 {
+        let n = step.dim();
+        match *self {
+            Function::Component(i) if i < n => step.component_at(t, i, x),
+            Function::Difference(i, j) if i.max(j) < n => step.difference_at(t, i, j, x),
+            _ => {
+                step.state_at(t, x);
+                if self.needs_rate() {
+                    step.rhs(t, x, dx);
+                }
+                self.value(t, x, dx)
+            }
+        }
+    }
 }
 
 /// A scalar function of the solution whose zeros are events.
@@ -463,21 +481,7 @@ impl Observer for EventDetector<'_> {
                         continue;
                     }
                 }
-                // A component or a difference of two is interpolated alone (the
-                // same values as in the whole state); anything else needs the state.
-                let g = |t: f64| match ev.function {
-                    Function::Component(i) => step.component_at(t, i, x),
-                    Function::Difference(i, j) => {
-                        step.component_at(t, i, x) - step.component_at(t, j, x)
-                    }
-                    _ => {
-                        step.state_at(t, x);
-                        if ev.function.needs_rate() {
-                            step.rhs(t, x, dx);
-                        }
-                        ev.function.value(t, x, dx)
-                    }
-                };
+                let g = |t: f64| ev.function.value_on(step, t, x, dx);
                 let te = locate_crossing(g, ta, g_a[ie], tb, g_b[ie], *time_tolerance);
                 found.push((te, ie, dir));
             }

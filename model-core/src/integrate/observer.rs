@@ -58,6 +58,13 @@ pub trait DenseOutput {
         self.state_at(t, scratch);
         scratch[i]
     }
+
+    /// Components `i` minus `j` of the interpolated state at `t` (s), as from
+    /// `state_at`; the default interpolates the whole state once into `scratch`.
+    fn difference_at(&self, t: f64, i: usize, j: usize, scratch: &mut [f64]) -> f64 {
+        self.state_at(t, scratch);
+        scratch[i] - scratch[j]
+    }
 }
 
 /// One accepted step from `t0` to `t1` (s), as shown to an [`Observer`].
@@ -144,6 +151,17 @@ impl<'a> Step<'a> {
             self.x0[i]
         } else {
             self.dense.component_at(t, i, scratch)
+        }
+    }
+
+    /// Components `i` minus `j` of [`Step::state_at`]`(t)` (see [`Step::component_at`]).
+    pub fn difference_at(&self, t: f64, i: usize, j: usize, scratch: &mut [f64]) -> f64 {
+        if t == self.t1 {
+            self.x1[i] - self.x1[j]
+        } else if t == self.t0 {
+            self.x0[i] - self.x0[j]
+        } else {
+            self.dense.difference_at(t, i, j, scratch)
         }
     }
 

@@ -150,9 +150,14 @@ pub(crate) fn combine_fixed<const N: usize>(
     weights: &[(usize, f64)],
     k: &[f64],
 ) {
+    advance_fixed::<N>(out, x0, h, &weighted_sum::<N>(weights, k));
+}
+
+/// sum_j w_j k_j over a sparse list of (stage, weight), for dimension N: each
+/// component's terms in the order of `weights`, from 0.0.
+#[inline(always)]
+pub(crate) fn weighted_sum<const N: usize>(weights: &[(usize, f64)], k: &[f64]) -> [f64; N] {
     let (stages, _) = k.as_chunks::<N>();
-    let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
-    let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("out has N components");
     let mut sum = [0.0; N];
     for &(j, w) in weights {
         let kj = &stages[j];
@@ -160,6 +165,14 @@ pub(crate) fn combine_fixed<const N: usize>(
             sum[i] += w * kj[i];
         }
     }
+    sum
+}
+
+/// out = x0 + h sum, for dimension N ([`combine_fixed`] with the sum already made).
+#[inline(always)]
+pub(crate) fn advance_fixed<const N: usize>(out: &mut [f64], x0: &[f64], h: f64, sum: &[f64; N]) {
+    let x0: &[f64; N] = x0.try_into().expect("x0 has N components");
+    let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("out has N components");
     for i in 0..N {
         out[i] = x0[i] + h * sum[i];
     }

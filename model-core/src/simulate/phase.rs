@@ -47,6 +47,18 @@ impl PhaseKind {
         }
     }
 
+    /// The full state (q, w, work) of the phase state `y`: `y` itself for the free
+    /// chain, else written into `scratch` (of the full state's length).
+    pub(super) fn full_state<'a>(self, y: &'a [f64], scratch: &'a mut [f64]) -> &'a [f64] {
+        match self {
+            PhaseKind::Free => y,
+            PhaseKind::Locked => {
+                self.write_full(y, scratch);
+                scratch
+            }
+        }
+    }
+
     /// The full state (q, w, work) of the phase state `y` (see
     /// [`PhaseKind::write_full`]).
     pub(super) fn to_full(self, y: &[f64]) -> Vec<f64> {
@@ -276,7 +288,8 @@ struct PhaseObserver<'p, 'o, R: ?Sized> {
     scan: usize,
     time_tolerance: f64,
     terminal: Option<Hit>,
-    /// The phase state at the end of the (cut) step.
+    /// Scratch for the phase state at the end of a step cut at a terminal event (an
+    /// uncut step's end is its own `x1`).
     end: Vec<f64>,
     /// Scratch phase state.
     y: Vec<f64>,
@@ -290,8 +303,8 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
         signal(f, self.kind.angles(self.rec.n), y)
     }
 
-    /// The detector's hits of the step, in time order, with the crossings it missed in
-    /// pairs added.
+    /// The detector's hits of the step (some, see `observe`), in time order, with the
+    /// crossings it missed in pairs added.
     fn hits(&mut self, step: &Step<'_>) -> Vec<Hit> {
         let mut hits = std::mem::take(&mut self.step_hits);
         hits.clear();
@@ -303,10 +316,6 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
             direction: h.direction,
             terminal: h.terminal,
         }));
-        if hits.is_empty() {
-            // Most steps: nothing crossed, nothing to pair.
-            return hits;
-        }
         let missed = self.missed_pairs(step, &hits);
         if !missed.is_empty() {
             hits.extend(missed);
@@ -505,15 +514,15 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
                 break;
             }
             rec.next_sample += 1;
-            if tk >= t1 {
-                self.kind.write_full(end, &mut rec.full);
+            let y: &[f64] = if tk >= t1 {
+                end
             } else {
                 step.state_at(tk, &mut self.y);
-                self.kind.write_full(&self.y, &mut rec.full);
-            }
-            let full = std::mem::take(&mut rec.full);
-            control = rec.send(self.model, tk, &full);
-            rec.full = full;
+                &self.y
+            };
+            let mut scratch = std::mem::take(&mut rec.full);
+            control = rec.send(self.model, tk, self.kind.full_state(y, &mut scratch));
+            rec.full = scratch;
             if control.is_stop() {
                 break;
             }
@@ -525,18 +534,9 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
     /// reports progress.
     fn check_step_end(&mut self, t1: f64, end: &[f64]) {
         let rec = &mut *self.rec;
-        match self.kind {
-            // The free chain's phase state is already the full state (q, w, work).
-            PhaseKind::Free => {
-                rec.check_energy(self.model, end);
-            }
-            PhaseKind::Locked => {
-                self.kind.write_full(end, &mut rec.full);
-                let full = std::mem::take(&mut rec.full);
-                rec.check_energy(self.model, &full);
-                rec.full = full;
-            }
-        }
+        let mut scratch = std::mem::take(&mut rec.full);
+        rec.check_energy(self.model, self.kind.full_state(end, &mut scratch));
+        rec.full = scratch;
         rec.progress.step(t1, rec.t_end);
     }
 }
@@ -592,19 +592,20 @@ impl<R: RunModel + ?Sized> Observer for PhaseObserver<'_, '_, R> {
         };
         // The state at t1: the step's own end, or, cut at a terminal event, the dense
         // output there (in `end`, taken out of self for the calls below).
-        let mut cut_end = std::mem::take(&mut self.end);
-        let end: &[f64] = if cut {
-            step.state_at(t1, &mut cut_end);
-            &cut_end
-        } else {
-            step.x1
-        };
+        let cut_end = cut.then(|| {
+            let mut e = std::mem::take(&mut self.end);
+            step.state_at(t1, &mut e);
+            e
+        });
+        let end: &[f64] = cut_end.as_deref().unwrap_or(step.x1);
         if matches!(control, Control::StopAt(_)) {
             self.crossings_at_the_stop(step, t1, end, last);
         }
         let sink_control = self.emit_samples(step, t1, end, cut);
         self.check_step_end(t1, end);
-        self.end = cut_end;
+        if let Some(e) = cut_end {
+            self.end = e;
+        }
         control.earliest(sink_control)
     }
 }
