@@ -16,14 +16,20 @@
 //! - operations nothing reads are dropped, and a register is reused once the value in
 //!   it is read for the last time (the Jacobian parts of a six-segment chain with
 //!   elements at every joint, 515 operations, need 135 registers);
-//! - a product read only by the next operation is fused with it: its coefficient
-//!   (r r k), the sum it is added to (r k + r, r r k + r), the difference whose sine and
-//!   cosine follow, so that a typical term of a sum is one instruction (the paper leg's
-//!   explicit accelerations: 38 operations, 18 instructions).
+//! - a value read only once is computed right before the operation that reads it, and
+//!   the two become one instruction: a product with its coefficient (r r k), the sum it
+//!   is added to (r k + r, r r k + r), two terms of a sum (r r k + r r k), a
+//!   determinant and its reciprocal, the difference whose sine and cosine follow. A typical term of a sum is one instruction; the paper leg's
+//!   explicit accelerations are 38 operations in 13 instructions.
 //!
-//! The operations and their order are those of the function, so a machine's outputs
-//! equal the generated code's bit for bit (neither reassociates or contracts to fused
-//! multiply-adds); [`Function::eval`] stays the slow, obviously correct reference.
+//! Dispatching an instruction costs a few cycles whatever it does, about as much as
+//! the arithmetic in it, so for small models the count of instructions is the cost:
+//! fusing the paper leg's 18 instructions into 13 took its right-hand side from 58 to
+//! 48 ns (the generated code: 18 ns).
+//!
+//! The operations are those of the function, each on the same operands, so a machine's
+//! outputs equal the generated code's bit for bit (neither reassociates or contracts to
+//! fused multiply-adds); [`Function::eval`] stays the slow, obviously correct reference.
 
 use crate::program::{Function, Input, Op, Value};
 use std::collections::HashMap;
@@ -144,6 +150,16 @@ enum Instr {
     MulRRKAddK(u32, u32, u32, u32, u32),
     /// (sine, cosine) of the difference of two registers (of two angles).
     SinCosSub(u32, u32, u32, u32),
+    /// k / ((r * r) * k + k): the reciprocal of a determinant, scaled.
+    DivKRRKAddK(u32, u32, u32, u32, u32, u32),
+    /// (r * r) * k + (r * r) * k: two terms of a sum.
+    MulRRKAddRRK(u32, u32, u32, u32, u32, u32, u32),
+    /// (r * r) * k + r * k: a term and a scaled value.
+    MulRRKAddRK(u32, u32, u32, u32, u32, u32),
+    /// (r * r) * k + (r * k + r): a term added to a sum ending in a scaled term.
+    MulRRKAddRKAdd(u32, u32, u32, u32, u32, u32, u32),
+    /// r * k + ((r * r) * k + r): a scaled term added to a sum.
+    MulRKAddRRKAdd(u32, u32, u32, u32, u32, u32, u32),
 }
 
 impl Instr {
@@ -165,6 +181,21 @@ impl Instr {
             (MulRRK(_, a, b, k), AddRR(d, x, y)) => other(x, y).map(|c| MulRRKAdd(d, a, b, k, c)),
             (MulRRK(_, a, b, k), AddRK(d, x, c)) if x == p => Some(MulRRKAddK(d, a, b, k, c)),
             (SubRR(_, a, b), SinCos(s, c, x)) if x == p => Some(SinCosSub(s, c, a, b)),
+            (MulRRKAddK(_, a, b, k, c), DivKR(d, n, x)) if x == p => {
+                Some(DivKRRKAddK(d, n, a, b, k, c))
+            }
+            (MulRRK(_, a, b, k), MulRRKAdd(d, x, y, k2, e)) if e == p && x != p && y != p => {
+                Some(MulRRKAddRRK(d, x, y, k2, a, b, k))
+            }
+            (MulRK(_, a, k), MulRRKAdd(d, x, y, k2, e)) if e == p && x != p && y != p => {
+                Some(MulRRKAddRK(d, x, y, k2, a, k))
+            }
+            (MulRKAdd(_, a, k, e), MulRRKAdd(d, x, y, k2, f)) if f == p && x != p && y != p => {
+                Some(MulRRKAddRKAdd(d, x, y, k2, a, k, e))
+            }
+            (MulRRKAdd(_, a, b, k, e), MulRKAdd(d, x, k2, f)) if f == p && x != p => {
+                Some(MulRKAddRRKAdd(d, x, k2, a, b, k, e))
+            }
             _ => None,
         }
     }
@@ -275,6 +306,26 @@ impl Machine {
                     r[s as usize] = sin;
                     r[c as usize] = cos;
                 }
+                Instr::DivKRRKAddK(d, n, a, b, c, e) => {
+                    r[d as usize] = k[n as usize]
+                        / (r[a as usize] * r[b as usize] * k[c as usize] + k[e as usize])
+                }
+                Instr::MulRRKAddRRK(d, a, b, c, e, f, g) => {
+                    r[d as usize] = r[a as usize] * r[b as usize] * k[c as usize]
+                        + r[e as usize] * r[f as usize] * k[g as usize]
+                }
+                Instr::MulRRKAddRK(d, a, b, c, e, f) => {
+                    r[d as usize] = r[a as usize] * r[b as usize] * k[c as usize]
+                        + r[e as usize] * k[f as usize]
+                }
+                Instr::MulRRKAddRKAdd(d, a, b, c, e, f, g) => {
+                    r[d as usize] = r[a as usize] * r[b as usize] * k[c as usize]
+                        + (r[e as usize] * k[f as usize] + r[g as usize])
+                }
+                Instr::MulRKAddRRKAdd(d, a, b, c, e, f, g) => {
+                    r[d as usize] = r[a as usize] * k[b as usize]
+                        + (r[c as usize] * r[e as usize] * k[f as usize] + r[g as usize])
+                }
             }
         }
         for (o, src) in out[..self.outputs.len()].iter_mut().zip(&self.outputs) {
@@ -298,11 +349,16 @@ struct Translation<'f> {
     partner: Vec<Option<usize>>,
     /// Whether the operation is the second of a fused pair (emitted with the first).
     fused_away: Vec<bool>,
-    /// The position of the last operation reading each value (`usize::MAX`: an output).
-    last_use: Vec<usize>,
     /// How many operands read each value (an output counts twice, so is never fused
     /// away).
     uses: Vec<usize>,
+    /// For a value read once, the operation reading it.
+    reader: Vec<usize>,
+    /// The order in which the operations are emitted (see [`Translation::schedule`]).
+    order: Vec<usize>,
+    /// The position in `order` of the last operation reading each value
+    /// (`usize::MAX`: an output).
+    last_use: Vec<usize>,
 }
 
 /// The operands of an operation.
@@ -382,12 +438,16 @@ impl<'f> Translation<'f> {
             needed: vec![false; body.len()],
             partner: vec![None; body.len()],
             fused_away: vec![false; body.len()],
-            last_use: vec![0; body.len()],
             uses: vec![0; body.len()],
+            reader: vec![usize::MAX; body.len()],
+            order: Vec::with_capacity(body.len()),
+            last_use: vec![0; body.len()],
             known,
         };
         t.mark_needed();
         t.fuse_sin_cos();
+        t.count_uses();
+        t.schedule();
         t.find_last_uses();
         Ok(t)
     }
@@ -438,25 +498,85 @@ impl<'f> Translation<'f> {
         }
     }
 
-    /// The position of the last read of each value; a fused pair reads its argument at
-    /// the first of the two.
-    fn find_last_uses(&mut self) {
-        let body = &self.function.body;
-        for (i, op) in body.iter().enumerate() {
-            if !self.needed[i] || !self.computed(i) || self.fused_away[i] {
+    /// Whether operation `i` is emitted: needed, computed, and not the second of a
+    /// fused sine and cosine.
+    fn emitted(&self, i: usize) -> bool {
+        self.needed[i] && self.computed(i) && !self.fused_away[i]
+    }
+
+    /// How many emitted operations (and outputs) read each value, and for a value read
+    /// once, which; a fused pair reads its argument at the first of the two.
+    fn count_uses(&mut self) {
+        for (i, op) in self.function.body.iter().enumerate() {
+            if !self.emitted(i) {
                 continue;
             }
             for v in operands(op) {
                 if let Value::Local(l) = v {
-                    self.last_use[l] = self.last_use[l].max(i);
                     self.uses[l] += 1;
+                    self.reader[l] = i;
+                }
+            }
+        }
+        for v in &self.function.outputs {
+            if let Value::Local(l) = *v {
+                self.uses[l] += 2;
+            }
+        }
+    }
+
+    /// The emission order: the body's, except that a value read once (other than a
+    /// sine or cosine) is computed just before the operation reading it, after that
+    /// operation's other operands. So a term of a sum comes right before the addition,
+    /// and the two fuse into one instruction ([`Instr::fused_with`]). Values are never
+    /// overwritten in the body, so any order that computes operands first gives the same
+    /// operations on the same numbers, and the same bits.
+    fn schedule(&mut self) {
+        let body = &self.function.body;
+        let deferred: Vec<bool> = (0..body.len())
+            .map(|i| {
+                self.emitted(i) && self.uses[i] == 1 && !matches!(body[i], Op::Sin(_) | Op::Cos(_))
+            })
+            .collect();
+        let mut placed = vec![false; body.len()];
+        // Depth-first, without recursion (a long sum is a long chain of values read
+        // once): an operation is placed once the deferred operands it reads are.
+        let roots: Vec<usize> = (0..body.len())
+            .filter(|&i| self.emitted(i) && !deferred[i])
+            .collect();
+        let mut stack: Vec<usize> = Vec::new();
+        for root in roots {
+            stack.push(root);
+            while let Some(&i) = stack.last() {
+                let pending = operands(&body[i]).into_iter().find_map(|v| match v {
+                    Value::Local(l) if deferred[l] && !placed[l] => Some(l),
+                    _ => None,
+                });
+                match pending {
+                    Some(l) => stack.push(l),
+                    None => {
+                        stack.pop();
+                        placed[i] = true;
+                        self.order.push(i);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The position in the emission order of the last read of each value.
+    fn find_last_uses(&mut self) {
+        let body = &self.function.body;
+        for (position, &i) in self.order.iter().enumerate() {
+            for v in operands(&body[i]) {
+                if let Value::Local(l) = v {
+                    self.last_use[l] = self.last_use[l].max(position);
                 }
             }
         }
         for v in &self.function.outputs {
             if let Value::Local(l) = *v {
                 self.last_use[l] = usize::MAX;
-                self.uses[l] += 2;
             }
         }
     }
@@ -477,8 +597,10 @@ impl<'f> Translation<'f> {
         let mut free: Vec<u32> = Vec::new();
         let mut next = self.layout.len() as u32;
         let mut code: Vec<Instr> = Vec::new();
-        // The value the last instruction computes (not a fused sine and cosine).
-        let mut previous: Option<usize> = None;
+        // For each instruction, the value it computes (`None`: a sine and cosine, which
+        // computes two), and the operations it carries out (more than one once fused).
+        let mut computes: Vec<Option<usize>> = Vec::new();
+        let mut carries: Vec<Vec<usize>> = Vec::new();
         let mut allocate = |free: &mut Vec<u32>| {
             free.pop().unwrap_or_else(|| {
                 next += 1;
@@ -493,10 +615,8 @@ impl<'f> Translation<'f> {
                 Value::Pre(_) => unreachable!("prelude values are constants"),
             },
         };
-        for (i, op) in body.iter().enumerate() {
-            if !self.needed[i] || !self.computed(i) || self.fused_away[i] {
-                continue;
-            }
+        for (position, &i) in self.order.iter().enumerate() {
+            let op = &body[i];
             let ops: Vec<Operand> = operands(op)
                 .iter()
                 .map(|v| resolve(v, &mut pool, &register))
@@ -505,7 +625,7 @@ impl<'f> Translation<'f> {
             let mut released: Vec<usize> = Vec::new();
             for v in operands(op) {
                 if let Value::Local(l) = v {
-                    if self.computed(l) && self.last_use[l] == i && !released.contains(&l) {
+                    if self.computed(l) && self.last_use[l] == position && !released.contains(&l) {
                         released.push(l);
                         free.push(register[l]);
                     }
@@ -550,21 +670,28 @@ impl<'f> Translation<'f> {
                 // Operations on constants alone were folded in `Translation::new`.
                 (op, ops) => unreachable!("{op:?} on {ops:?}"),
             };
-            // The previous instruction's value, read only here, need not be stored.
-            let fused = previous.and_then(|p: usize| {
-                let reads_p = operands(op).contains(&Value::Local(p));
-                let last = *code.last()?;
-                (self.uses[p] == 1 && reads_p)
-                    .then(|| Instr::fused_with(last, register[p], instr))
-                    .flatten()
-            });
-            match fused {
-                Some(f) => *code.last_mut().expect("a previous instruction") = f,
-                None => code.push(instr),
-            }
+            code.push(instr);
             // A sine and cosine computes two values; it fuses with what computed its
             // argument, but nothing fuses with it.
-            previous = (!matches!(instr, Instr::SinCos(..))).then_some(i);
+            computes.push((!matches!(instr, Instr::SinCos(..))).then_some(i));
+            carries.push(vec![i]);
+            // While the instruction before the last computes a value that only the last
+            // reads, the value need not be stored: the two become one instruction.
+            while let [.., before, last] = code[..] {
+                let n = code.len();
+                let Some(p) = computes[n - 2] else { break };
+                if self.uses[p] != 1 || !carries[n - 1].contains(&self.reader[p]) {
+                    break;
+                }
+                let Some(fused) = Instr::fused_with(before, register[p], last) else {
+                    break;
+                };
+                code.pop();
+                code[n - 2] = fused;
+                computes[n - 2] = computes.pop().expect("one per instruction");
+                let last_carries = carries.pop().expect("one per instruction");
+                carries[n - 2].extend(last_carries);
+            }
         }
         let outputs = self
             .function
@@ -609,8 +736,11 @@ mod tests {
     /// Every function of chains of 1 to 4 segments, with and without joint elements,
     /// gives the reference interpreter's outputs bit for bit, at a state where no value
     /// is special (no zero angle, no zero rate).
+    /// Every fused instruction is among those checked, so each of their evaluations is
+    /// compared with the reference.
     #[test]
     fn machines_match_the_reference_interpreter_bit_for_bit() {
+        let mut kinds = std::collections::BTreeSet::new();
         for (n, elements) in (1..=4).flat_map(|n| [(n, false), (n, true)]) {
             let spec = ChainSpec::generic(n);
             let spec = if elements {
@@ -638,6 +768,7 @@ mod tests {
             let u: Vec<f64> = (0..layout.inputs).map(|k| 1.7 - 0.9 * k as f64).collect();
             for f in programs.functions() {
                 let machine = Machine::new(f, &prelude, layout).expect("a machine");
+                kinds.extend(machine.code.iter().map(instruction_kind));
                 let want = f.eval(&prelude, &|i| match *i {
                     Input::Coordinate(k) => q[k],
                     Input::Velocity(k) => w[k],
@@ -665,6 +796,76 @@ mod tests {
                     .all(|(g, e)| g.to_bits() == e.to_bits()));
             }
         }
+        // What the derived chains never contain: a product of two states added to one.
+        let (q0, q1, w0) = (
+            Op::Input(Input::Coordinate(0)),
+            Op::Input(Input::Coordinate(1)),
+            Op::Input(Input::Velocity(0)),
+        );
+        let (l, p) = (Value::Local, Value::Pre);
+        let f = Function {
+            name: "product plus state".into(),
+            body: vec![
+                q0,
+                q1,
+                w0,
+                Op::Mul(l(0), l(1)),
+                Op::Add(l(3), l(2)),
+                Op::Mul(l(4), p(0)),
+            ],
+            outputs: vec![l(5)],
+        };
+        let layout = InputLayout { dof: 2, inputs: 0 };
+        let machine = Machine::new(&f, &[1.5], layout).expect("a machine");
+        kinds.extend(machine.code.iter().map(instruction_kind));
+        let mut registers = vec![f64::NAN; machine.registers()];
+        layout.load(&mut registers, &[0.3, -0.7], Some(&[1.1, 0.2]), None);
+        let mut got = [f64::NAN];
+        machine.run(&mut registers, &mut got);
+        assert_eq!(got[0].to_bits(), ((0.3f64 * -0.7 + 1.1) * 1.5).to_bits());
+        for fused in [
+            "MulRRK",
+            "MulRRAdd",
+            "MulRKAdd",
+            "MulRRKAdd",
+            "MulRRKAddK",
+            "SinCosSub",
+            "DivKRRKAddK",
+            "MulRRKAddRRK",
+            "MulRRKAddRK",
+            "MulRRKAddRKAdd",
+            "MulRKAddRRKAdd",
+        ] {
+            assert!(kinds.contains(fused), "{fused} never emitted: {kinds:?}");
+        }
+    }
+
+    /// The name of an instruction's kind (`MulRRKAdd`).
+    fn instruction_kind(instr: &Instr) -> String {
+        let debug = format!("{instr:?}");
+        debug.split('(').next().unwrap_or_default().to_string()
+    }
+
+    /// A value read once is computed next to its reader and fused with it: the paper
+    /// leg's explicit accelerations, 38 operations, are 13 instructions (18 when only
+    /// neighbours in the body's order were fused), and the fused program still needs no
+    /// more registers than values it holds at once.
+    #[test]
+    fn values_read_once_are_fused_with_their_reader() {
+        let mech = derive(&ChainSpec::generic(2));
+        let programs = build_programs(&mech);
+        let prelude = programs.eval_prelude(&|_| 1.25);
+        let layout = InputLayout { dof: 2, inputs: 0 };
+        let f = &programs
+            .explicit
+            .as_ref()
+            .expect("two segments have explicit accelerations")
+            .accelerations
+            .function;
+        let m = Machine::new(f, &prelude, layout).unwrap();
+        assert_eq!(f.body.len(), 38);
+        assert!(m.instructions() <= 13, "{:#?}", m.code);
+        assert!(m.registers() <= 14, "{} registers", m.registers());
     }
 
     /// A sine and a cosine of one argument are one instruction, registers are reused,
