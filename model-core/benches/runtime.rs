@@ -4,7 +4,8 @@
 //! - one right-hand-side evaluation, the runtime model's register machines against the
 //!   generated code, paired (alternating rounds, the fastest of each kept, as in
 //!   `rhs.rs`), for the paper's leg (explicit, N = 2) and a leg with a foot (N = 3,
-//!   Cholesky); target: at most 3 times the generated code;
+//!   Cholesky); target: at most 3 times the generated code; the same for the state
+//!   Jacobian (no target: what the fit's variational equations evaluate);
 //! - loading and deriving the shipped 3-segment `leg-with-foot` file (read the TOML,
 //!   derive, build the programs, translate); target: under 20 ms;
 //! - a 20 s simulation of that leg at DOP853 rtol = atol = 1e-10 from
@@ -104,44 +105,72 @@ fn paired_minimum(a: &dyn Fn() -> f64, b: &dyn Fn() -> f64) -> (f64, f64) {
     best
 }
 
-/// The accelerations of `generated` and `runtime` at one state, checked equal, then
-/// timed paired; prints and returns runtime / generated.
+/// What [`compare`] evaluates: the accelerations (N values) or the 2N x 2N state
+/// Jacobian, which the fit's variational equations and a walker's stride Jacobian
+/// evaluate at every stage.
+#[derive(Clone, Copy)]
+enum Evaluation {
+    Accelerations,
+    StateJacobian,
+}
+
+impl Evaluation {
+    fn len(self, n: usize) -> usize {
+        match self {
+            Evaluation::Accelerations => n,
+            Evaluation::StateJacobian => 4 * n * n,
+        }
+    }
+
+    fn run(self, model: &dyn Dynamics, q: &[f64], w: &[f64], out: &mut [f64]) {
+        match self {
+            Evaluation::Accelerations => model.accelerations(q, w, out),
+            Evaluation::StateJacobian => model.state_jacobian(q, w, out),
+        }
+    }
+}
+
+/// `what` of `generated` and `runtime` at one state, checked equal, then timed paired;
+/// prints and returns runtime / generated.
 fn compare(
     label: &str,
+    what: Evaluation,
     generated: &dyn Dynamics,
     runtime: &dyn Dynamics,
     q: &[f64],
     w: &[f64],
 ) -> f64 {
-    let n = q.len();
-    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-    generated.accelerations(q, w, &mut a);
-    runtime.accelerations(q, w, &mut b);
-    for i in 0..n {
+    let len = what.len(q.len());
+    let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
+    what.run(generated, q, w, &mut a);
+    what.run(runtime, q, w, &mut b);
+    for i in 0..len {
         assert!(
             (a[i] - b[i]).abs() <= 1e-14 * a[i].abs().max(1.0),
             "{a:?} vs {b:?}"
         );
     }
-    let mut acc = vec![0.0; n];
-    let mut acc2 = vec![0.0; n];
-    let g = std::cell::RefCell::new(&mut acc);
-    let r = std::cell::RefCell::new(&mut acc2);
+    let g = std::cell::RefCell::new(vec![0.0; len]);
+    let r = std::cell::RefCell::new(vec![0.0; len]);
     let (tg, tr) = paired_minimum(
         &|| {
             let mut out = g.borrow_mut();
-            generated.accelerations(black_box(q), black_box(w), &mut out);
-            out[n - 1]
+            what.run(generated, black_box(q), black_box(w), &mut out);
+            out[len - 1]
         },
         &|| {
             let mut out = r.borrow_mut();
-            runtime.accelerations(black_box(q), black_box(w), &mut out);
-            out[n - 1]
+            what.run(runtime, black_box(q), black_box(w), &mut out);
+            out[len - 1]
         },
     );
+    let target = match what {
+        Evaluation::Accelerations => " (target <= 3)",
+        Evaluation::StateJacobian => "",
+    };
     println!(
         "{label}: paired minimum over 200 alternating rounds: generated {tg:.2} ns, runtime {tr:.2} ns, \
-         runtime / generated = {:.3} (target <= 3)",
+         runtime / generated = {:.3}{target}",
         tr / tg
     );
     tr / tg
@@ -154,20 +183,27 @@ fn runtime(c: &mut Criterion) {
     let w2 = [0.1, -1.3];
     let q3 = [0.4363, 0.31, -0.2];
     let w3 = [0.1, -1.3, 0.7];
-    compare(
-        "paper leg (N = 2, explicit)",
-        &paper,
-        &paper_runtime,
-        &q2,
-        &w2,
-    );
-    compare(
-        "leg with a foot (N = 3, Cholesky)",
-        &foot,
-        &foot_runtime,
-        &q3,
-        &w3,
-    );
+    for (what, name) in [
+        (Evaluation::Accelerations, "accelerations"),
+        (Evaluation::StateJacobian, "state Jacobian"),
+    ] {
+        compare(
+            &format!("paper leg (N = 2, explicit), {name}"),
+            what,
+            &paper,
+            &paper_runtime,
+            &q2,
+            &w2,
+        );
+        compare(
+            &format!("leg with a foot (N = 3, Cholesky), {name}"),
+            what,
+            &foot,
+            &foot_runtime,
+            &q3,
+            &w3,
+        );
+    }
 
     // Load and derive: read the shipped file's TOML, derive, build the programs,
     // translate them; the fastest of 20.

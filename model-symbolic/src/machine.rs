@@ -19,13 +19,17 @@
 //! - a value read only once is computed right before the operation that reads it, and
 //!   the two become one instruction: a product with its coefficient (r r k), the sum it
 //!   is added to (r k + r, r r k + r), two terms of a sum (r r k + r r k), a
-//!   determinant and its reciprocal, the difference whose sine and cosine follow. A typical term of a sum is one instruction; the paper leg's
-//!   explicit accelerations are 38 operations in 13 instructions.
+//!   determinant and its reciprocal, the difference whose sine and cosine follow, and a
+//!   whole sum of scaled registers (r k + r k + ..., a Jacobian's long sums) whose
+//!   terms sit in a side table. A typical term of a sum is one instruction; the paper
+//!   leg's explicit accelerations are 38 operations in 13 instructions, its state
+//!   Jacobian 128 in 54.
 //!
 //! Dispatching an instruction costs a few cycles whatever it does, about as much as
 //! the arithmetic in it, so for small models the count of instructions is the cost:
 //! fusing the paper leg's 18 instructions into 13 took its right-hand side from 58 to
-//! 48 ns (the generated code: 18 ns).
+//! 48 ns (the generated code: 18 ns), and its Jacobian's 80 into 54 from about 300 to
+//! 175 ns (generated: 41 ns).
 //!
 //! The operations are those of the function, each on the same operands, so a machine's
 //! outputs equal the generated code's bit for bit (neither reassociates or contracts to
@@ -160,6 +164,47 @@ enum Instr {
     MulRRKAddRKAdd(u32, u32, u32, u32, u32, u32, u32),
     /// r * k + ((r * r) * k + r): a scaled term added to a sum.
     MulRKAddRRKAdd(u32, u32, u32, u32, u32, u32, u32),
+    /// A sum of scaled registers, `len` (at least 2) terms from `start` in the machine's
+    /// term table (register, constant), added in that order: the first term, then
+    /// each next term plus the sum so far (a Jacobian's long sums).
+    SumRK(u32, u32, u32),
+    /// As `SumRK`, starting from a register: r + the terms, in order.
+    SumRKFrom(u32, u32, u32, u32),
+}
+
+impl Instr {
+    /// `fused_with` for sums of scaled registers, which append their terms to `terms`:
+    /// a scaled register, or such a sum, followed by a scaled register added to it.
+    fn summed_with(self, p: u32, next: Instr, terms: &mut Vec<(u32, u32)>) -> Option<Instr> {
+        use Instr::*;
+        let MulRKAdd(d, x, k, e) = next else {
+            return None;
+        };
+        if e != p || x == p {
+            return None;
+        }
+        let start = terms.len() as u32;
+        match self {
+            MulRK(_, a, b) => {
+                terms.extend([(a, b), (x, k)]);
+                Some(SumRK(d, start, 2))
+            }
+            MulRKAdd(_, a, b, from) => {
+                terms.extend([(a, b), (x, k)]);
+                Some(SumRKFrom(d, from, start, 2))
+            }
+            // Only the newest sum can grow: its terms end the table.
+            SumRK(_, s, len) if s + len == start => {
+                terms.push((x, k));
+                Some(SumRK(d, s, len + 1))
+            }
+            SumRKFrom(_, from, s, len) if s + len == start => {
+                terms.push((x, k));
+                Some(SumRKFrom(d, from, s, len + 1))
+            }
+            _ => None,
+        }
+    }
 }
 
 impl Instr {
@@ -208,6 +253,8 @@ pub struct Machine {
     layout: InputLayout,
     code: Vec<Instr>,
     constants: Vec<f64>,
+    /// The terms (register, constant) of the sums `SumRK` and `SumRKFrom`.
+    terms: Vec<(u32, u32)>,
     outputs: Vec<Operand>,
     registers: usize,
 }
@@ -266,6 +313,7 @@ impl Machine {
     pub fn run(&self, registers: &mut [f64], out: &mut [f64]) {
         let r = &mut registers[..self.registers];
         let k = &self.constants[..];
+        let terms = &self.terms[..];
         for instr in &self.code {
             match *instr {
                 Instr::AddRR(d, a, b) => r[d as usize] = r[a as usize] + r[b as usize],
@@ -325,6 +373,21 @@ impl Machine {
                 Instr::MulRKAddRRKAdd(d, a, b, c, e, f, g) => {
                     r[d as usize] = r[a as usize] * k[b as usize]
                         + (r[c as usize] * r[e as usize] * k[f as usize] + r[g as usize])
+                }
+                Instr::SumRK(d, start, len) => {
+                    let t = &terms[start as usize..(start + len) as usize];
+                    let mut sum = r[t[0].0 as usize] * k[t[0].1 as usize];
+                    for &(a, b) in &t[1..] {
+                        sum += r[a as usize] * k[b as usize];
+                    }
+                    r[d as usize] = sum;
+                }
+                Instr::SumRKFrom(d, from, start, len) => {
+                    let mut sum = r[from as usize];
+                    for &(a, b) in &terms[start as usize..(start + len) as usize] {
+                        sum += r[a as usize] * k[b as usize];
+                    }
+                    r[d as usize] = sum;
                 }
             }
         }
@@ -600,6 +663,7 @@ impl<'f> Translation<'f> {
         // For each instruction, the value it computes (`None`: a sine and cosine, which
         // computes two), and the operations it carries out (more than one once fused).
         let mut computes: Vec<Option<usize>> = Vec::new();
+        let mut terms: Vec<(u32, u32)> = Vec::new();
         let mut carries: Vec<Vec<usize>> = Vec::new();
         let mut allocate = |free: &mut Vec<u32>| {
             free.pop().unwrap_or_else(|| {
@@ -683,7 +747,9 @@ impl<'f> Translation<'f> {
                 if self.uses[p] != 1 || !carries[n - 1].contains(&self.reader[p]) {
                     break;
                 }
-                let Some(fused) = Instr::fused_with(before, register[p], last) else {
+                let fused = Instr::fused_with(before, register[p], last)
+                    .or_else(|| before.summed_with(register[p], last, &mut terms));
+                let Some(fused) = fused else {
                     break;
                 };
                 code.pop();
@@ -704,6 +770,7 @@ impl<'f> Translation<'f> {
             layout: self.layout,
             code,
             constants: pool.values,
+            terms,
             outputs,
             registers: next as usize,
         })
@@ -835,6 +902,8 @@ mod tests {
             "MulRRKAddRK",
             "MulRRKAddRKAdd",
             "MulRKAddRRKAdd",
+            "SumRK",
+            "SumRKFrom",
         ] {
             assert!(kinds.contains(fused), "{fused} never emitted: {kinds:?}");
         }
