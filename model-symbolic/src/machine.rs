@@ -909,6 +909,130 @@ mod tests {
         }
     }
 
+    /// Random straight-line programs, built mostly of the shapes the fusions look for
+    /// (sums of scaled products, values read once or several times, sines and cosines
+    /// of differences, constants on either side), give the reference interpreter's
+    /// outputs bit for bit: the scheduling and fusing hold beyond the derived chains.
+    #[test]
+    fn random_programs_match_the_reference_interpreter_bit_for_bit() {
+        // A fixed linear congruential sequence: the same programs on every run.
+        let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = move |bound: usize| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % bound
+        };
+        let layout = InputLayout { dof: 2, inputs: 1 };
+        let prelude = [0.75, -1.25, 2.5];
+        let (q, w, u) = ([0.37, -0.58], [1.3, -0.4], [0.9]);
+        let mut kinds = std::collections::BTreeSet::new();
+        for _ in 0..2000 {
+            let mut body = vec![
+                Op::Input(Input::Coordinate(0)),
+                Op::Input(Input::Coordinate(1)),
+                Op::Input(Input::Velocity(0)),
+                Op::Input(Input::Velocity(1)),
+                Op::Input(Input::Control(0)),
+                Op::Const(0.5),
+            ];
+            let len = 6 + next(40);
+            while body.len() < len {
+                let n = body.len();
+                // Operands mostly recent, so values are often read once.
+                let pick = |next: &mut dyn FnMut(usize) -> usize| match next(8) {
+                    0 => Value::Pre(next(prelude.len())),
+                    1 | 2 => Value::Local(next(n)),
+                    _ => Value::Local(n - 1 - next(n.min(4))),
+                };
+                if next(3) == 0 {
+                    // A sum of terms, each a product of one or two earlier values and
+                    // maybe a coefficient, as the derived functions' sums are.
+                    let earlier = |next: &mut dyn FnMut(usize) -> usize| Value::Local(next(n));
+                    let mut sum: Option<Value> = None;
+                    for _ in 0..2 + next(5) {
+                        let mut term = earlier(&mut next);
+                        if next(2) == 0 {
+                            body.push(Op::Mul(term, earlier(&mut next)));
+                            term = Value::Local(body.len() - 1);
+                        }
+                        if next(3) > 0 {
+                            body.push(Op::Mul(term, Value::Pre(next(prelude.len()))));
+                            term = Value::Local(body.len() - 1);
+                        }
+                        if let Some(s) = sum {
+                            let add = if next(2) == 0 {
+                                Op::Add(term, s)
+                            } else {
+                                Op::Add(s, term)
+                            };
+                            body.push(add);
+                            term = Value::Local(body.len() - 1);
+                        }
+                        sum = Some(term);
+                    }
+                    continue;
+                }
+                if next(8) == 0 {
+                    // The sine and cosine of a difference of two angles.
+                    body.push(Op::Sub(Value::Local(next(n)), Value::Local(next(n))));
+                    body.push(Op::Sin(Value::Local(n)));
+                    body.push(Op::Cos(Value::Local(n)));
+                    continue;
+                }
+                let (a, b) = (pick(&mut next), pick(&mut next));
+                body.push(match next(12) {
+                    0..=2 => Op::Add(a, b),
+                    3..=6 => Op::Mul(a, b),
+                    7 => Op::Sub(a, b),
+                    8 => Op::Div(a, b),
+                    9 => Op::Neg(a),
+                    10 => Op::Sin(a),
+                    _ => Op::Cos(a),
+                });
+            }
+            let outputs = (0..1 + next(3))
+                .map(|_| Value::Local(body.len() - 1 - next(body.len().min(6))))
+                .collect();
+            let f = Function {
+                name: "random".into(),
+                body,
+                outputs,
+            };
+            let machine = Machine::new(&f, &prelude, layout).expect("a machine");
+            kinds.extend(machine.code.iter().map(instruction_kind));
+            let want = f.eval(&prelude, &|i| match *i {
+                Input::Coordinate(k) => q[k],
+                Input::Velocity(k) => w[k],
+                Input::Control(k) => u[k],
+                ref other => panic!("{other:?}"),
+            });
+            let mut registers = vec![f64::NAN; machine.registers()];
+            layout.load(&mut registers, &q, Some(&w), Some(&u));
+            let mut got = vec![f64::NAN; machine.outputs()];
+            machine.run(&mut registers, &mut got);
+            for (g, e) in got.iter().zip(&want) {
+                // NaN from a random division is still NaN: compare as numbers there.
+                assert!(
+                    g.to_bits() == e.to_bits() || (g.is_nan() && e.is_nan()),
+                    "{g} vs {e} for {:?}\n{:#?}",
+                    f.body,
+                    machine.code
+                );
+            }
+        }
+        // The random programs reach the fused kinds too.
+        for fused in [
+            "MulRRKAdd",
+            "MulRRKAddRRK",
+            "SumRK",
+            "SumRKFrom",
+            "SinCosSub",
+        ] {
+            assert!(kinds.contains(fused), "{fused} never emitted: {kinds:?}");
+        }
+    }
+
     /// The name of an instruction's kind (`MulRRKAdd`).
     fn instruction_kind(instr: &Instr) -> String {
         let debug = format!("{instr:?}");
