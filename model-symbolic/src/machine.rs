@@ -31,9 +31,12 @@
 //! 48 ns (the generated code: 18 ns), and its Jacobian's 80 into 54 from about 300 to
 //! 175 ns (generated: 41 ns).
 //!
-//! The operations are those of the function, each on the same operands, so a machine's
-//! outputs equal the generated code's bit for bit (neither reassociates or contracts to
-//! fused multiply-adds); [`Function::eval`] stays the slow, obviously correct reference.
+//! The operations are those of the function, each on the same operands (at most the
+//! two operands of a sum or a product swapped, which IEEE arithmetic allows), so a
+//! machine's outputs equal the generated code's bit for bit (neither reassociates or
+//! contracts to fused multiply-adds); the one exception is a NaN, whose sign and payload
+//! may depend on the order of the operands, but which is a NaN either way.
+//! [`Function::eval`] stays the slow, obviously correct reference.
 
 use crate::program::{Function, Input, Op, Value};
 use std::collections::HashMap;
@@ -173,41 +176,6 @@ enum Instr {
 }
 
 impl Instr {
-    /// `fused_with` for sums of scaled registers, which append their terms to `terms`:
-    /// a scaled register, or such a sum, followed by a scaled register added to it.
-    fn summed_with(self, p: u32, next: Instr, terms: &mut Vec<(u32, u32)>) -> Option<Instr> {
-        use Instr::*;
-        let MulRKAdd(d, x, k, e) = next else {
-            return None;
-        };
-        if e != p || x == p {
-            return None;
-        }
-        let start = terms.len() as u32;
-        match self {
-            MulRK(_, a, b) => {
-                terms.extend([(a, b), (x, k)]);
-                Some(SumRK(d, start, 2))
-            }
-            MulRKAdd(_, a, b, from) => {
-                terms.extend([(a, b), (x, k)]);
-                Some(SumRKFrom(d, from, start, 2))
-            }
-            // Only the newest sum can grow: its terms end the table.
-            SumRK(_, s, len) if s + len == start => {
-                terms.push((x, k));
-                Some(SumRK(d, s, len + 1))
-            }
-            SumRKFrom(_, from, s, len) if s + len == start => {
-                terms.push((x, k));
-                Some(SumRKFrom(d, from, s, len + 1))
-            }
-            _ => None,
-        }
-    }
-}
-
-impl Instr {
     /// The instruction computing `self` (which writes register `p` and nothing else
     /// reads) followed by `next` (which reads `p` once), if there is one; `next`'s
     /// other operands are read unchanged, and the operations and their order are kept.
@@ -240,6 +208,42 @@ impl Instr {
             }
             (MulRRKAdd(_, a, b, k, e), MulRKAdd(d, x, k2, f)) if f == p && x != p => {
                 Some(MulRKAddRRKAdd(d, x, k2, a, b, k, e))
+            }
+            _ => None,
+        }
+    }
+
+    /// `fused_with` for sums of scaled registers, which append their terms to `terms`:
+    /// a scaled register, or such a sum, followed by a scaled register added to it.
+    fn summed_with(self, p: u32, next: Instr, terms: &mut Vec<(u32, u32)>) -> Option<Instr> {
+        use Instr::*;
+        let MulRKAdd(d, x, k, e) = next else {
+            return None;
+        };
+        if e != p || x == p {
+            return None;
+        }
+        let start = terms.len() as u32;
+        match self {
+            MulRK(_, a, b) => {
+                terms.extend([(a, b), (x, k)]);
+                Some(SumRK(d, start, 2))
+            }
+            MulRKAdd(_, a, b, from) => {
+                terms.extend([(a, b), (x, k)]);
+                Some(SumRKFrom(d, from, start, 2))
+            }
+            // A sum is only ever consumed by growing it, so the one before the last
+            // instruction is the newest, and its terms end the table.
+            SumRK(_, s, len) => {
+                debug_assert_eq!(s + len, start, "the newest sum's terms end the table");
+                terms.push((x, k));
+                Some(SumRK(d, s, len + 1))
+            }
+            SumRKFrom(_, from, s, len) => {
+                debug_assert_eq!(s + len, start, "the newest sum's terms end the table");
+                terms.push((x, k));
+                Some(SumRKFrom(d, from, s, len + 1))
             }
             _ => None,
         }
@@ -589,11 +593,13 @@ impl<'f> Translation<'f> {
     }
 
     /// The emission order: the body's, except that a value read once (other than a
-    /// sine or cosine) is computed just before the operation reading it, after that
-    /// operation's other operands. So a term of a sum comes right before the addition,
-    /// and the two fuse into one instruction ([`Instr::fused_with`]). Values are never
-    /// overwritten in the body, so any order that computes operands first gives the same
-    /// operations on the same numbers, and the same bits.
+    /// sine or cosine) is computed just before the operation reading it, its operands in
+    /// order (the first operand's own deferred values, then the second's). So a term of
+    /// a sum comes right before the addition, and the two fuse into one instruction
+    /// ([`Instr::fused_with`]); a sum of two deferred terms fuses through the cascade in
+    /// [`Translation::emit`]. Values are never overwritten in the body, so any order that
+    /// computes operands first gives the same operations on the same numbers, and the
+    /// same bits.
     fn schedule(&mut self) {
         let body = &self.function.body;
         let deferred: Vec<bool> = (0..body.len())
@@ -747,7 +753,8 @@ impl<'f> Translation<'f> {
                 if self.uses[p] != 1 || !carries[n - 1].contains(&self.reader[p]) {
                     break;
                 }
-                let fused = Instr::fused_with(before, register[p], last)
+                let fused = before
+                    .fused_with(register[p], last)
                     .or_else(|| before.summed_with(register[p], last, &mut terms));
                 let Some(fused) = fused else {
                     break;
@@ -1011,8 +1018,13 @@ mod tests {
             layout.load(&mut registers, &q, Some(&w), Some(&u));
             let mut got = vec![f64::NAN; machine.outputs()];
             machine.run(&mut registers, &mut got);
-            for (g, e) in got.iter().zip(&want) {
-                // NaN from a random division is still NaN: compare as numbers there.
+            assert_eq!(got.len(), want.len());
+            // Running again on the used registers gives the same (no stale reads).
+            let mut again = vec![f64::NAN; machine.outputs()];
+            machine.run(&mut registers, &mut again);
+            for (g, e) in got.iter().chain(&again).zip(want.iter().chain(&want)) {
+                // A NaN (from a random division or sine of infinity) is a NaN either
+                // way; its payload may depend on the order of a sum's operands.
                 assert!(
                     g.to_bits() == e.to_bits() || (g.is_nan() && e.is_nan()),
                     "{g} vs {e} for {:?}\n{:#?}",
