@@ -114,7 +114,7 @@ pub struct ControlTarget {
 
 /// The default number of collocation intervals per stride: the smallest even count at
 /// which doubling the mesh changes the effort of the 0.70 m, 110/min hip-only swing of
-/// the Bulgarian leg by well under 0.1 % (tested in `model-core/tests/control_leg.rs`).
+/// the Bulgarian leg by well under 0.1 % (tested in `model-core/tests/suite/control_leg.rs`).
 pub const DEFAULT_NODES: usize = 40;
 
 /// How the problem is discretised and solved.

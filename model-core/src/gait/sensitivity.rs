@@ -152,7 +152,7 @@ pub struct SensitivitySettings {
     /// exactly the steps of a plain run at the same tolerance, and the sensitivities
     /// ride along. About a fifth fewer steps than with S in the norm on the leg; the
     /// sensitivities still agree with finite differences of the gait numbers to 1e-6
-    /// relative (`model-core/tests/fit_error_norm.rs`). `false` keeps all 2N + 4N^2
+    /// relative (`model-core/tests/suite/fit_error_norm.rs`). `false` keeps all 2N + 4N^2
     /// components in the norm (or whatever `options.error_components` says).
     pub error_on_state_only: bool,
 }

@@ -41,7 +41,7 @@
 //! ([`SensitivitySettings::error_on_state_only`](crate::gait::sensitivity::SensitivitySettings::error_on_state_only)),
 //! about a fifth fewer steps on the leg; their error stays far below what Gauss-Newton
 //! needs because V obeys the linearisation of the same equations on the same steps
-//! (checked against finite differences to 1e-6 in `model-core/tests/fit_error_norm.rs`).
+//! (checked against finite differences to 1e-6 in `model-core/tests/suite/fit_error_norm.rs`).
 //! [`DEFAULT_METHOD`] is DOP853 at 1e-10 for both uses, tighter than a plain run's
 //! default.
 
@@ -304,7 +304,7 @@ fn multiply_columns(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize, k: usize) 
 /// dv_j = J v_j for J n x n row-major and the k vectors v_j stored one after another
 /// ([`TangentLayout::Vectors`]): a matrix-vector product per vector, each component a
 /// sequential sum over m (the arithmetic of the Lyapunov code before the two systems
-/// were merged, which the pinned spectrum in `model-core/tests/chaos.rs` guards).
+/// were merged, which the pinned spectrum in `model-core/tests/suite/chaos.rs` guards).
 #[inline(always)]
 fn multiply_vectors(jac: &[f64], v: &[f64], dv: &mut [f64], n: usize) {
     for (vj, dvj) in v.chunks_exact(n).zip(dv.chunks_exact_mut(n)) {

@@ -2,8 +2,7 @@
 //! rust` prints reads back through the macro's own parser and validator to the same
 //! equations, and the flags that do not apply to a model file are refused.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 use model_symbolic::equations::printed_equations;
 use model_symbolic::macro_source::{macro_body, type_name};
 use model_symbolic::{derive, ChainSpec, Expr, InertiaReference, JointSpec, Symbol};
@@ -84,7 +83,7 @@ fn format_rust_needs_a_model_file() {
 
 #[test]
 fn a_model_does_not_take_a_population() {
-    let dir = common::scratch("model-population");
+    let dir = crate::common::scratch("model-population");
     let path = dir.join("leg.toml");
     std::fs::write(&path, "name = \"leg\"\n").unwrap();
     let (code, _, stderr) = limb(&[

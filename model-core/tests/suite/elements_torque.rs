@@ -1,7 +1,7 @@
 //! Torques from a file drive a run exactly as the same torque given as a constant, and
 //! a file's linear interpolation is what the run sees.
 
-mod elements_support;
+use crate::elements_support;
 
 use elements_support::{bulgarian_chain, Joint, WithJoints};
 use model_core::data::torque::{TorqueSchedule, TorqueSeries, TorqueSource};

@@ -2,8 +2,7 @@
 //! gait of the shipped walker with the same numbers, `limb equations` prints a walker's
 //! derivation, and a walker file's mistakes are bad input listed at their lines.
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 
 fn fixture(name: &str) -> String {
     format!("{}/../fixtures/models/{name}", env!("CARGO_MANIFEST_DIR"))
@@ -30,7 +29,7 @@ fn a_walker_file_walks_as_the_shipped_walker_with_its_numbers() {
                 gb["state_after_strike"][key].as_f64().unwrap(),
             );
             // Newton stops at |P(z) - z| < 1e-11 (GaitSearch's default), so the two
-            // derivations' gaits agree to about that (model-core/tests/walk_files.rs
+            // derivations' gaits agree to about that (model-core/tests/suite/walk_files.rs
             // checks them to 1e-11).
             assert!((x - y).abs() < 1e-10, "{key}: {x} vs {y}");
         }

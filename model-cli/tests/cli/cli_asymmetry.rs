@@ -1,8 +1,7 @@
 //! `limb asymmetry` as a user runs it: the JSON contract on the real treadmill trial
 //! (healthy gait: PD near 0.5 for hip and knee by every measure) and on model legs.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 
 fn trial() -> String {
     format!(

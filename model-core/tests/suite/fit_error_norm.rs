@@ -24,7 +24,7 @@ use model_core::integrate::{integrate, IntegrationError, Method, Options, Stats}
 use model_core::model::leg::PaperLeg;
 use model_core::FirstOrder;
 
-mod differences_support;
+use crate::differences_support;
 use differences_support::{assert_close, inf_norm, richardson};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;

@@ -2,8 +2,7 @@
 //! unreachable target, the fitted state checked with `limb gait --swings N`, and bad
 //! input refused with exit code 2.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 
 #[test]
 fn a_reachable_target_is_reached_and_checks_out_with_limb_gait() {

@@ -18,7 +18,7 @@ use model_core::numeric::trust_region::{
 };
 use nalgebra::{DMatrix, DVector};
 
-mod differences_support;
+use crate::differences_support;
 use differences_support::{assert_close, inf_norm, richardson};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;

@@ -2,7 +2,7 @@
 //! a damper and a spring together, and its motion against the hand-written leg with
 //! elements (M q'' = f + Q solved directly), an independent route to the same physics.
 
-mod elements_support;
+use crate::elements_support;
 
 use elements_support::{bulgarian_chain, Joint, Sines, WithJoints};
 use model_core::model::leg::{DrivenLeg, PaperLeg};

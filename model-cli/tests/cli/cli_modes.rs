@@ -1,8 +1,7 @@
 //! `limb equations` and `limb modes` as a user runs them: the JSON contract, the table,
 //! the paper's Bulgarian values, and clear errors with the bad-input exit code.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 
 #[test]
 fn modes_json_follows_the_contract() {

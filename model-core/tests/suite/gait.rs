@@ -400,7 +400,7 @@ fn hyperextension() {
     // Hyperextended at the start, flexing through 0.5 s, hyperextending again at 1.5 s
     // (theta2 - theta1 = 1, -1, 1 at t = 0, 1, 2): half the time. (The exactly located
     // crossings of a simulation are summed by `simulate`, checked against this in
-    // model-core/tests/simulate.rs.)
+    // model-core/tests/suite/simulate.rs.)
     let f = hyperextension_fraction(&[0.0, 1.0, 2.0], &[0.0; 3], &[1.0, -1.0, 1.0]).unwrap();
     assert!(close(f, 0.5, 1e-15));
     // Flexed at the start, hyperextended from 0.5 s on: three quarters.

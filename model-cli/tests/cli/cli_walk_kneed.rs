@@ -1,8 +1,7 @@
 //! `limb walk --model kneed|paper`: the walkers with knees end to end, through the
 //! JSON contract of `limb walk`.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 
 #[test]
 fn walk_kneed_json_finds_chens_stable_gait() {

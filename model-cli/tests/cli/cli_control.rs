@@ -2,8 +2,7 @@
 //! files, and bad input refused with exit code 2 before any work. (Coarse meshes keep
 //! the debug build quick; the solver's accuracy is tested in model-core.)
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 
 #[test]
 fn the_report_names_status_effort_torques_work_defect_and_solve() {

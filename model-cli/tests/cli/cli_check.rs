@@ -4,8 +4,7 @@
 //! file or model file is bad input (exit 2), and the printed declaration derives the
 //! file's own equations through the macro's parser and validator.
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 use model_symbolic::equations::printed_equations;
 use std::path::{Path, PathBuf};
 

@@ -1,8 +1,7 @@
 //! `limb walk` as a user runs it: the JSON contract, Garcia's two gaits at gamma =
 //! 0.009 (Garcia, Chatterjee, Ruina & Coleman 1998), the compass gait, and clear errors.
 
-mod common;
-use common::limb;
+use crate::common::limb;
 
 #[test]
 fn walk_json_follows_the_contract_and_finds_garcias_gaits() {

@@ -2,8 +2,7 @@
 //! header with units, the figure, and bad input refused with a clear message, a
 //! non-zero exit and no file left behind.
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 
 #[test]
 fn simulate_json_follows_the_contract() {
@@ -86,7 +85,7 @@ fn gait_json_follows_the_contract() {
 
 #[test]
 fn bad_input_is_refused_and_leaves_no_file() {
-    let dir = scratch("bad");
+    let dir = scratch("simulate-bad");
     let out = dir.join("never.csv");
     let o = out.to_str().unwrap();
     let txt = dir.join("run.txt");

@@ -3,7 +3,7 @@
 //! a spring or a constant torque shifts, the small-amplitude decay of a damped sprung
 //! pendulum, the work-energy theorem for the locked leg, and the passive limit.
 
-mod elements_support;
+use crate::elements_support;
 
 use elements_support::{bulgarian_chain, simpson, Constant, Joint, Pendulum, Sines, WithJoints};
 use model_core::integrate::Method;

@@ -4,8 +4,7 @@
 //! SVG figures, and bad input refused with exit code 2 and no file left behind.
 //! Runs are kept short (tens of seconds of motion) so the debug build stays quick.
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 
 use std::path::Path;
 
@@ -264,7 +263,7 @@ fn figures_are_written_as_svg() {
 
 #[test]
 fn bad_input_is_refused_with_exit_code_2() {
-    let dir = scratch("bad");
+    let dir = scratch("chaos-bad");
     let plot = dir.join("never.svg");
     let plot = plot.to_str().unwrap();
     for (args, says) in [

@@ -377,7 +377,7 @@ fn a_180cm_78kg_male_is_plausible_by_both_tables() {
 
 #[test]
 fn print_the_180cm_78kg_male() {
-    // Not an assertion: `cargo test --test bsp -- --nocapture print` shows the numbers.
+    // Not an assertion: `cargo test -p model-core --test suite bsp:: -- --nocapture print` shows the numbers.
     let ind = individual(1.80, 78.0, Sex::Male);
     for table in BspTable::ALL {
         let r = report(&ind, table);

@@ -3,8 +3,7 @@
 //! report, a torque file equal to the same constant, and every bad input refused with
 //! a message that names the flag, the joint, the file or the range.
 
-mod common;
-use common::{limb, scratch};
+use crate::common::{limb, scratch};
 
 fn column(v: &serde_json::Value, key: &str) -> Vec<f64> {
     v[key]
