@@ -841,33 +841,7 @@ mod tests {
             let w: Vec<f64> = (0..n).map(|i| -0.73 + 0.55 * i as f64).collect();
             let u: Vec<f64> = (0..layout.inputs).map(|k| 1.7 - 0.9 * k as f64).collect();
             for f in programs.functions() {
-                let machine = Machine::new(f, &prelude, layout).expect("a machine");
-                kinds.extend(machine.code.iter().map(instruction_kind));
-                let want = f.eval(&prelude, &|i| match *i {
-                    Input::Coordinate(k) => q[k],
-                    Input::Velocity(k) => w[k],
-                    Input::Control(k) => u[k],
-                    ref other => panic!("{other:?}"),
-                });
-                let mut registers = vec![f64::NAN; machine.registers()];
-                layout.load(&mut registers, &q, Some(&w), Some(&u));
-                let mut got = vec![f64::NAN; machine.outputs()];
-                machine.run(&mut registers, &mut got);
-                assert_eq!(got.len(), want.len());
-                for (k, (g, e)) in got.iter().zip(&want).enumerate() {
-                    assert_eq!(
-                        g.to_bits(),
-                        e.to_bits(),
-                        "N = {n}, elements {elements}, {} output {k}: {g} vs {e}",
-                        f.name
-                    );
-                }
-                // Running twice on the used registers gives the same (no stale reads).
-                machine.run(&mut registers, &mut got);
-                assert!(got
-                    .iter()
-                    .zip(&want)
-                    .all(|(g, e)| g.to_bits() == e.to_bits()));
+                assert_matches_the_interpreter(f, &prelude, layout, (&q, &w, &u), &mut kinds);
             }
         }
         // What the derived chains never contain: a product of two states added to one.
@@ -890,13 +864,8 @@ mod tests {
             outputs: vec![l(5)],
         };
         let layout = InputLayout { dof: 2, inputs: 0 };
-        let machine = Machine::new(&f, &[1.5], layout).expect("a machine");
-        kinds.extend(machine.code.iter().map(instruction_kind));
-        let mut registers = vec![f64::NAN; machine.registers()];
-        layout.load(&mut registers, &[0.3, -0.7], Some(&[1.1, 0.2]), None);
-        let mut got = [f64::NAN];
-        machine.run(&mut registers, &mut got);
-        assert_eq!(got[0].to_bits(), ((0.3f64 * -0.7 + 1.1) * 1.5).to_bits());
+        let state: (&[f64], &[f64], &[f64]) = (&[0.3, -0.7], &[1.1, 0.2], &[]);
+        assert_matches_the_interpreter(&f, &[1.5], layout, state, &mut kinds);
         for fused in [
             "MulRRK",
             "MulRRAdd",
@@ -1006,32 +975,7 @@ mod tests {
                 body,
                 outputs,
             };
-            let machine = Machine::new(&f, &prelude, layout).expect("a machine");
-            kinds.extend(machine.code.iter().map(instruction_kind));
-            let want = f.eval(&prelude, &|i| match *i {
-                Input::Coordinate(k) => q[k],
-                Input::Velocity(k) => w[k],
-                Input::Control(k) => u[k],
-                ref other => panic!("{other:?}"),
-            });
-            let mut registers = vec![f64::NAN; machine.registers()];
-            layout.load(&mut registers, &q, Some(&w), Some(&u));
-            let mut got = vec![f64::NAN; machine.outputs()];
-            machine.run(&mut registers, &mut got);
-            assert_eq!(got.len(), want.len());
-            // Running again on the used registers gives the same (no stale reads).
-            let mut again = vec![f64::NAN; machine.outputs()];
-            machine.run(&mut registers, &mut again);
-            for (g, e) in got.iter().chain(&again).zip(want.iter().chain(&want)) {
-                // A NaN (from a random division or sine of infinity) is a NaN either
-                // way; its payload may depend on the order of a sum's operands.
-                assert!(
-                    g.to_bits() == e.to_bits() || (g.is_nan() && e.is_nan()),
-                    "{g} vs {e} for {:?}\n{:#?}",
-                    f.body,
-                    machine.code
-                );
-            }
+            assert_matches_the_interpreter(&f, &prelude, layout, (&q, &w, &u), &mut kinds);
         }
         // The random programs reach the fused kinds too.
         for fused in [
@@ -1042,6 +986,43 @@ mod tests {
             "SinCosSub",
         ] {
             assert!(kinds.contains(fused), "{fused} never emitted: {kinds:?}");
+        }
+    }
+
+    /// Translates `f` for `prelude` and `layout`, runs it twice on the same registers
+    /// at (q, w, u), and asserts both runs give `Function::eval`'s outputs bit for bit
+    /// (a NaN matches any NaN: its payload may follow the order of a sum's operands).
+    /// Records the kinds of the instructions in `kinds`.
+    fn assert_matches_the_interpreter(
+        f: &Function,
+        prelude: &[f64],
+        layout: InputLayout,
+        (q, w, u): (&[f64], &[f64], &[f64]),
+        kinds: &mut std::collections::BTreeSet<String>,
+    ) {
+        let machine = Machine::new(f, prelude, layout).expect("a machine");
+        kinds.extend(machine.code.iter().map(instruction_kind));
+        let want = f.eval(prelude, &|i| match *i {
+            Input::Coordinate(k) => q[k],
+            Input::Velocity(k) => w[k],
+            Input::Control(k) => u[k],
+            ref other => panic!("{other:?}"),
+        });
+        let mut registers = vec![f64::NAN; machine.registers()];
+        layout.load(&mut registers, q, Some(w), Some(u));
+        for run in ["first", "second (no stale reads)"] {
+            let mut got = vec![f64::NAN; machine.outputs()];
+            machine.run(&mut registers, &mut got);
+            assert_eq!(got.len(), want.len());
+            for (k, (g, e)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    g.to_bits() == e.to_bits() || (g.is_nan() && e.is_nan()),
+                    "{} output {k}, {run} run: {g} vs {e}\n{:?}\n{:#?}",
+                    f.name,
+                    f.body,
+                    machine.code
+                );
+            }
         }
     }
 

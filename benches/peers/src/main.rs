@@ -136,7 +136,7 @@ fn main() {
     let peer_stats = peer.integrate().expect("ode_solvers");
     let mut by_hand = peer_solver(&hand, X0);
     let hand_stats = by_hand.integrate().expect("ode_solvers, hand-written");
-    let hand_end = by_hand.y_out().last().expect("an end state").clone();
+    let hand_end = *by_hand.y_out().last().expect("an end state");
     let (peer_t, peer_y) = (peer.x_out(), peer.y_out());
     let peer_end = peer_y.last().expect("an end state").clone();
     assert_eq!(
