@@ -138,7 +138,7 @@ fn main() {
     let hand_stats = by_hand.integrate().expect("ode_solvers, hand-written");
     let hand_end = *by_hand.y_out().last().expect("an end state");
     let (peer_t, peer_y) = (peer.x_out(), peer.y_out());
-    let peer_end = peer_y.last().expect("an end state").clone();
+    let peer_end = *peer_y.last().expect("an end state");
     assert_eq!(
         peer_t.last().copied(),
         Some(T_END),
