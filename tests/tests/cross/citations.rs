@@ -255,7 +255,7 @@ fn items(headings: &BTreeSet<String>) -> BTreeSet<u32> {
 
 /// This file: its made-up broken citations (the checker's own test cases) are not
 /// checked as citations; it is checked for outside paths like every other file.
-const THIS_FILE: &str = "tests/tests/citations.rs";
+const THIS_FILE: &str = "tests/tests/cross/citations.rs";
 
 /// Every offence in the files, as `file:line: what`.
 fn offences(root: &Path, files: &[(String, String)]) -> Vec<String> {
