@@ -419,7 +419,8 @@ struct Translation<'f> {
     /// How many operands read each value (an output counts twice, so is never fused
     /// away).
     uses: Vec<usize>,
-    /// For a value read once, the operation reading it.
+    /// An emitted operation reading each value (the last of them); the one reader of
+    /// a value whose `uses` is 1, which is the only case it is asked for.
     reader: Vec<usize>,
     /// The order in which the operations are emitted (see [`Translation::schedule`]).
     order: Vec<usize>,

@@ -1,7 +1,5 @@
 //! Helpers shared by the CLI tests: run the `limb` binary, make a scratch directory.
 
-#![allow(dead_code)]
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -28,7 +28,6 @@ pub fn richardson<F: FnMut(&[f64]) -> Vec<f64>>(
 }
 
 /// max_i |v_i|.
-#[allow(dead_code)]
 pub fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }

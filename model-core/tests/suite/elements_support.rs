@@ -3,8 +3,6 @@
 //! (docs/conventions.md "Joint elements"), solved directly, independent of the
 //! `limb_model!` derivation, and a compound pendulum with closed forms.
 
-#![allow(dead_code)]
-
 use model_core::model::driven::{joint_rates, Driven, InputSchedule};
 use model_core::model::dynamics::{Dynamics, Linearisation};
 
