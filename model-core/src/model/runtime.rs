@@ -21,6 +21,7 @@ use crate::model::chain::{
 };
 use crate::model::driven::Driven;
 use crate::model::dynamics::{Dynamics, Linearisation};
+use crate::numeric::linalg::Cholesky;
 use model_symbolic::calculus::evaluate;
 use model_symbolic::compile::build_programs;
 use model_symbolic::machine::{InputLayout, Machine, MachineError};
@@ -446,11 +447,7 @@ impl Machines {
             }),
             None => with_scratch(self.scratch.accelerations, |scratch| {
                 let (out, rest) = self.run(&self.mass_forces, scratch, q, Some(w), u);
-                let layout = MassForcesLayout { dof: n };
-                let (l, rest) = rest.split_at_mut(n * n);
-                let (y, _) = rest.split_at_mut(n);
-                cholesky_factor(n, |i, j| out[layout.mass(i, j)], l);
-                cholesky_solve(n, l, |i| out[layout.force(i)], y, &mut acc[..n]);
+                accelerations_from_parts(n, out, rest, acc);
             }),
         }
     }
@@ -475,34 +472,8 @@ impl Machines {
                     }
                 }
                 None => {
-                    // d theta''/d theta_k = M^-1 (df/dtheta_k - dM/dtheta_k theta''),
-                    // d theta''/d omega_k = M^-1 df/domega_k, one factorisation for all.
                     let (out, rest) = self.run(&self.jacobian_parts, scratch, q, Some(w), u);
-                    let layout = JacobianPartsLayout { dof: n };
-                    let (l, rest) = rest.split_at_mut(n * n);
-                    let (y, rest) = rest.split_at_mut(n);
-                    let (a, rest) = rest.split_at_mut(n);
-                    let (rhs, rest) = rest.split_at_mut(n);
-                    let (column, _) = rest.split_at_mut(n);
-                    cholesky_factor(n, |i, j| out[layout.mass(i, j)], l);
-                    cholesky_solve(n, l, |i| out[layout.force(i)], y, a);
-                    for k in 0..n {
-                        for i in 0..n {
-                            let mut s = out[layout.dforce_dq(i, k)];
-                            for j in 0..n {
-                                s -= out[layout.dmass_dq(k, i, j)] * a[j];
-                            }
-                            rhs[i] = s;
-                        }
-                        cholesky_solve(n, l, |i| rhs[i], y, column);
-                        for i in 0..n {
-                            jac[(n + i) * 2 * n + k] = column[i];
-                        }
-                        cholesky_solve(n, l, |i| out[layout.dforce_dw(i, k)], y, column);
-                        for i in 0..n {
-                            jac[(n + i) * 2 * n + n + k] = column[i];
-                        }
-                    }
+                    jacobian_from_parts(n, out, rest, jac);
                 }
             }
         })
@@ -601,6 +572,139 @@ pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R 
         }
         Err(_) => f(&mut vec![0.0; len]),
     })
+}
+
+/// theta'' (`acc`, N) from M theta'' = f, the outputs `out` of the mass-and-forces
+/// program ([`MassForcesLayout`]); `scratch` holds at least N (N + 1) numbers. Chains of
+/// 3 to 6 segments take a fixed-size copy of the same solve.
+#[inline]
+fn accelerations_from_parts(n: usize, out: &[f64], scratch: &mut [f64], acc: &mut [f64]) {
+    let layout = MassForcesLayout { dof: n };
+    match n {
+        3 => accelerations_fixed::<3>(out, layout, acc),
+        4 => accelerations_fixed::<4>(out, layout, acc),
+        5 => accelerations_fixed::<5>(out, layout, acc),
+        6 => accelerations_fixed::<6>(out, layout, acc),
+        _ => accelerations_any(n, out, layout, scratch, acc),
+    }
+}
+
+/// [`accelerations_from_parts`] for any N, the factor and the intermediate in `scratch`.
+#[inline]
+fn accelerations_any(
+    n: usize,
+    out: &[f64],
+    layout: MassForcesLayout,
+    scratch: &mut [f64],
+    acc: &mut [f64],
+) {
+    let (l, rest) = scratch.split_at_mut(n * n);
+    let (y, _) = rest.split_at_mut(n);
+    cholesky_factor(n, |i, j| out[layout.mass(i, j)], l);
+    cholesky_solve(n, l, |i| out[layout.force(i)], y, &mut acc[..n]);
+}
+
+/// [`accelerations_any`] with N known at compile time: the generated models' own
+/// [`Cholesky`] on arrays, whose loops unroll and need no bounds checks. The same
+/// operations in the same order as [`cholesky_factor`] and [`cholesky_solve`], so the
+/// same bits (a test below holds them to it); for the 3-segment leg with a foot the
+/// right-hand side took 72 instead of 85 ns.
+#[inline]
+fn accelerations_fixed<const N: usize>(out: &[f64], layout: MassForcesLayout, acc: &mut [f64]) {
+    let mut m = [[0.0; N]; N];
+    let mut f = [0.0; N];
+    for i in 0..N {
+        for j in 0..=i {
+            m[i][j] = out[layout.mass(i, j)];
+        }
+        f[i] = out[layout.force(i)];
+    }
+    acc[..N].copy_from_slice(&Cholesky::factor(&m).solve(&f));
+}
+
+/// The lower half of the 2N x 2N state Jacobian (`jac`, row-major, its upper half
+/// already set) from the outputs `out` of the Jacobian-parts program
+/// ([`JacobianPartsLayout`]): d theta''/d theta_k = M^-1 (df/dtheta_k - dM/dtheta_k
+/// theta''), d theta''/d omega_k = M^-1 df/domega_k, one factorisation for all.
+/// `scratch` holds at least N (N + 4) numbers. Chains of 3 to 6 segments take a
+/// fixed-size copy of the same algebra.
+#[inline]
+fn jacobian_from_parts(n: usize, out: &[f64], scratch: &mut [f64], jac: &mut [f64]) {
+    let layout = JacobianPartsLayout { dof: n };
+    match n {
+        3 => jacobian_fixed::<3>(out, layout, jac),
+        4 => jacobian_fixed::<4>(out, layout, jac),
+        5 => jacobian_fixed::<5>(out, layout, jac),
+        6 => jacobian_fixed::<6>(out, layout, jac),
+        _ => jacobian_any(n, out, layout, scratch, jac),
+    }
+}
+
+/// [`jacobian_from_parts`] for any N, its vectors in `scratch`.
+fn jacobian_any(
+    n: usize,
+    out: &[f64],
+    layout: JacobianPartsLayout,
+    scratch: &mut [f64],
+    jac: &mut [f64],
+) {
+    let (l, rest) = scratch.split_at_mut(n * n);
+    let (y, rest) = rest.split_at_mut(n);
+    let (a, rest) = rest.split_at_mut(n);
+    let (rhs, rest) = rest.split_at_mut(n);
+    let (column, _) = rest.split_at_mut(n);
+    cholesky_factor(n, |i, j| out[layout.mass(i, j)], l);
+    cholesky_solve(n, l, |i| out[layout.force(i)], y, a);
+    for k in 0..n {
+        for i in 0..n {
+            let mut s = out[layout.dforce_dq(i, k)];
+            for j in 0..n {
+                s -= out[layout.dmass_dq(k, i, j)] * a[j];
+            }
+            rhs[i] = s;
+        }
+        cholesky_solve(n, l, |i| rhs[i], y, column);
+        for i in 0..n {
+            jac[(n + i) * 2 * n + k] = column[i];
+        }
+        cholesky_solve(n, l, |i| out[layout.dforce_dw(i, k)], y, column);
+        for i in 0..n {
+            jac[(n + i) * 2 * n + n + k] = column[i];
+        }
+    }
+}
+
+/// [`jacobian_any`] with N known at compile time, as [`accelerations_fixed`] is to
+/// [`accelerations_any`]: the same operations in the same order (the 3-segment leg's
+/// state Jacobian took 253 instead of 310 ns).
+#[inline]
+fn jacobian_fixed<const N: usize>(out: &[f64], layout: JacobianPartsLayout, jac: &mut [f64]) {
+    let mut m = [[0.0; N]; N];
+    let mut f = [0.0; N];
+    for i in 0..N {
+        for j in 0..=i {
+            m[i][j] = out[layout.mass(i, j)];
+        }
+        f[i] = out[layout.force(i)];
+    }
+    let cholesky = Cholesky::factor(&m);
+    let a = cholesky.solve(&f);
+    for k in 0..N {
+        let mut rhs = [0.0; N];
+        for i in 0..N {
+            let mut s = out[layout.dforce_dq(i, k)];
+            for j in 0..N {
+                s -= out[layout.dmass_dq(k, i, j)] * a[j];
+            }
+            rhs[i] = s;
+        }
+        let dq = cholesky.solve(&rhs);
+        let dw = cholesky.solve(&std::array::from_fn(|i| out[layout.dforce_dw(i, k)]));
+        for i in 0..N {
+            jac[(N + i) * 2 * N + k] = dq[i];
+            jac[(N + i) * 2 * N + N + k] = dw[i];
+        }
+    }
 }
 
 /// The Cholesky factor L (row-major N x N, lower triangle) of the symmetric matrix
@@ -751,5 +855,64 @@ impl Driven for RuntimeModel {
         m.outputs_of(&m.joint_torques, q, Some(w), Some(u), &mut |out| {
             tau[..n].copy_from_slice(&out[..n])
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Uniform numbers in [-1, 1) from a fixed seed (xorshift64).
+    struct Numbers(u64);
+
+    impl Numbers {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// `len` outputs of a mass-and-forces or Jacobian-parts program: every entry
+    /// random, then M (N x N at offset 0 in both layouts) replaced by A A^T + N I, which
+    /// is positive definite as a mass matrix is.
+    fn outputs(n: usize, len: usize, numbers: &mut Numbers) -> Vec<f64> {
+        let mut out: Vec<f64> = (0..len).map(|_| 10.0 * numbers.next()).collect();
+        let a: Vec<f64> = (0..n * n).map(|_| numbers.next()).collect();
+        for i in 0..n {
+            for j in 0..n {
+                let aat: f64 = (0..n).map(|k| a[i * n + k] * a[j * n + k]).sum();
+                out[i * n + j] = aat + if i == j { n as f64 } else { 0.0 };
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn fixed_size_solves_are_the_general_ones_bit_for_bit() {
+        let mut numbers = Numbers(0x9e37_79b9_7f4a_7c15);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for n in 3..=6 {
+            for _ in 0..50 {
+                let mut scratch = vec![0.0; n * (n + 4)];
+
+                let out = outputs(n, MassForcesLayout { dof: n }.len(), &mut numbers);
+                let (mut fixed, mut any) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+                accelerations_from_parts(n, &out, &mut scratch, &mut fixed);
+                accelerations_any(n, &out, MassForcesLayout { dof: n }, &mut scratch, &mut any);
+                assert!(fixed.iter().all(|x| x.is_finite()), "N = {n}: {fixed:?}");
+                assert_eq!(bits(&fixed), bits(&any), "accelerations, N = {n}");
+
+                let layout = JacobianPartsLayout { dof: n };
+                let out = outputs(n, layout.len(), &mut numbers);
+                let (mut fixed, mut any) = (vec![f64::NAN; 4 * n * n], vec![f64::NAN; 4 * n * n]);
+                jacobian_from_parts(n, &out, &mut scratch, &mut fixed);
+                jacobian_any(n, &out, layout, &mut scratch, &mut any);
+                let lower = 2 * n * n..;
+                assert!(fixed[lower.clone()].iter().all(|x| x.is_finite()), "N = {n}");
+                assert_eq!(bits(&fixed[lower.clone()]), bits(&any[lower]), "Jacobian, N = {n}");
+            }
+        }
     }
 }
