@@ -1,7 +1,8 @@
 //! A loop of Figure 5 runs for a sampling profiler: the Bulgarian leg (paper inertia)
 //! from theta1 = theta2 = 25 deg, omega1 = omega2 = 0.1 rad/s over 20 s with DOP853 at
 //! rtol = atol = 1e-10, bare (`bare`, the default) or as a full simulation with events
-//! and energy checks (`simulate`), RUNS times (default 3000).
+//! and energy checks (`simulate`), or that simulation sampled every 10 ms into memory
+//! (`sampled`), RUNS times (default 3000).
 //!
 //! ```text
 //! CARGO_PROFILE_RELEASE_DEBUG=true cargo build --release -p model-core --example profile_figure5
@@ -65,8 +66,17 @@ fn main() {
                 checksum += r.turning_points.len() as f64;
             }
         }
+        "sampled" => {
+            let options = SimulationOptions::default()
+                .with_method(method)
+                .sample_every(0.01);
+            for _ in 0..runs {
+                let r = simulate(&leg, &x0, 20.0, &options).expect("Figure 5 simulates");
+                checksum += r.turning_points.len() as f64;
+            }
+        }
         other => {
-            eprintln!("mode must be `bare` or `simulate`, got `{other}`");
+            eprintln!("mode must be `bare`, `simulate` or `sampled`, got `{other}`");
             std::process::exit(2);
         }
     }
