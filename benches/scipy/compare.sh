@@ -4,8 +4,9 @@
 # right-hand side (leg.py), on the same parameters. Installs NumPy and SciPy into a
 # virtual environment beside this script (benches/scipy/.venv, not tracked) on the
 # first run. Not part of the test suite. Prints both end states (measured: they agree to
-# 5e-8 rad, two DOP853 codes at 1e-10 over 1000 s) and the two commands' wall times
-# over RUNS runs each, interleaved (default 5), with the median ratio.
+# 2e-7 rad in the angles and 7e-6 rad/s in the rates, two DOP853 codes at 1e-10 over
+# 1000 s) and the two commands' wall times over RUNS runs each, interleaved (default 5),
+# with the median ratio.
 #
 # Usage: benches/scipy/compare.sh [RUNS]     (from the repository root)
 set -euo pipefail
@@ -40,10 +41,12 @@ echo "  limb : $(tail -1 "$work/limb.csv" | cut -d, -f1-5)"
 echo "  scipy: $(tail -1 "$work/scipy.csv")"
 times_limb=()
 times_scipy=()
+# Bash's own clock ($EPOCHREALTIME, bash 5): forking `date` around each run added 3 to 7 ms,
+# a sixth of limb's time.
 for _ in $(seq "$runs"); do
-    s=$(date +%s.%N); run_limb; e=$(date +%s.%N)
+    s=$EPOCHREALTIME; run_limb; e=$EPOCHREALTIME
     times_limb+=("$(echo "$e - $s" | bc -l)")
-    s=$(date +%s.%N); run_scipy 2>/dev/null; e=$(date +%s.%N)
+    s=$EPOCHREALTIME; run_scipy 2>/dev/null; e=$EPOCHREALTIME
     times_scipy+=("$(echo "$e - $s" | bc -l)")
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
