@@ -611,15 +611,24 @@ fn accelerations_any(
 /// right-hand side took 72 instead of 85 ns.
 #[inline]
 fn accelerations_fixed<const N: usize>(out: &[f64], layout: MassForcesLayout, acc: &mut [f64]) {
-    let mut m = [[0.0; N]; N];
-    let mut f = [0.0; N];
-    for i in 0..N {
-        for j in 0..=i {
-            m[i][j] = out[layout.mass(i, j)];
-        }
-        f[i] = out[layout.force(i)];
-    }
+    let (m, f) = mass_and_forces::<N>(|i, j| out[layout.mass(i, j)], |i| out[layout.force(i)]);
     acc[..N].copy_from_slice(&Cholesky::factor(&m).solve(&f));
+}
+
+/// M's lower triangle (the rest zero) and f as arrays, from their entries `mass(i, j)`
+/// (j <= i) and `force(i)`.
+#[inline(always)]
+fn mass_and_forces<const N: usize>(
+    mass: impl Fn(usize, usize) -> f64,
+    force: impl Fn(usize) -> f64,
+) -> ([[f64; N]; N], [f64; N]) {
+    let mut m = [[0.0; N]; N];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, entry) in row[..=i].iter_mut().enumerate() {
+            *entry = mass(i, j);
+        }
+    }
+    (m, std::array::from_fn(force))
 }
 
 /// The lower half of the 2N x 2N state Jacobian (`jac`, row-major, its upper half
@@ -679,14 +688,7 @@ fn jacobian_any(
 /// state Jacobian took 253 instead of 310 ns).
 #[inline]
 fn jacobian_fixed<const N: usize>(out: &[f64], layout: JacobianPartsLayout, jac: &mut [f64]) {
-    let mut m = [[0.0; N]; N];
-    let mut f = [0.0; N];
-    for i in 0..N {
-        for j in 0..=i {
-            m[i][j] = out[layout.mass(i, j)];
-        }
-        f[i] = out[layout.force(i)];
-    }
+    let (m, f) = mass_and_forces::<N>(|i, j| out[layout.mass(i, j)], |i| out[layout.force(i)]);
     let cholesky = Cholesky::factor(&m);
     let a = cholesky.solve(&f);
     for k in 0..N {
@@ -910,8 +912,15 @@ mod tests {
                 jacobian_from_parts(n, &out, &mut scratch, &mut fixed);
                 jacobian_any(n, &out, layout, &mut scratch, &mut any);
                 let lower = 2 * n * n..;
-                assert!(fixed[lower.clone()].iter().all(|x| x.is_finite()), "N = {n}");
-                assert_eq!(bits(&fixed[lower.clone()]), bits(&any[lower]), "Jacobian, N = {n}");
+                assert!(
+                    fixed[lower.clone()].iter().all(|x| x.is_finite()),
+                    "N = {n}"
+                );
+                assert_eq!(
+                    bits(&fixed[lower.clone()]),
+                    bits(&any[lower]),
+                    "Jacobian, N = {n}"
+                );
             }
         }
     }
