@@ -178,15 +178,24 @@ pub(crate) fn advance_fixed<const N: usize>(out: &mut [f64], x0: &[f64], h: f64,
     }
 }
 
+/// out = x0 + h sum_j w_j k_j for any dimension ([`combine`]'s general case).
+///
+/// Stage by stage over all components, with `out` holding the sums: each component's
+/// terms are still added in the order of `weights` from 0.0 (the same bits as a sum per
+/// component), but the loop over the components vectorises, which a variational
+/// system's 20 to 42 components use.
 #[inline]
 fn combine_any(out: &mut [f64], x0: &[f64], h: f64, weights: &[(usize, f64)], k: &[f64]) {
     let n = x0.len();
-    for (i, o) in out.iter_mut().enumerate() {
-        let mut s = 0.0;
-        for &(j, w) in weights {
-            s += w * k[j * n + i];
+    let out = &mut out[..n];
+    out.fill(0.0);
+    for &(j, w) in weights {
+        for (o, &kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+            *o += w * kj;
         }
-        *o = x0[i] + h * s;
+    }
+    for (o, &x) in out.iter_mut().zip(x0) {
+        *o = x + h * *o;
     }
 }
 
@@ -194,21 +203,29 @@ fn combine_any(out: &mut [f64], x0: &[f64], h: f64, weights: &[(usize, f64)], k:
 mod tests {
     use super::*;
 
-    /// The fixed-dimension copies give the general loop's result to the last bit.
+    /// Every dimension, fixed-size copy or general loop, gives the plain sum per
+    /// component (terms in the order of the weights, from 0.0) to the last bit.
     #[test]
     fn every_dimension_combines_identically() {
         let weights = [(0, 0.3), (2, -1.7), (1, 0.25), (3, 1.0 / 3.0)];
-        for n in 1..=9 {
+        for n in 1..=45 {
             let k: Vec<f64> = (0..4 * n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
             let x0: Vec<f64> = (0..n).map(|i| 1.0 / (i as f64 + 1.7)).collect();
-            let (mut fast, mut general) = (vec![0.0; n], vec![0.0; n]);
+            let plain: Vec<f64> = (0..n)
+                .map(|i| {
+                    let mut s = 0.0;
+                    for &(j, w) in &weights {
+                        s += w * k[j * n + i];
+                    }
+                    x0[i] + 0.013 * s
+                })
+                .collect();
+            let (mut fast, mut general) = (vec![f64::NAN; n], vec![f64::NAN; n]);
             combine(&mut fast, &x0, 0.013, &weights, &k);
             combine_any(&mut general, &x0, 0.013, &weights, &k);
-            assert_eq!(
-                fast.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                general.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                "n = {n}"
-            );
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&plain), "n = {n}");
+            assert_eq!(bits(&general), bits(&plain), "n = {n}");
         }
     }
 }
