@@ -6,6 +6,7 @@ mod csv_pipe;
 mod data;
 mod error;
 mod given;
+mod interrupt;
 mod model_source;
 mod output;
 mod plot;

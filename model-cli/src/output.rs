@@ -26,6 +26,13 @@ pub fn write_atomic_with(
             dir.display()
         )));
     }
+    let is_dir_path = path.as_os_str().as_encoded_bytes().ends_with(b"/");
+    if path.is_dir() || is_dir_path {
+        return Err(CliError::input(format!(
+            "cannot write {}: it names a directory; give a file path",
+            path.display()
+        )));
+    }
     let name = path.file_name().ok_or_else(|| {
         CliError::input(format!("cannot write {}: not a file path", path.display()))
     })?;
@@ -34,6 +41,7 @@ pub fn write_atomic_with(
         name.to_string_lossy(),
         std::process::id()
     ));
+    let _registered = crate::interrupt::register(&tmp);
     let result = (|| -> std::io::Result<()> {
         let file = std::fs::File::create(&tmp)?;
         let mut w = std::io::BufWriter::new(file);

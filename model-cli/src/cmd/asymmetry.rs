@@ -8,8 +8,8 @@ use crate::output::{json_text, print_stdout};
 use crate::render;
 use clap::{Args, ValueEnum};
 use model_core::analysis::asymmetry::{
-    analyse, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait, PdInterpretation,
-    StepLengthAsymmetry,
+    analyse, parse_heel_strikes, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait,
+    PdInterpretation, StepLengthAsymmetry,
 };
 use model_core::analysis::bilateral::{bilateral_gait, BilateralOptions, Timing};
 use model_core::data::c3d::C3d;
@@ -101,7 +101,7 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
         .map_err(|e| CliError::failure(e.to_string()))?;
     let describe = |timing: &str| {
         format!(
-            "model walk: left {} , right {} (lengths x {}), inertia {}, right clock x {:.4} ({timing}), right leg starts {:.2} s later",
+            "model walk: left {}, right {} (lengths x {}), inertia {}, right clock x {:.4} ({timing}), right leg starts {:.2} s later",
             args.left, legs.right_name, args.right_scale, args.data.inertia.as_str(), walk.right_clock_scale, walk.right_delay_s
         )
     };
@@ -183,6 +183,11 @@ fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(Measur
             };
             let angles = read(path)?;
             let hs = heel_strikes.as_ref().map(read).transpose()?;
+            // Its own errors name its own file.
+            if let (Some(p), Some(text)) = (heel_strikes, &hs) {
+                parse_heel_strikes(text)
+                    .map_err(|e| CliError::input(format!("{}: {e}", p.display())))?;
+            }
             let gait = MeasuredGait::from_csv_str(&angles, hs.as_deref())
                 .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
             let events = if heel_strikes.is_some() {
@@ -252,11 +257,19 @@ fn report_text(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymm
 
 /// Runs the command: the gait (measured or walked), its analysis, the report.
 pub fn run(args: &AsymmetryArgs) -> CliResult {
-    let (gait, steps, source) = gait_of(args)?;
     let options = AsymmetryOptions {
         harmonics: args.harmonics,
         ..AsymmetryOptions::default()
     };
+    // The series is fitted to each cycle resampled at points_per_cycle points.
+    let most = (options.points_per_cycle - 1) / 2;
+    if !(1..=most).contains(&args.harmonics) {
+        return Err(CliError::input(format!(
+            "--harmonics {}: from 1 to {most} (fewer than half the {} points per cycle)",
+            args.harmonics, options.points_per_cycle
+        )));
+    }
+    let (gait, steps, source) = gait_of(args)?;
     let report = analyse(&gait, &options)
         .map_err(|e| CliError::failure(format!("the asymmetry analysis failed: {e}")))?;
     if args.json {

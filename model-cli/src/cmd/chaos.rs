@@ -23,7 +23,7 @@ use model_core::analysis::chaos::{
     PoincareOptions, PoincareSection, SpectrumReport, SweepOptions, SweepReport,
 };
 use model_core::data::units;
-use model_core::integrate::Method;
+use model_core::integrate::{IntegrationError, Method};
 use model_core::model::leg::PaperLeg;
 use model_core::Dynamics;
 use serde::Serialize;
@@ -194,6 +194,15 @@ fn renormalisation_interval(args: &ChaosArgs, t_end: f64) -> CliResult<f64> {
             args.tau
         )));
     }
+    if t_end / tau > model_core::analysis::chaos::MAX_RENORMALISATIONS {
+        return Err(CliError::input(format!(
+            "--tau {} asks for {:.3e} renormalisations over --t-end {}; the most is 1e7, so --tau must be at least {} s",
+            args.tau,
+            t_end / tau,
+            args.run.t_end,
+            t_end / model_core::analysis::chaos::MAX_RENORMALISATIONS
+        )));
+    }
     if tau > t_end {
         return Err(CliError::input(format!(
             "--tau {} is longer than --t-end {}: the tangent vectors must be renormalised at least once before the end",
@@ -217,7 +226,9 @@ fn leg_label(args: &ChaosArgs) -> String {
 
 fn chaos_error(context: &str, e: ChaosError) -> CliError {
     match e {
-        ChaosError::InvalidOption { .. } | ChaosError::DimensionMismatch { .. } => {
+        ChaosError::InvalidOption { .. }
+        | ChaosError::DimensionMismatch { .. }
+        | ChaosError::Integration(IntegrationError::InvalidOption { .. }) => {
             CliError::input(format!("{context}: {e}"))
         }
         _ => CliError::failure(format!("{context}: {e}")),

@@ -371,7 +371,13 @@ impl<P: Dynamics + ?Sized, D: Driven + ?Sized> Chain<'_, P, D> {
                 simulate_driven_with(*model, *schedule, x0, t_end, options, sink, progress)
             }
         }
-        .map_err(|e| CliError::failure(format!("the simulation failed: {e}")))
+        .map_err(|e| {
+            if e.is_input_error() {
+                CliError::input(format!("the simulation cannot start: {e}"))
+            } else {
+                CliError::failure(format!("the simulation failed: {e}"))
+            }
+        })
     }
 }
 

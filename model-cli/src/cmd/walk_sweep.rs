@@ -9,6 +9,7 @@ use crate::output::{json_text, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::walker_source::WalkerSource;
 use model_core::data::units;
+use model_core::walk::sweep::{MAX_SLOPES, MAX_STRIDES};
 use model_core::walk::{sweep, SweepOptions, SweepReport};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -177,15 +178,15 @@ fn progress() -> impl Fn(usize, usize) + Sync {
 /// Runs the sweep; exit 3 when the walker falls at every slope.
 pub fn run(request: &SweepRequest) -> CliResult<i32> {
     let (from, to) = parse_sweep(request.spec)?;
-    if request.steps < 2 {
+    if !(2..=MAX_SLOPES).contains(&request.steps) {
         return Err(CliError::input(format!(
-            "--steps {}: a sweep needs at least 2 slopes",
+            "--steps {}: a sweep takes 2 to {MAX_SLOPES} slopes",
             request.steps
         )));
     }
-    if request.strides < 4 {
+    if !(4..=MAX_STRIDES).contains(&request.strides) {
         return Err(CliError::input(format!(
-            "--strides {}: at least 4 strides per slope (half are discarded as transient)",
+            "--strides {}: 4 to {MAX_STRIDES} strides per slope (half are discarded as transient)",
             request.strides
         )));
     }

@@ -351,7 +351,9 @@ fn parse_csv(text: &str, wanted: &[&str]) -> Result<Vec<Vec<f64>>, AsymmetryErro
     Ok(cols)
 }
 
-fn parse_heel_strikes(text: &str) -> Result<(Vec<f64>, Vec<f64>), AsymmetryError> {
+/// The (left, right) heel-strike times (s) of a heel-strike table (CSV text, columns
+/// `side,time_s`; see [`MeasuredGait::from_csv_str`]).
+pub fn parse_heel_strikes(text: &str) -> Result<(Vec<f64>, Vec<f64>), AsymmetryError> {
     let ((hline, header), lines) = csv_lines(text)?;
     let names: Vec<String> = header
         .split(',')
@@ -917,7 +919,7 @@ pub struct AsymmetryReport {
     /// Strides analysed.
     pub strides: usize,
     /// How strides are cut.
-    pub stride_segmentation: &'static str,
+    pub stride_segmentation: String,
     /// How means and SDs are formed.
     pub statistics: &'static str,
     /// The options used.
@@ -1065,9 +1067,11 @@ pub fn analyse(g: &MeasuredGait, o: &AsymmetryOptions) -> Result<AsymmetryReport
     let pd_heel_strike = circular_stats_cycles(&pd_hs);
     Ok(AsymmetryReport {
         strides: per_stride.len(),
-        stride_segmentation: "left heel strike to next left heel strike; both legs over that \
-                              window, t = 0 at the left heel strike, resampled to \
-                              points_per_cycle points by cubic Hermite interpolation",
+        stride_segmentation: format!(
+            "left heel strike to next left heel strike; both legs over that window, t = 0 \
+             at the left heel strike, resampled to {} points by cubic Hermite interpolation",
+            o.points_per_cycle
+        ),
         statistics: "PDs and phases: circular mean direction and circular SD sqrt(-2 ln R); \
                      stride time and peak correlation: mean and sample SD",
         options: *o,

@@ -256,6 +256,14 @@ fn benettin<D: Dynamics>(
     })
 }
 
+/// The most initial angles of one sweep: 10^5 (about an hour of 1000 s runs on 2 cores).
+pub const MAX_SWEEP_STEPS: usize = 100_000;
+
+/// The most renormalisations one run may ask for: each keeps a time and a running
+/// estimate, so t_end / tau bounds the run's memory (10^7: 160 MB), far past any useful
+/// resolution of lambda(t).
+pub const MAX_RENORMALISATIONS: f64 = 1e7;
+
 fn check_times(t_end: f64, tau: f64) -> Result<(), ChaosError> {
     if !(t_end.is_finite() && t_end > 0.0) {
         return Err(invalid("t_end_s", t_end, "a finite time > 0 s"));
@@ -265,6 +273,13 @@ fn check_times(t_end: f64, tau: f64) -> Result<(), ChaosError> {
             "renormalisation_interval_s",
             tau,
             "a finite time > 0 s",
+        ));
+    }
+    if t_end / tau > MAX_RENORMALISATIONS {
+        return Err(invalid(
+            "renormalisation_interval_s",
+            tau,
+            "at least t_end / 10^7 (at most 10^7 renormalisations)",
         ));
     }
     Ok(())
@@ -812,7 +827,7 @@ pub fn poincare_section<D: Dynamics>(
             found: x0.len(),
         });
     }
-    check_times(options.t_end_s, 1.0)?;
+    check_times(options.t_end_s, options.t_end_s)?;
     let system = FirstOrder(model);
     let mut events = EventDetector::new(vec![Event::zero_of(0)
         .rising()
@@ -965,8 +980,12 @@ where
     D: Dynamics + Sync,
     P: Fn(usize, usize) + Sync,
 {
-    if sweep.steps == 0 {
-        return Err(invalid("steps", 0.0, "an integer >= 1"));
+    if sweep.steps == 0 || sweep.steps > MAX_SWEEP_STEPS {
+        return Err(invalid(
+            "steps",
+            sweep.steps as f64,
+            "an integer from 1 to 10^5",
+        ));
     }
     if !(sweep.theta_start_rad.is_finite() && sweep.theta_end_rad.is_finite()) {
         return Err(invalid(

@@ -34,6 +34,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Names of the unknowns, in order.
 pub const UNKNOWNS: [&str; 4] = ["theta1", "theta2", "omega1", "omega2"];
 
+/// The most starts of one fit: 10^4, each at most a few hundred integrations.
+pub const MAX_STARTS: usize = 10_000;
+
 /// The gait to reach.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct GaitTarget {
@@ -515,8 +518,8 @@ fn check_inputs(
     if options.swings == 0 {
         return bad("swings", 0.0, "at least 1");
     }
-    if options.starts == 0 {
-        return bad("starts", 0.0, "at least 1");
+    if options.starts == 0 || options.starts > MAX_STARTS {
+        return bad("starts", options.starts as f64, "1 to 10000");
     }
     if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
         return bad("tol", options.tolerance, "a positive number");

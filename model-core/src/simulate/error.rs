@@ -104,3 +104,24 @@ pub enum SimulateError {
         source: SinkError,
     },
 }
+
+impl SimulateError {
+    /// Whether the run was refused for what it was given (an option, end time, initial
+    /// state or knee policy out of range, checked before it starts) rather than failing
+    /// on the way: a command-line front end reports the first as a usage error.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            SimulateError::Integration(e) => matches!(e, IntegrationError::InvalidOption { .. }),
+            SimulateError::StateLength { .. }
+            | SimulateError::NonFiniteState { .. }
+            | SimulateError::InvalidEndTime { .. }
+            | SimulateError::InvalidOption { .. }
+            | SimulateError::NoSampleInterval
+            | SimulateError::KneePolicy { .. }
+            | SimulateError::HyperextendedStart { .. }
+            | SimulateError::TooManyJoints { .. }
+            | SimulateError::TooManyInputs { .. } => true,
+            SimulateError::TooManyKneeEvents { .. } | SimulateError::Sink { .. } => false,
+        }
+    }
+}

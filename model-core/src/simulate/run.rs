@@ -16,6 +16,9 @@ use super::{
     Simulation, SimulationOptions, UnlockEvent,
 };
 
+/// The most samples one run may write: 10^8 rows, some 10 GB of CSV.
+pub const MAX_SAMPLES: f64 = 1e8;
+
 /// Runs `model` from the state `x0` = (theta_1..theta_N in rad, omega_1..omega_N in
 /// rad/s) at t = 0 to `t_end` (s), collecting the samples (if
 /// [`SimulationOptions::sample_interval`] is set) into [`Simulation::samples`]. For long
@@ -187,6 +190,15 @@ fn check_inputs<R: RunModel + ?Sized>(
     }
     if has_sink && options.sample_interval.is_none() {
         return Err(SimulateError::NoSampleInterval);
+    }
+    if let Some(dt) = options.sample_interval {
+        if t_end / dt > MAX_SAMPLES {
+            return Err(SimulateError::InvalidOption {
+                field: "sample_interval",
+                value: dt,
+                allowed: "at least t_end / 10^8 (at most 10^8 samples, some 10 GB of CSV)",
+            });
+        }
     }
     if policy != KneePolicy::Ignore && x0[1] > x0[0] {
         return Err(SimulateError::HyperextendedStart {

@@ -501,18 +501,28 @@ fn check(options: &SweepOptions) -> Result<(), SweepError> {
     if options.slopes.windows(2).any(|w| w[1] <= w[0]) {
         return invalid("slopes", f64::NAN, "strictly increasing");
     }
-    if options.strides < 2 {
+    if options.strides < 2 || options.strides > MAX_STRIDES {
         return invalid(
             "strides",
             options.strides as f64,
-            "at least 2 recorded strides per slope",
+            "2 to 10^6 recorded strides per slope",
         );
+    }
+    if options.slopes.len() > MAX_SLOPES {
+        return invalid("slopes", options.slopes.len() as f64, "at most 10^5 slopes");
     }
     if options.period_tolerance.is_nan() || options.period_tolerance <= 0.0 {
         return invalid("period_tolerance", options.period_tolerance, "> 0 rad");
     }
     Ok(())
 }
+
+/// The most strides per slope a sweep records (each a point of the bifurcation
+/// diagram): 10^6, several minutes of a kneed walker at one slope.
+pub const MAX_STRIDES: usize = 1_000_000;
+
+/// The most slopes of one sweep: 10^5.
+pub const MAX_SLOPES: usize = 100_000;
 
 /// The least grid slope from which `pred` holds to the end of the grid.
 fn last_run(points: &[SlopePoint], pred: impl Fn(&SlopePoint) -> bool) -> Option<f64> {

@@ -1,0 +1,200 @@
+//! Requests too large to run, set-ups a run refuses, and an interrupted run: each is a
+//! usage error (exit 2) naming its flag before any work, or, for the interrupt, leaves
+//! no temporary file behind.
+
+use super::common::{limb, scratch};
+use std::os::unix::process::ExitStatusExt;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// `limb args` exits 2 at once, its message naming `flag`.
+fn refused(args: &[&str], flag: &str) {
+    let started = Instant::now();
+    let (code, _, err) = limb(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert!(err.contains(flag), "{args:?} should name {flag}: {err}");
+    assert!(
+        started.elapsed() < Duration::from_secs(20),
+        "{args:?} took {:?}",
+        started.elapsed()
+    );
+}
+
+#[test]
+fn counts_and_intervals_too_large_to_run_are_refused_by_name() {
+    refused(&["chaos", "--t-end", "2s", "--tau", "1e-300s"], "--tau");
+    refused(&["chaos", "--t-end", "2s", "--tau", "1e-12s"], "--tau");
+    refused(
+        &[
+            "chaos",
+            "--t-end",
+            "2s",
+            "--sweep",
+            "theta=5deg..90deg",
+            "--steps",
+            "100000000",
+        ],
+        "steps",
+    );
+    refused(
+        &[
+            "fit",
+            "--step-length",
+            "0.3m",
+            "--cadence",
+            "84/min",
+            "--starts",
+            "100000000",
+        ],
+        "starts",
+    );
+    let sweep = [
+        "walk",
+        "--model",
+        "simplest",
+        "--sweep",
+        "slope=0.01rad..0.02rad",
+    ];
+    refused(
+        &[&sweep[..], &["--steps", "100000000000", "--strides", "4"]].concat(),
+        "--steps",
+    );
+    refused(
+        &[&sweep[..], &["--steps", "2", "--strides", "100000000000"]].concat(),
+        "--strides",
+    );
+    refused(
+        &["simulate", "--t-end", "1s", "--sample", "1e-9s"],
+        "sample_interval",
+    );
+}
+
+#[test]
+fn set_ups_a_run_cannot_take_are_usage_errors() {
+    refused(&["simulate", "--t-end", "1s", "--rtol", "1e-20"], "rtol");
+    refused(&["gait", "--rtol", "2"], "rtol");
+    refused(&["chaos", "--t-end", "2s", "--rtol", "1e-20"], "rtol");
+    refused(
+        &[
+            "simulate",
+            "--model",
+            "leg-with-foot",
+            "--theta",
+            "20deg,10deg,0deg",
+            "--knee",
+            "lock",
+            "--t-end",
+            "0.1s",
+        ],
+        "lock",
+    );
+    refused(
+        &[
+            "simulate", "--theta1", "9deg", "--theta2", "20deg", "--knee", "stop",
+        ],
+        "hyperextended",
+    );
+    refused(
+        &["asymmetry", "--harmonics", "0", "--t-end", "10s"],
+        "--harmonics",
+    );
+    refused(
+        &["asymmetry", "--harmonics", "50", "--t-end", "10s"],
+        "--harmonics",
+    );
+    let dir = scratch("limits-out-dir");
+    let d = dir.to_str().expect("a UTF-8 temp path");
+    refused(
+        &["simulate", "--t-end", "0.1s", "--out", d, "--format", "csv"],
+        "directory",
+    );
+    refused(
+        &[
+            "simulate",
+            "--t-end",
+            "0.1s",
+            "--out",
+            &format!("{d}/"),
+            "--format",
+            "csv",
+        ],
+        "directory",
+    );
+}
+
+#[test]
+fn a_heel_strike_file_s_errors_name_that_file() {
+    let dir = scratch("limits-heel-strikes");
+    let angles = dir.join("angles.csv");
+    let mut text = String::from("time_s,left_hip_deg,left_knee_deg,right_hip_deg,right_knee_deg\n");
+    for k in 0..400 {
+        let t = k as f64 * 0.01;
+        let s = (2.0 * std::f64::consts::PI * t).sin();
+        text.push_str(&format!(
+            "{t},{},{},{},{}\n",
+            20.0 * s,
+            30.0 * s,
+            -20.0 * s,
+            -30.0 * s
+        ));
+    }
+    std::fs::write(&angles, text).expect("write angles");
+    let events = dir.join("events.csv");
+    std::fs::write(&events, "side,time_s\nmiddle,0.5\n").expect("write events");
+    let (code, _, err) = limb(&[
+        "asymmetry",
+        "--measured",
+        angles.to_str().expect("UTF-8"),
+        "--heel-strikes",
+        events.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("events.csv") && !err.contains("angles.csv"),
+        "{err}"
+    );
+    assert!(err.contains("middle"), "{err}");
+}
+
+#[test]
+fn an_interrupted_run_leaves_no_temporary_file() {
+    let dir = scratch("limits-interrupt");
+    let out = dir.join("long.csv");
+    // 10^8 rows: far longer than the test waits.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_limb"))
+        .args([
+            "simulate", "--t-end", "10000s", "--sample", "0.1ms", "--out",
+        ])
+        .arg(&out)
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("limb starts");
+    let temporary = || {
+        std::fs::read_dir(&*dir)
+            .expect("scratch lists")
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+    };
+    let started = Instant::now();
+    while !temporary() {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "no temporary file appeared"
+        );
+        assert!(
+            child.try_wait().expect("limb waits").is_none(),
+            "limb ended early"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = libc::pid_t::try_from(child.id()).expect("a pid");
+    // SAFETY: kill only sends a signal to the child started above.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let status = child.wait().expect("limb ends");
+    assert_eq!(status.signal(), Some(libc::SIGINT), "{status:?}");
+    let left: Vec<_> = std::fs::read_dir(&*dir)
+        .expect("scratch lists")
+        .filter_map(|e| e.ok().map(|e| e.file_name()))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
