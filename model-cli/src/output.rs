@@ -15,27 +15,7 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
 ) -> CliResult {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(CliError::input(format!(
-            "cannot write {}: the directory {} does not exist",
-            path.display(),
-            dir.display()
-        )));
-    }
-    let is_dir_path = path.as_os_str().as_encoded_bytes().ends_with(b"/");
-    if path.is_dir() || is_dir_path {
-        return Err(CliError::input(format!(
-            "cannot write {}: it names a directory; give a file path",
-            path.display()
-        )));
-    }
-    let name = path.file_name().ok_or_else(|| {
-        CliError::input(format!("cannot write {}: not a file path", path.display()))
-    })?;
+    let (dir, name) = writable(path)?;
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
         name.to_string_lossy(),
@@ -59,6 +39,38 @@ pub fn write_atomic_with(
         )));
     }
     Ok(())
+}
+
+/// Refuses, before any work, a file path that [`write_atomic`] could not write: one in
+/// a directory that does not exist, or one that names a directory.
+pub fn check_writable(path: &Path) -> CliResult {
+    writable(path).map(|_| ())
+}
+
+/// The directory and the file name of a path [`write_atomic`] can write.
+fn writable(path: &Path) -> CliResult<(PathBuf, &std::ffi::OsStr)> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::input(format!(
+            "cannot write {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    let is_dir_path = path.as_os_str().as_encoded_bytes().ends_with(b"/");
+    if path.is_dir() || is_dir_path {
+        return Err(CliError::input(format!(
+            "cannot write {}: it names a directory; give a file path",
+            path.display()
+        )));
+    }
+    let name = path.file_name().ok_or_else(|| {
+        CliError::input(format!("cannot write {}: not a file path", path.display()))
+    })?;
+    Ok((dir, name))
 }
 
 /// Prints to stdout, reporting a closed pipe as an error rather than panicking.

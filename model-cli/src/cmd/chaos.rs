@@ -13,7 +13,7 @@
 use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
-use crate::output::{json_text, print_stdout, write_atomic};
+use crate::output::{check_writable, json_text, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::render::method_text;
 use clap::builder::ArgPredicate;
@@ -169,17 +169,7 @@ fn check_svg_paths(args: &ChaosArgs) -> CliResult {
                 )));
             }
             // Refuse a path that cannot be written before a long computation, not after.
-            let dir = match p.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d,
-                _ => Path::new("."),
-            };
-            if !dir.is_dir() {
-                return Err(CliError::input(format!(
-                    "{flag} {}: the directory {} does not exist",
-                    p.display(),
-                    dir.display()
-                )));
-            }
+            check_writable(p).map_err(|e| CliError::input(format!("{flag}: {e}")))?;
         }
     }
     Ok(())

@@ -11,7 +11,7 @@ use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE}
 use crate::model_source::{
     load_description, refuse_population_flags, ModelArgs, RuntimeModel, MODEL_FILE_INERTIA,
 };
-use crate::output::{json_text, print_stdout, write_atomic, write_atomic_with};
+use crate::output::{check_writable, json_text, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{line_plot, side_by_side, Series};
 use clap::{Args, ValueEnum};
 use model_core::control::sweep::{
@@ -228,6 +228,12 @@ fn check_paths(args: &ControlArgs) -> CliResult {
             )));
         }
     }
+    // Both paths before the solve, so that neither is written when the other cannot be.
+    for (flag, path) in [("--out", &args.out), ("--plot", &args.plot)] {
+        if let Some(p) = path {
+            check_writable(p).map_err(|e| CliError::input(format!("{flag}: {e}")))?;
+        }
+    }
     Ok(())
 }
 
@@ -249,6 +255,11 @@ fn control_error(e: ControlError) -> CliError {
         other => CliError::input(other.to_string()),
     }
 }
+
+/// A re-simulation defect (rad) above which the collocated stride is reported as
+/// under-resolved: about 0.6 deg, thirty times the defect of `limb reproduce`'s
+/// strides at the default 40 nodes.
+const DEFECT_WARNING_RAD: f64 = 0.01;
 
 /// Runs the command; returns the exit code (0 optimal, 3 infeasible, 1 failed).
 pub fn run(args: &ControlArgs) -> CliResult<i32> {
@@ -303,11 +314,26 @@ fn solve<M: Driven>(
         inertia,
         target,
     };
-    if let Some(out) = &args.out {
-        write_atomic_with(out, |w| write_csv(w, &solution))?;
+    // A stride that is not the optimum is no result to keep: its files are not written.
+    let optimal = solution.status == ControlStatus::Optimal;
+    if optimal {
+        if let Some(out) = &args.out {
+            write_atomic_with(out, |w| write_csv(w, &solution))?;
+        }
+        if let Some(plot) = &args.plot {
+            write_plot(plot, &context, &solution)?;
+        }
+    } else if args.out.is_some() || args.plot.is_some() {
+        eprintln!(
+            "limb: --out and --plot not written: the solve ended {}",
+            solution.status.name()
+        );
     }
-    if let Some(plot) = &args.plot {
-        write_plot(plot, &context, &solution)?;
+    if optimal && solution.defect_rad > DEFECT_WARNING_RAD {
+        eprintln!(
+            "limb: warning: the torque re-simulated from the initial state departs from the optimised angles by {:.3} rad (over {DEFECT_WARNING_RAD} rad): the collocation is too coarse for this stride; more --nodes resolve it better",
+            solution.defect_rad
+        );
     }
     if args.json {
         print_stdout(&json_text(&ControlJson::new(&solution, &context))?)?;

@@ -8,7 +8,7 @@ use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::csv_pipe::stream_csv;
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel};
-use crate::output::write_atomic_with;
+use crate::output::{check_writable, write_atomic_with};
 use crate::plot::trajectory_figure;
 use clap::{Args, ValueEnum};
 use model_core::data::units;
@@ -174,14 +174,22 @@ pub fn run_model<M: Driven>(
     Ok(())
 }
 
-/// Refuses a --plot that does not name an .svg file.
+/// Refuses a --plot that does not name an .svg file, and a --plot or --out that cannot
+/// be written, before the run: so the trajectory is not written when its plot cannot be.
 fn check_plot_path(args: &SimulateArgs) -> CliResult {
-    match &args.plot {
-        Some(plot) if plot.extension().and_then(|e| e.to_str()) != Some("svg") => Err(
-            CliError::input(format!("--plot {} must name an .svg file", plot.display())),
-        ),
-        _ => Ok(()),
+    if let Some(plot) = &args.plot {
+        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return Err(CliError::input(format!(
+                "--plot {} must name an .svg file",
+                plot.display()
+            )));
+        }
+        check_writable(plot).map_err(|e| CliError::input(format!("--plot: {e}")))?;
     }
+    if args.out != "-" {
+        check_writable(Path::new(&args.out)).map_err(|e| CliError::input(format!("--out: {e}")))?;
+    }
+    Ok(())
 }
 
 /// The sampling interval of --sample, s, positive and finite.

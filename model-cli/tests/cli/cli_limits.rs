@@ -198,3 +198,61 @@ fn an_interrupted_run_leaves_no_temporary_file() {
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn no_output_is_written_when_another_output_cannot_be() {
+    let dir = scratch("limits-paired-outputs");
+    let csv = dir.join("run.csv");
+    let svg = dir.join("missing").join("run.svg");
+    let (csv_s, svg_s) = (csv.to_str().expect("UTF-8"), svg.to_str().expect("UTF-8"));
+    refused(
+        &["simulate", "--t-end", "1s", "--out", csv_s, "--plot", svg_s],
+        "--plot",
+    );
+    refused(
+        &[
+            "control",
+            "--step-length",
+            "0.7m",
+            "--cadence",
+            "110/min",
+            "--out",
+            csv_s,
+            "--plot",
+            svg_s,
+        ],
+        "--plot",
+    );
+    assert!(!csv.exists(), "{} was written", csv.display());
+}
+
+#[test]
+fn a_failed_minimum_effort_solve_writes_no_files() {
+    let dir = scratch("limits-control-failed");
+    let (csv, svg) = (dir.join("stride.csv"), dir.join("stride.svg"));
+    // Hip only with the knee bound: no stride qualifies (`limb reproduce`, Section 8).
+    let (code, _, err) = limb(&[
+        "control",
+        "--step-length",
+        "0.682m",
+        "--cadence",
+        "110/min",
+        "--knee",
+        "no-hyperextension",
+        "--out",
+        csv.to_str().expect("UTF-8"),
+        "--plot",
+        svg.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not written"), "{err}");
+    assert!(!csv.exists() && !svg.exists());
+}
+
+#[test]
+fn an_under_resolved_optimal_stride_is_flagged() {
+    let (code, out, err) = limb(&["control", "--step-length", "0.7m", "--cadence", "1/min"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("status: optimal"), "{out}");
+    assert!(err.contains("warning") && err.contains("--nodes"), "{err}");
+}
