@@ -100,5 +100,5 @@ pub use result::{
     JointReport, KneeCrossing, KneeDirection, LockEvent, RunEnd, Simulation, TurningPoint,
     UnlockEvent,
 };
-pub use run::{simulate, simulate_driven, simulate_driven_with, simulate_with};
+pub use run::{simulate, simulate_driven, simulate_driven_with, simulate_with, MAX_SAMPLES};
 pub use system::MAX_JOINTS;
