@@ -14,7 +14,7 @@ use clap::{Args, ValueEnum};
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
 use model_core::simulate::{
-    csv_header_with_joints, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
+    csv_header_with_joints, RunEnd, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
 };
 use model_core::{Driven, Dynamics};
 use std::io::Write;
@@ -323,8 +323,17 @@ fn summary(run: &Simulation) -> String {
 
 /// The summary of [`summary`] without the joints.
 fn passive_summary(run: &Simulation) -> String {
+    let end = match run.end {
+        RunEnd::Completed => String::new(),
+        RunEnd::KneeStop { t_s } => format!(
+            " (of {} s asked: --knee stop ended it at t = {t_s} s, where the knee began to hyperextend, theta2 > theta1; the final state there is theta = {:?} rad, omega = {:?} rad/s)",
+            run.t_end_requested_s,
+            &run.final_state[..run.final_state.len() / 2],
+            &run.final_state[run.final_state.len() / 2..]
+        ),
+    };
     format!(
-        "limb: {} s simulated with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
+        "limb: {} s simulated{end} with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
         run.t_end_s,
         run.method.name(),
         run.stats.accepted_steps,
