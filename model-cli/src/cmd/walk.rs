@@ -123,6 +123,19 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
             json: args.json,
         });
     }
+    // clap's `requires = "sweep"` is not enforced next to --slope's conflict with
+    // --sweep, so the sweep's own flags are refused here.
+    for (flag, given) in [
+        ("--steps", args.steps.is_some()),
+        ("--strides", args.strides.is_some()),
+        ("--plot", args.plot.is_some()),
+    ] {
+        if given {
+            return Err(CliError::input(format!(
+                "{flag} applies to --sweep only, not to a walk at one --slope"
+            )));
+        }
+    }
     let slope_text = args.slope.as_deref().unwrap_or_default();
     let slope =
         units::parse_angle(slope_text).map_err(|e| CliError::input(format!("--slope: {e}")))?;
