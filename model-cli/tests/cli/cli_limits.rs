@@ -94,6 +94,10 @@ fn set_ups_a_run_cannot_take_are_usage_errors() {
         ],
         "hyperextended",
     );
+    for flag in [["--steps", "5"], ["--strides", "10"], ["--plot", "w.svg"]] {
+        let walk = ["walk", "--model", "simplest", "--slope", "0.01rad"];
+        refused(&[&walk[..], &flag[..]].concat(), flag[0]);
+    }
     refused(
         &["asymmetry", "--harmonics", "0", "--t-end", "10s"],
         "--harmonics",
