@@ -226,9 +226,26 @@ fn fit_of<D: Dynamics + Sync>(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> CliResult<FitOutcome> {
-    fit_gait(leg, target, start, bounds, options).map_err(|e| match e {
-        model_core::gait::fit::FitError::InvalidInput { .. } => CliError::input(e.to_string()),
+    fit_gait(leg, target, start, bounds, options).map_err(|e| match &e {
+        model_core::gait::fit::FitError::InvalidInput { field, .. } => match flag_of(field) {
+            Some(flag) => CliError::input(format!("{flag}: {e}")),
+            None => CliError::input(e.to_string()),
+        },
         other => CliError::failure(other.to_string()),
+    })
+}
+
+/// The flag behind a field the fit names in its errors, if it has one.
+fn flag_of(field: &str) -> Option<&'static str> {
+    Some(match field {
+        "step length (m)" => "--step-length",
+        "cadence (steps/min)" => "--cadence",
+        "swings" => "--swings",
+        "starts" => "--starts",
+        "tol" => "--tol",
+        "free" => "--free",
+        f if f.starts_with("bound ") => "--bound",
+        _ => return None,
     })
 }
 
