@@ -240,6 +240,16 @@ fn joint_text(name: &str, j: &JointPhase) -> String {
 
 fn report_text(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymmetry>) -> String {
     let mut s = format!("Left/right asymmetry (paper Section 7.2)\n{source}\nstrides: {} ({})\nstride time: {:.4} +- {:.4} s\nstatistics: {}\n\n", r.strides, r.stride_segmentation, r.stride_time_s.mean, r.stride_time_s.sd, r.statistics);
+    if !r.skipped.is_empty() {
+        s.push_str(&format!("skipped strides: {}\n", r.skipped.len()));
+        for k in &r.skipped {
+            s.push_str(&format!(
+                "  {:.3} s to {:.3} s: {}\n",
+                k.start_s, k.end_s, k.reason
+            ));
+        }
+        s.push('\n');
+    }
     s.push_str(&format!(
         "PD from heel-strike timing (t_HS,R - t_HS,L)/T_stride: {:.4} +- {:.4}  -> {}\n",
         r.pd_heel_strike.mean,

@@ -66,3 +66,41 @@ fn bad_input_is_refused() {
     assert_eq!(code, 2);
     assert!(stderr.contains("--right-scale"), "{stderr}");
 }
+
+/// A measured table of sine-shaped angles (anti-phase legs, 1.1 s strides), 9 s long,
+/// with one sample missing at `gap` (s) if given.
+fn sine_table(gap: Option<f64>) -> String {
+    let mut text = String::from("time_s,left_hip_deg,left_knee_deg,right_hip_deg,right_knee_deg\n");
+    for k in 0..900 {
+        let t = k as f64 * 0.01;
+        let p = 2.0 * std::f64::consts::PI * t / 1.1;
+        let (l, r) = (p.sin(), (p + std::f64::consts::PI).sin());
+        if gap.is_some_and(|g| (t - g).abs() < 0.005) {
+            text.push_str(&format!("{t},,{},{},{}\n", 30.0 * l, 20.0 * r, 30.0 * r));
+        } else {
+            text.push_str(&format!(
+                "{t},{},{},{},{}\n",
+                20.0 * l,
+                30.0 * l,
+                20.0 * r,
+                30.0 * r
+            ));
+        }
+    }
+    text
+}
+
+#[test]
+fn the_text_report_lists_the_strides_it_skipped() {
+    let dir = crate::common::scratch("asymmetry-gaps");
+    let path = dir.join("angles.csv");
+    std::fs::write(&path, sine_table(Some(4.0))).expect("write");
+    let (code, out, err) = limb(&["asymmetry", "--measured", path.to_str().expect("UTF-8")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("skipped strides: 1"), "{out}");
+    assert!(out.contains("not finite"), "{out}");
+    std::fs::write(&path, sine_table(None)).expect("write");
+    let (code, out, err) = limb(&["asymmetry", "--measured", path.to_str().expect("UTF-8")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("skipped strides"), "{out}");
+}
