@@ -661,8 +661,8 @@ pub fn circular_stats(angles: &[f64]) -> MeanSd {
     let r = s.hypot(c).min(1.0);
     MeanSd {
         mean: s.atan2(c).rem_euclid(2.0 * PI),
-        // At R = 1, -2 ln R is -0.0, and max(-0.0, 0.0) may return either zero (it did
-        // in release builds, not in the test profile), whose square root is -0.0.
+        // At R = 1, -2 ln R is -0.0, and max(-0.0, 0.0) may return either zero (which
+        // one differed between build profiles); the square root of -0.0 is -0.0.
         sd: (-2.0 * r.ln()).max(0.0).sqrt().abs(),
         count: n,
     }
