@@ -145,6 +145,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         write_plot(plot, &args.run.population, &run, samples)?;
     }
     eprintln!("{}", summary(&run));
+    warn_on_drift(&run);
     Ok(())
 }
 
@@ -171,6 +172,7 @@ pub fn run_model<M: Driven>(
         write_plot(plot, &loaded.description.name, &run, samples)?;
     }
     eprintln!("{}", summary(&run));
+    warn_on_drift(&run);
     Ok(())
 }
 
@@ -319,6 +321,20 @@ fn summary(run: &Simulation) -> String {
         ));
     }
     line
+}
+
+/// A relative energy drift (of H0 - V_min) above which a run is flagged as
+/// inaccurate: the default DOP853 tolerances keep it near 1e-9 over 1000 s.
+const DRIFT_WARNING: f64 = 1e-3;
+
+/// Warns on stderr when the energy balance says the integration went wrong.
+fn warn_on_drift(run: &Simulation) {
+    let drift = run.energy.max_drift;
+    if drift.is_nan() || drift > DRIFT_WARNING {
+        eprintln!(
+            "limb: warning: the energy drifted by {drift:.2e} of the energy scale (over {DRIFT_WARNING:.0e}): the trajectory is not accurate; a smaller --step or a tighter --rtol and --atol resolve it better"
+        );
+    }
 }
 
 /// The summary of [`summary`] without the joints.

@@ -260,3 +260,15 @@ fn an_under_resolved_optimal_stride_is_flagged() {
     assert!(out.contains("status: optimal"), "{out}");
     assert!(err.contains("warning") && err.contains("--nodes"), "{err}");
 }
+
+#[test]
+fn a_run_whose_energy_drifts_is_flagged() {
+    let (code, _, err) = limb(&[
+        "simulate", "--method", "rk4", "--step", "0.5s", "--t-end", "1s",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: the energy drifted"), "{err}");
+    let (code, _, err) = limb(&["simulate", "--t-end", "1s"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+}
