@@ -47,6 +47,14 @@ impl DataArgs {
         let (Some(h), Some(m), Some(sex)) = (&self.height, &self.mass, &self.sex) else {
             return Ok(None);
         };
+        // The individual's segments come from --bsp; a population would be ignored.
+        for flag in ["population", "data"] {
+            if crate::given::was_given(flag) {
+                return Err(CliError::input(format!(
+                    "--{flag} does not apply to an individual (--height, --mass, --sex): the segments come from --bsp"
+                )));
+            }
+        }
         let individual =
             Individual::parse(h, m, sex).map_err(|e| CliError::input(e.to_string()))?;
         let table: BspTable = self

@@ -265,8 +265,46 @@ fn report_text(source: &str, r: &AsymmetryReport, steps: Option<&StepLengthAsymm
     s
 }
 
+/// Refuses flags of the other source: --heel-strikes needs --measured, and the model
+/// walk's legs, start, length and clock do not apply to a measured trial.
+fn check_flags(args: &AsymmetryArgs) -> CliResult {
+    if args.measured.is_none() && args.heel_strikes.is_some() {
+        return Err(CliError::input(
+            "--heel-strikes needs --measured: a model walk finds its own heel strikes",
+        ));
+    }
+    if args.measured.is_some() {
+        let walk_only = [
+            "left",
+            "right",
+            "right_scale",
+            "right_data",
+            "theta1",
+            "theta2",
+            "omega1",
+            "omega2",
+            "t_end",
+            "timing",
+            "height",
+            "mass",
+            "sex",
+            "bsp",
+            "data",
+            "inertia",
+        ];
+        if let Some(id) = walk_only.iter().find(|id| crate::given::was_given(id)) {
+            return Err(CliError::input(format!(
+                "--{} describes a model walk and does not apply to --measured",
+                id.replace('_', "-")
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Runs the command: the gait (measured or walked), its analysis, the report.
 pub fn run(args: &AsymmetryArgs) -> CliResult {
+    check_flags(args)?;
     let options = AsymmetryOptions {
         harmonics: args.harmonics,
         ..AsymmetryOptions::default()

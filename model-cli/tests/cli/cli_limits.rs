@@ -272,3 +272,23 @@ fn a_run_whose_energy_drifts_is_flagged() {
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "{err}");
 }
+
+#[test]
+fn flags_that_would_be_ignored_are_refused() {
+    let individual = ["--height", "180cm", "--mass", "78kg", "--sex", "male"];
+    refused(
+        &[&["modes"][..], &individual[..], &["--population", "german"]].concat(),
+        "--population",
+    );
+    refused(&["asymmetry", "--heel-strikes", "events.csv"], "--measured");
+    let c3d = format!(
+        "{}/../fixtures/treadmill_walking.c3d",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    refused(
+        &["asymmetry", "--measured", &c3d, "--right-scale", "2"],
+        "--right-scale",
+    );
+    let (code, _, err) = limb(&["asymmetry", "--measured", &c3d]);
+    assert_eq!(code, 0, "{err}");
+}
