@@ -245,6 +245,10 @@ fn flag_of(field: &str) -> Option<&'static str> {
         "tol" => "--tol",
         "free" => "--free",
         f if f.starts_with("bound ") => "--bound",
+        "theta1 (fixed)" => "--theta1",
+        "theta2 (fixed)" => "--theta2",
+        "omega1 (fixed)" => "--omega1",
+        "omega2 (fixed)" => "--omega2",
         _ => return None,
     })
 }
@@ -275,6 +279,9 @@ fn parse_free(names: Option<&[String]>) -> CliResult<[bool; 4]> {
                 "--free: unknown name `{n}`; allowed: theta1, theta2, omega1, omega2"
             ))
         })?;
+        if free[i] {
+            return Err(CliError::input(format!("--free: `{n}` is named twice")));
+        }
         free[i] = true;
     }
     Ok(free)

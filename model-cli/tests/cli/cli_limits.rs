@@ -292,3 +292,15 @@ fn flags_that_would_be_ignored_are_refused() {
     let (code, _, err) = limb(&["asymmetry", "--measured", &c3d]);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn fit_options_out_of_range_name_their_flag() {
+    let fit = ["fit", "--step-length", "0.3m", "--cadence", "84/min"];
+    refused(&[&fit[..], &["--free", "theta1,theta1"]].concat(), "--free");
+    refused(&[&fit[..], &["--tol", "2"]].concat(), "--tol");
+    refused(&[&fit[..], &["--starts", "0"]].concat(), "--starts");
+    refused(
+        &["fit", "--step-length", "0m", "--cadence", "84/min"],
+        "--step-length",
+    );
+}

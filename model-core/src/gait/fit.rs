@@ -521,8 +521,12 @@ fn check_inputs(
     if options.starts == 0 || options.starts > MAX_STARTS {
         return bad("starts", options.starts as f64, "1 to 10000");
     }
-    if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-        return bad("tol", options.tolerance, "a positive number");
+    if !(options.tolerance.is_finite() && options.tolerance > 0.0 && options.tolerance < 0.1) {
+        return bad(
+            "tol",
+            options.tolerance,
+            "a relative residual in (0, 0.1): a looser one would call a gait over 10 % off its target reached",
+        );
     }
     if !options.free.iter().any(|f| *f) {
         return bad(
