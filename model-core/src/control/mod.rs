@@ -155,12 +155,20 @@ pub fn solve_swing<D: Driven + ?Sized>(
         (start, 0, 0)
     };
     let sqp = sqp::solve(&tr, start, options.max_iterations, options.tolerance);
+    // Staged, the reason speaks of the second stage; `iterations` counts both.
+    let staged = iterations > 0;
+    let first_stage = iterations;
     iterations += sqp.iterations;
     qp_iterations += sqp.qp_iterations;
     let solve_ms = clock.elapsed().as_secs_f64() * 1e3;
     let status = match sqp.end {
         SqpEnd::Converged => ControlStatus::Optimal,
         SqpEnd::Infeasible(constraint) => ControlStatus::Infeasible { constraint },
+        SqpEnd::Failed(reason) if staged => ControlStatus::Failed {
+            reason: format!(
+                "with the knee range, after {first_stage} SQP iterations without it: {reason}"
+            ),
+        },
         SqpEnd::Failed(reason) => ControlStatus::Failed { reason },
     };
     let z = &sqp.z;
