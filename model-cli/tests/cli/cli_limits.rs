@@ -304,3 +304,23 @@ fn fit_options_out_of_range_name_their_flag() {
         "--step-length",
     );
 }
+
+#[test]
+fn a_model_file_s_values_past_any_body_are_refused_by_name() {
+    let dir = scratch("limits-model-file");
+    let shipped = format!(
+        "{}/../fixtures/models/paper-leg.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(shipped).expect("the shipped paper leg");
+    let (head, rest) = text.split_once("length").expect("a length");
+    let (_, tail) = rest.split_once('\n').expect("a line");
+    let path = dir.join("huge.toml");
+    std::fs::write(&path, format!("{head}length = 1e300\n{tail}")).expect("write");
+    let (code, _, err) = limb(&["modes", "--model", path.to_str().expect("UTF-8")]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("length (m) = 1e300") && err.contains("up to 1e6"),
+        "{err}"
+    );
+}

@@ -66,7 +66,7 @@ impl Default for BilateralOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum BilateralError {
     /// A bad option.
-    #[error("{field} = {value} is out of range: {allowed}")]
+    #[error("{field} = {} is out of range: {allowed}", crate::numeric::readable::Readable(*value))]
     InvalidOption {
         field: &'static str,
         value: f64,

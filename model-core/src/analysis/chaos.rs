@@ -122,7 +122,7 @@ pub enum ChaosError {
     #[error("integration failed: {0}")]
     Integration(#[from] IntegrationError),
     /// An option is outside its allowed range.
-    #[error("invalid option `{field}` = {value}: allowed is {allowed}")]
+    #[error("invalid option `{field}` = {}: allowed is {allowed}", crate::numeric::readable::Readable(*value))]
     InvalidOption {
         /// The option's name.
         field: &'static str,

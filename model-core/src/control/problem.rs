@@ -195,7 +195,7 @@ pub enum ControlError {
     #[error("nodes = {value} is out of range: it must be an even number in [4, 2000] (a node falls on half the stride)")]
     Nodes { value: usize },
     /// Iteration cap or tolerance out of range.
-    #[error("{field} = {value} is out of range: {allowed}")]
+    #[error("{field} = {} is out of range: {allowed}", crate::numeric::readable::Readable(*value))]
     Option {
         field: &'static str,
         value: f64,

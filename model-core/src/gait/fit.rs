@@ -137,7 +137,7 @@ impl Default for FitOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
     /// A bad target, bound or option: names the field and the allowed range.
-    #[error("{field} = {value} is out of range: {allowed}")]
+    #[error("{field} = {} is out of range: {allowed}", crate::numeric::readable::Readable(*value))]
     InvalidInput {
         field: String,
         value: f64,

@@ -13,7 +13,7 @@ use thiserror::Error;
 pub enum IntegrationError {
     /// An option (or a method parameter such as a step or a tolerance) is outside its
     /// allowed range. `value` is the offending value (integers are given as `f64`).
-    #[error("invalid option `{field}` = {value}: allowed range is {allowed}")]
+    #[error("invalid option `{field}` = {}: allowed range is {allowed}", crate::numeric::readable::Readable(*value))]
     InvalidOption {
         /// Name of the field, as spelled in [`Options`](super::Options) or
         /// [`Method`](super::Method).

@@ -72,7 +72,7 @@ pub enum ParameterError {
         second: f64,
     },
     /// A value outside its physical range.
-    #[error("{field} = {value} is out of range: {allowed}")]
+    #[error("{field} = {} is out of range: {allowed}", crate::numeric::readable::Readable(*value))]
     OutOfRange {
         field: String,
         value: f64,
@@ -100,22 +100,28 @@ pub fn check_chain(chain: &ChainParameters, dof: usize) -> Result<(), ParameterE
             allowed,
         })
     };
-    if !(chain.gravity > 0.0 && chain.gravity.is_finite()) {
-        return bad("gravity (m/s^2)".into(), chain.gravity, "a positive number");
+    // The upper bounds are far past any body or machine; they keep the mass matrix,
+    // its determinant and the energies finite (m L^2 up to 10^20, squared 10^40).
+    if !(chain.gravity > 0.0 && chain.gravity <= 1e6) {
+        return bad(
+            "gravity (m/s^2)".into(),
+            chain.gravity,
+            "a positive number up to 1e6",
+        );
     }
     for s in &chain.segments {
-        if !(s.length > 0.0 && s.length.is_finite()) {
+        if !(s.length > 0.0 && s.length <= 1e6) {
             return bad(
                 format!("segment `{}` length (m)", s.name),
                 s.length,
-                "a positive number",
+                "a positive number up to 1e6",
             );
         }
-        if !(s.mass > 0.0 && s.mass.is_finite()) {
+        if !(s.mass > 0.0 && s.mass <= 1e8) {
             return bad(
                 format!("segment `{}` mass (kg)", s.name),
                 s.mass,
-                "a positive number",
+                "a positive number up to 1e8",
             );
         }
         if !(s.com >= 0.0 && s.com <= s.length) {
@@ -129,14 +135,14 @@ pub fn check_chain(chain: &ChainParameters, dof: usize) -> Result<(), ParameterE
             );
         }
         let point_mass = s.mass * s.com * s.com;
-        if !(s.inertia.is_finite() && s.inertia > 0.0 && s.inertia >= point_mass * (1.0 - 1e-12)) {
+        if !(s.inertia > 0.0 && s.inertia <= 1e21 && s.inertia >= point_mass * (1.0 - 1e-12)) {
             return bad(
                 format!(
                     "segment `{}` moment of inertia about the proximal joint (kg m^2)",
                     s.name
                 ),
                 s.inertia,
-                "positive and at least m C^2 (parallel-axis theorem)",
+                "positive, at least m C^2 (parallel-axis theorem) and up to 1e21",
             );
         }
     }

@@ -7,5 +7,6 @@
 pub mod hermite;
 pub mod linalg;
 pub mod qp;
+pub mod readable;
 pub mod root;
 pub mod trust_region;

@@ -34,7 +34,7 @@ pub enum SimulateError {
         t_end: f64,
     },
     /// An option outside its range.
-    #[error("invalid simulation option `{field}` = {value}: {allowed}")]
+    #[error("invalid simulation option `{field}` = {}: {allowed}", crate::numeric::readable::Readable(*value))]
     InvalidOption {
         /// The field of [`SimulationOptions`](super::SimulationOptions).
         field: &'static str,
