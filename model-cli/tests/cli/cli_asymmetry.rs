@@ -69,7 +69,7 @@ fn bad_input_is_refused() {
 
 /// A measured table of sine-shaped angles (anti-phase legs, 1.1 s strides), 9 s long,
 /// with one sample missing at `gap` (s) if given.
-fn sine_table(gap: Option<f64>) -> String {
+pub(crate) fn sine_table(gap: Option<f64>) -> String {
     let mut text = String::from("time_s,left_hip_deg,left_knee_deg,right_hip_deg,right_knee_deg\n");
     for k in 0..900 {
         let t = k as f64 * 0.01;

@@ -130,18 +130,7 @@ fn set_ups_a_run_cannot_take_are_usage_errors() {
 fn a_heel_strike_file_s_errors_name_that_file() {
     let dir = scratch("limits-heel-strikes");
     let angles = dir.join("angles.csv");
-    let mut text = String::from("time_s,left_hip_deg,left_knee_deg,right_hip_deg,right_knee_deg\n");
-    for k in 0..400 {
-        let t = k as f64 * 0.01;
-        let s = (2.0 * std::f64::consts::PI * t).sin();
-        text.push_str(&format!(
-            "{t},{},{},{},{}\n",
-            20.0 * s,
-            30.0 * s,
-            -20.0 * s,
-            -30.0 * s
-        ));
-    }
+    let text = crate::cli_asymmetry::sine_table(None);
     std::fs::write(&angles, text).expect("write angles");
     let events = dir.join("events.csv");
     std::fs::write(&events, "side,time_s\nmiddle,0.5\n").expect("write events");
