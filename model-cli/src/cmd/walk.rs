@@ -123,8 +123,8 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
             json: args.json,
         });
     }
-    // clap's `requires = "sweep"` is not enforced next to --slope's conflict with
-    // --sweep, so the sweep's own flags are refused here.
+    // clap's `requires = "sweep"` on these did not refuse `--slope X --steps 5`, so
+    // the sweep's own flags are refused here.
     for (flag, given) in [
         ("--steps", args.steps.is_some()),
         ("--strides", args.strides.is_some()),
