@@ -73,7 +73,12 @@ fn install() {
         // SAFETY: `on_signal` is an `extern "C" fn(c_int)` that only performs
         // async-signal-safe calls.
         unsafe {
-            libc::signal(signal, on_signal as *const () as libc::sighandler_t);
+            let before = libc::signal(signal, on_signal as *const () as libc::sighandler_t);
+            // A signal the caller ignores (`nohup`, a background job's SIGINT) stays
+            // ignored: the process would not have ended by it.
+            if before == libc::SIG_IGN {
+                libc::signal(signal, libc::SIG_IGN);
+            }
         }
     }
 }

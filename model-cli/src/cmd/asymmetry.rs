@@ -273,6 +273,16 @@ fn check_flags(args: &AsymmetryArgs) -> CliResult {
             "--heel-strikes needs --measured: a model walk finds its own heel strikes",
         ));
     }
+    // The model walk's legs are populations (--left, --right): an individual's segments
+    // would not be used.
+    if let Some(id) = ["height", "mass", "sex", "bsp"]
+        .iter()
+        .find(|id| crate::given::was_given(id))
+    {
+        return Err(CliError::input(format!(
+            "--{id} does not apply to asymmetry: its legs are the populations of --left and --right (or a --measured trial)"
+        )));
+    }
     if args.measured.is_some() {
         let walk_only = [
             "left",
@@ -285,10 +295,6 @@ fn check_flags(args: &AsymmetryArgs) -> CliResult {
             "omega2",
             "t_end",
             "timing",
-            "height",
-            "mass",
-            "sex",
-            "bsp",
             "data",
             "inertia",
         ];

@@ -228,7 +228,8 @@ fn check_paths(args: &ControlArgs) -> CliResult {
             )));
         }
     }
-    // Both paths before the solve, so that neither is written when the other cannot be.
+    // Both paths before the solve: neither is written when the other cannot be (a
+    // write that fails after the checks can still leave the first file).
     for (flag, path) in [("--out", &args.out), ("--plot", &args.plot)] {
         if let Some(p) = path {
             check_writable(p).map_err(|e| CliError::input(format!("{flag}: {e}")))?;

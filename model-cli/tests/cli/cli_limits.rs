@@ -153,11 +153,9 @@ fn a_heel_strike_file_s_errors_name_that_file() {
 fn an_interrupted_run_leaves_no_temporary_file() {
     let dir = scratch("limits-interrupt");
     let out = dir.join("long.csv");
-    // 10^8 rows: far longer than the test waits.
+    // 10^7 rows: far longer than the test waits.
     let mut child = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args([
-            "simulate", "--t-end", "10000s", "--sample", "0.1ms", "--out",
-        ])
+        .args(["simulate", "--t-end", "1000s", "--sample", "0.1ms", "--out"])
         .arg(&out)
         .stderr(Stdio::null())
         .spawn()
@@ -270,6 +268,20 @@ fn flags_that_would_be_ignored_are_refused() {
         "--population",
     );
     refused(&["asymmetry", "--heel-strikes", "events.csv"], "--measured");
+    refused(
+        &[
+            "asymmetry",
+            "--t-end",
+            "5s",
+            "--height",
+            "150cm",
+            "--mass",
+            "40kg",
+            "--sex",
+            "female",
+        ],
+        "--height",
+    );
     let c3d = format!(
         "{}/../fixtures/treadmill_walking.c3d",
         env!("CARGO_MANIFEST_DIR")
@@ -312,4 +324,46 @@ fn a_model_file_s_values_past_any_body_are_refused_by_name() {
         err.contains("length (m) = 1e300") && err.contains("up to 1e6"),
         "{err}"
     );
+}
+
+#[test]
+fn a_signal_the_caller_ignores_stays_ignored() {
+    use std::os::unix::process::CommandExt;
+    let dir = scratch("limits-nohup");
+    let mut command = Command::new(env!("CARGO_BIN_EXE_limb"));
+    command
+        .args(["simulate", "--t-end", "1000s", "--sample", "0.1ms", "--out"])
+        .arg(dir.join("long.csv"))
+        .stderr(Stdio::null());
+    // SAFETY: only an async-signal-safe call between fork and exec, as `nohup` makes.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGHUP, libc::SIG_IGN);
+            Ok(())
+        });
+    }
+    let mut child = command.spawn().expect("limb starts");
+    let started = Instant::now();
+    while !std::fs::read_dir(&*dir)
+        .expect("scratch lists")
+        .filter_map(|e| e.ok())
+        .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "no temporary file appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = libc::pid_t::try_from(child.id()).expect("a pid");
+    // SAFETY: kill only sends signals to the child started above.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGHUP) }, 0);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().expect("limb waits").is_none(),
+        "an ignored SIGHUP ended limb"
+    );
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let status = child.wait().expect("limb ends");
+    assert_eq!(status.signal(), Some(libc::SIGINT), "{status:?}");
 }

@@ -156,7 +156,7 @@ pub fn solve_swing<D: Driven + ?Sized>(
     };
     let sqp = sqp::solve(&tr, start, options.max_iterations, options.tolerance);
     // Staged, the reason speaks of the second stage; `iterations` counts both.
-    let staged = iterations > 0;
+    let staged = narrower && options.warm_start.is_none();
     let first_stage = iterations;
     iterations += sqp.iterations;
     qp_iterations += sqp.qp_iterations;

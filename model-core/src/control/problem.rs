@@ -169,11 +169,12 @@ pub struct WarmStart {
 pub enum ControlError {
     /// Cadence zero, negative or not finite.
     #[error(
-        "cadence = {value} steps/min is out of range: it must be a finite number above 0 steps/min"
+        "cadence = {} steps/min is out of range: it must be a finite number above 0 steps/min",
+        crate::numeric::readable::Readable(*value)
     )]
     Cadence { value: f64 },
     /// Step length zero, negative or not finite.
-    #[error("step length = {value} m is out of range: it must be a finite number above 0 m")]
+    #[error("step length = {} m is out of range: it must be a finite number above 0 m", crate::numeric::readable::Readable(*value))]
     StepLength { value: f64 },
     /// A step the leg cannot make by the definition.
     #[error("step length = {value} m is longer than the leg allows: with the {definition} definition the step is at most {max_m} m (legs of L1 + L2 = {leg_m} m, amplitude at most {max_amplitude_deg} deg)")]

@@ -192,7 +192,8 @@ fn check_inputs<R: RunModel + ?Sized>(
         return Err(SimulateError::NoSampleInterval);
     }
     if let Some(dt) = options.sample_interval {
-        if t_end / dt > MAX_SAMPLES {
+        // Rows at 0, dt, ..., floor(t_end / dt) dt: at most MAX_SAMPLES of them.
+        if t_end / dt >= MAX_SAMPLES {
             return Err(SimulateError::InvalidOption {
                 field: "sample_interval",
                 value: dt,

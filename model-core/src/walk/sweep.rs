@@ -99,7 +99,7 @@ impl SweepOptions {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
     /// An option outside its range.
-    #[error("{field} = {value}: {allowed}")]
+    #[error("{field} = {}: {allowed}", crate::numeric::readable::Readable(*value))]
     Invalid {
         /// The option.
         field: &'static str,
