@@ -27,7 +27,8 @@ fn declaration_errors() {
     cases();
 }
 
-/// Where trybuild builds its copy: `tests/trybuild` in the workspace's target directory.
+/// Where trybuild builds its copy: `target/tests/trybuild` of the workspace (or of
+/// `CARGO_TARGET_DIR`).
 fn trybuild_target() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
