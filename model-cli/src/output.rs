@@ -6,6 +6,12 @@ use std::path::{Path, PathBuf};
 
 /// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed,
 /// so an interrupted or failed run leaves no partial file.
+///
+/// Only a regular file (or a new path) is replaced that way. A path that names a
+/// device, a pipe or a socket (`/dev/null`, a FIFO read by another program) is written
+/// in place: renaming over it would replace it by a regular file, which for
+/// `/dev/null` breaks every program that reads or writes it afterwards. A symbolic
+/// link is followed, so the file it points to is replaced and the link stays.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> CliResult {
     write_atomic_with(path, |w| w.write_all(contents))
 }
@@ -15,6 +21,19 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
 ) -> CliResult {
+    let resolved;
+    let path = match std::fs::canonicalize(path) {
+        Ok(real) if real != path => {
+            resolved = real;
+            resolved.as_path()
+        }
+        _ => path,
+    };
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            return write_in_place(path, fill);
+        }
+    }
     let (dir, name) = writable(path)?;
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
@@ -39,6 +58,20 @@ pub fn write_atomic_with(
         )));
     }
     Ok(())
+}
+
+/// Writes straight into `path`, a device, pipe or socket that cannot be replaced.
+fn write_in_place(
+    path: &Path,
+    fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
+) -> CliResult {
+    let result = (|| -> std::io::Result<()> {
+        let file = std::fs::OpenOptions::new().write(true).open(path)?;
+        let mut w = std::io::BufWriter::new(file);
+        fill(&mut w)?;
+        w.flush()
+    })();
+    result.map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Refuses, before any work, a file path that [`write_atomic`] could not write: one in

@@ -367,3 +367,56 @@ fn a_signal_the_caller_ignores_stays_ignored() {
     let status = child.wait().expect("limb ends");
     assert_eq!(status.signal(), Some(libc::SIGINT), "{status:?}");
 }
+
+#[test]
+fn a_link_or_a_pipe_named_by_out_stays_what_it_is() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch("limits-special-outputs");
+    // A symbolic link: the file it points to gets the rows, the link stays a link.
+    let real = dir.join("real.csv");
+    std::fs::write(&real, "old\n").expect("write");
+    let link = dir.join("link.csv");
+    std::os::unix::fs::symlink(&real, &link).expect("symlink");
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--t-end",
+        "0.1s",
+        "--out",
+        link.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::symlink_metadata(&link)
+        .expect("link")
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read_to_string(&real)
+        .expect("read")
+        .starts_with("t_s,"));
+    // A FIFO (as /dev/null is a device): written in place, never renamed over.
+    let fifo = dir.join("pipe.csv");
+    let c = std::ffi::CString::new(fifo.to_str().expect("UTF-8")).expect("a C path");
+    // SAFETY: mkfifo reads the NUL-terminated path only.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).expect("the pipe reads"))
+    };
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--t-end",
+        "0.1s",
+        "--out",
+        fifo.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // Checked before joining: a reader of a pipe that was replaced would wait for ever.
+    assert!(std::fs::symlink_metadata(&fifo)
+        .expect("fifo")
+        .file_type()
+        .is_fifo());
+    let text = reader.join().expect("the reader ends");
+    assert!(
+        text.starts_with("t_s,") && text.lines().count() == 12,
+        "{text}"
+    );
+}
