@@ -315,14 +315,10 @@ pub fn run(args: &AsymmetryArgs) -> CliResult {
         harmonics: args.harmonics,
         ..AsymmetryOptions::default()
     };
-    // The series is fitted to each cycle resampled at points_per_cycle points.
-    let most = (options.points_per_cycle - 1) / 2;
-    if !(1..=most).contains(&args.harmonics) {
-        return Err(CliError::input(format!(
-            "--harmonics {}: from 1 to {most} (fewer than half the {} points per cycle)",
-            args.harmonics, options.points_per_cycle
-        )));
-    }
+    // Before the walk or the reading of a trial, and by the flag's name.
+    options
+        .validate()
+        .map_err(|e| CliError::input(format!("--harmonics {}: {e}", args.harmonics)))?;
     let (gait, steps, source) = gait_of(args)?;
     let report = analyse(&gait, &options)
         .map_err(|e| CliError::failure(format!("the asymmetry analysis failed: {e}")))?;

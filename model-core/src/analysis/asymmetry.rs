@@ -78,7 +78,7 @@ pub enum AsymmetryError {
         index: usize,
     },
     /// Too few points per cycle or too many harmonics for them.
-    #[error("{points} points per cycle cannot carry {harmonics} harmonics (need points >= 8 and harmonics < points / 2)")]
+    #[error("{points} points per cycle cannot carry {harmonics} harmonics (need points >= 8 and 1 <= harmonics < points / 2)")]
     BadResolution {
         /// Points per cycle asked for.
         points: usize,
@@ -844,6 +844,18 @@ pub struct AsymmetryOptions {
     pub harmonics: usize,
 }
 
+impl AsymmetryOptions {
+    /// Checks the resolution: at least 8 points per cycle and 1 to (points - 1) / 2
+    /// harmonics, fewer than half the points.
+    pub fn validate(&self) -> Result<(), AsymmetryError> {
+        let (points, harmonics) = (self.points_per_cycle, self.harmonics);
+        if points < 8 || 2 * harmonics >= points || harmonics == 0 {
+            return Err(AsymmetryError::BadResolution { points, harmonics });
+        }
+        Ok(())
+    }
+}
+
 impl Default for AsymmetryOptions {
     fn default() -> Self {
         AsymmetryOptions {
@@ -1005,12 +1017,7 @@ fn joint_summary(strides: &[JointStride], harmonics: usize) -> JointPhase {
 /// is absent (the other measures still count).
 pub fn analyse(g: &MeasuredGait, o: &AsymmetryOptions) -> Result<AsymmetryReport, AsymmetryError> {
     g.validate()?;
-    if o.points_per_cycle < 8 || 2 * o.harmonics >= o.points_per_cycle || o.harmonics == 0 {
-        return Err(AsymmetryError::BadResolution {
-            points: o.points_per_cycle,
-            harmonics: o.harmonics,
-        });
-    }
+    o.validate()?;
     let hs = &g.left_heel_strikes_s;
     if hs.len() < 2 {
         return Err(AsymmetryError::TooFewHeelStrikes { found: hs.len() });
