@@ -21,9 +21,12 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
 ) -> CliResult {
+    // A link is replaced through its target; any other path keeps the user's spelling
+    // in messages. A dangling link cannot be resolved and is replaced itself.
     let resolved;
+    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
     let path = match std::fs::canonicalize(path) {
-        Ok(real) if real != path => {
+        Ok(real) if is_link => {
             resolved = real;
             resolved.as_path()
         }
