@@ -149,6 +149,27 @@ fn a_heel_strike_file_s_errors_name_that_file() {
     assert!(err.contains("middle"), "{err}");
 }
 
+/// Waits (up to 30 s) until a run `child` writing into `dir` has made its temporary
+/// output file; fails if it ends first.
+fn wait_for_temporary_file(dir: &std::path::Path, child: &mut std::process::Child) {
+    let started = Instant::now();
+    while !std::fs::read_dir(dir)
+        .expect("scratch lists")
+        .filter_map(|e| e.ok())
+        .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "no temporary file appeared"
+        );
+        assert!(
+            child.try_wait().expect("limb waits").is_none(),
+            "limb ended early"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 #[test]
 fn an_interrupted_run_leaves_no_temporary_file() {
     let dir = scratch("limits-interrupt");
@@ -160,24 +181,7 @@ fn an_interrupted_run_leaves_no_temporary_file() {
         .stderr(Stdio::null())
         .spawn()
         .expect("limb starts");
-    let temporary = || {
-        std::fs::read_dir(&*dir)
-            .expect("scratch lists")
-            .filter_map(|e| e.ok())
-            .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-    };
-    let started = Instant::now();
-    while !temporary() {
-        assert!(
-            started.elapsed() < Duration::from_secs(30),
-            "no temporary file appeared"
-        );
-        assert!(
-            child.try_wait().expect("limb waits").is_none(),
-            "limb ended early"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_temporary_file(&dir, &mut child);
     let pid = libc::pid_t::try_from(child.id()).expect("a pid");
     // SAFETY: kill only sends a signal to the child started above.
     assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
@@ -343,18 +347,7 @@ fn a_signal_the_caller_ignores_stays_ignored() {
         });
     }
     let mut child = command.spawn().expect("limb starts");
-    let started = Instant::now();
-    while !std::fs::read_dir(&*dir)
-        .expect("scratch lists")
-        .filter_map(|e| e.ok())
-        .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-    {
-        assert!(
-            started.elapsed() < Duration::from_secs(30),
-            "no temporary file appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_temporary_file(&dir, &mut child);
     let pid = libc::pid_t::try_from(child.id()).expect("a pid");
     // SAFETY: kill only sends signals to the child started above.
     assert_eq!(unsafe { libc::kill(pid, libc::SIGHUP) }, 0);
