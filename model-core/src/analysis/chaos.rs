@@ -264,10 +264,15 @@ pub const MAX_SWEEP_STEPS: usize = 100_000;
 /// resolution of lambda(t).
 pub const MAX_RENORMALISATIONS: f64 = 1e7;
 
-fn check_times(t_end: f64, tau: f64) -> Result<(), ChaosError> {
+fn check_end(t_end: f64) -> Result<(), ChaosError> {
     if !(t_end.is_finite() && t_end > 0.0) {
         return Err(invalid("t_end_s", t_end, "a finite time > 0 s"));
     }
+    Ok(())
+}
+
+fn check_times(t_end: f64, tau: f64) -> Result<(), ChaosError> {
+    check_end(t_end)?;
     if !(tau.is_finite() && tau > 0.0) {
         return Err(invalid(
             "renormalisation_interval_s",
@@ -827,7 +832,7 @@ pub fn poincare_section<D: Dynamics>(
             found: x0.len(),
         });
     }
-    check_times(options.t_end_s, options.t_end_s)?;
+    check_end(options.t_end_s)?;
     let system = FirstOrder(model);
     let mut events = EventDetector::new(vec![Event::zero_of(0)
         .rising()
