@@ -15,26 +15,36 @@
 //! impact), and [`kneed_functions`] the numeric functions its stride runs on, shared by
 //! the run-time walker and the macro; [`walker_print`] prints a walker (`limb equations` for a walker).
 
-pub mod calculus;
-pub mod compile;
-pub mod declaration;
-pub mod equations;
-pub mod expr;
-pub mod interpret;
-pub mod kneed;
-pub mod kneed_functions;
-pub mod lower;
-pub mod machine;
-pub mod macro_source;
+//!
+//! # Layers
+//!
+//! The crate is built in four layers, each depending only on the ones before it (a test,
+//! `tests/tests/cross/layers.rs`, reads the sources and fails on an import that points
+//! up):
+//!
+//! 1. [`algebra`]: expressions, exact numbers, simplification, trigonometry,
+//!    calculus, printing;
+//! 2. [`mechanics`]: the planar chain's Lagrangian and equations, the walkers and their
+//!    impacts;
+//! 3. [`codegen`]: straight-line programs, lowering, compiling a model's programs, the
+//!    register machines and the reference interpreter;
+//! 4. [`formats`]: the declaration's rules, `limb_model!` source, the pinned form,
+//!    walker printing.
+//!
+//! Each module is also re-exported at the crate root under its own name
+//! (`model_symbolic::expr`, `model_symbolic::machine`, ...): those flat paths are the
+//! crate's public API, which the macro and the runtime use, so that moving a module
+//! between layers does not change them.
+
+pub mod algebra;
+pub mod codegen;
+pub mod formats;
 pub mod mechanics;
-pub mod num;
-pub mod pinned;
-pub mod print;
-pub mod program;
-pub mod simplify;
-pub mod trig;
-pub mod walker;
-pub mod walker_print;
+
+pub use algebra::{calculus, expr, num, print, simplify, trig};
+pub use codegen::{compile, interpret, kneed_functions, lower, machine, program};
+pub use formats::{declaration, macro_source, pinned, walker_print};
+pub use mechanics::{equations, kneed, walker};
 
 pub use expr::{Expr, Symbol, SymbolKind};
 pub use mechanics::{derive, ChainSpec, InertiaReference, JointSpec, Mechanics, SegmentSpec};

@@ -21,8 +21,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Top-level directories and files that are not part of the repository's text (the
-/// build directory, git's own, and the `.gitignore` entries).
-const SKIPPED_TOP: [&str; 3] = ["target", ".git", "report"];
+/// build directory, git's own, and the `.gitignore` entries, among them the Python
+/// tests' virtual environment).
+const SKIPPED_TOP: [&str; 4] = ["target", ".git", "report", ".venv"];
 /// Deeper paths that a `.gitignore` excludes (the peer benchmark's own build directory;
 /// the SciPy comparison's virtual environment, which `benches/scipy/.gitignore`
 /// excludes). A directory ignored elsewhere must be added here.

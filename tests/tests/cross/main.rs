@@ -7,4 +7,5 @@ mod citations;
 mod compile_fail;
 mod derivation;
 mod joint_elements;
+mod layers;
 mod runtime_vs_macro;

@@ -7,8 +7,8 @@
 //! These turn the squared speed of a point on the chain, (sum_j a_j cos(theta_j) w_j)^2 +
 //! (sum_j a_j sin(theta_j) w_j)^2, into sum_ij a_i a_j cos(theta_i - theta_j) w_i w_j.
 
-use crate::expr::{factors_of, Expr, Node};
-use crate::num::Num;
+use crate::algebra::expr::{factors_of, Expr, Node};
+use crate::algebra::num::Num;
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Add;
 
@@ -117,7 +117,7 @@ pub fn combine_trig(e: &Expr) -> Expr {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::expr::{Symbol, SymbolKind};
+    use crate::algebra::expr::{Symbol, SymbolKind};
 
     #[test]
     fn pythagoras_and_difference_formula() {

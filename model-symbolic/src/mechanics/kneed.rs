@@ -9,7 +9,7 @@
 //! 2. **knee lock** (an impact): the swing knee straightens, theta3 - theta2 rising
 //!    through zero, and the stop is plastic: after it the thigh and shank turn at one
 //!    rate;
-//! 3. **locked** (2 DOF): the straight walker of [`crate::walker`] with the thigh and
+//! 3. **locked** (2 DOF): the straight walker of [`crate::mechanics::walker`] with the thigh and
 //!    shank as one rigid leg;
 //! 4. **heel strike** (an impact): the swing foot reaches the slope (armed only after
 //!    mid-stance), plastic and without slip; the legs exchange, and the new swing leg
@@ -17,7 +17,7 @@
 //!
 //! # Frame, angles, knee sign
 //!
-//! The frame and the angles are those of [`crate::walker`]: x along the slope downhill,
+//! The frame and the angles are those of [`crate::mechanics::walker`]: x along the slope downhill,
 //! y along the slope normal; every angle is measured from the slope normal, positive
 //! when the segment's distal end is downhill of its proximal end. The swing knee's
 //! relative angle is phi = theta3 - theta2: **phi < 0 is flexion** (the shank trails the
@@ -26,7 +26,7 @@
 //!
 //! # Impacts in full coordinates
 //!
-//! Both impacts are solved as in [`crate::walker`]: the unlocked machine in full
+//! Both impacts are solved as in [`crate::mechanics::walker`]: the unlocked machine in full
 //! coordinates q = (x, y, theta1, theta2, theta3), (x, y) the stance foot, has the mass
 //! matrix M_full (5 x 5); an impact is M_full (w+ - w-) = J^T P with the constraint
 //! Jacobian J of the contacts and stops that hold after it, and J w+ = 0. With T a basis
@@ -40,16 +40,16 @@
 //!   (the foot, N s) and theta3 (the knee stop, N m s) of M_full (w+ - w-).
 //! - **Heel strike.** The locked machine in q = (x, y, theta1, theta2), with
 //!   M_locked = L^T M_full L (L sets theta3 = theta2), and the swing foot's Jacobian
-//!   J_c = [I, B]: exactly [`crate::walker`]'s strike (angular momentum of the whole
+//!   J_c = [I, B]: exactly [`crate::mechanics::walker`]'s strike (angular momentum of the whole
 //!   machine about the new contact, and of the old stance leg about the hip), then the
 //!   exchange of legs.
 
-use crate::calculus::{diff, substitute};
-use crate::expr::{Expr, Symbol, SymbolKind};
+use crate::algebra::calculus::{diff, substitute};
+use crate::algebra::expr::{Expr, Symbol, SymbolKind};
 use crate::mechanics::{InertiaReference, SegmentSpec};
-use crate::simplify::combine_trig;
-use crate::walker::{heel_strike_of, matmul, rate, solve2, strike_system, transpose, Symbols};
-use crate::walker::{WalkerError, WalkerSpec};
+use crate::algebra::simplify::combine_trig;
+use crate::mechanics::walker::{heel_strike_of, matmul, rate, solve2, strike_system, transpose, Symbols};
+use crate::mechanics::walker::{WalkerError, WalkerSpec};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
@@ -432,7 +432,7 @@ fn knee_lock(m_full: &[Vec<Expr>], s: &Symbols) -> KneedImpact {
 
 /// A readable listing of a kneed walker's phases and impact maps (for `limb equations`).
 pub fn print_kneed_walker(w: &KneedWalker) -> String {
-    use crate::print::{symbol_text, text};
+    use crate::algebra::print::{symbol_text, text};
     let mut out = String::new();
     let names = |v: &[Symbol]| v.iter().map(symbol_text).collect::<Vec<_>>().join(", ");
     let _ = writeln!(
@@ -534,7 +534,7 @@ impl WalkerSpec {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::calculus::evaluate;
+    use crate::algebra::calculus::evaluate;
 
     /// A small deterministic generator of uniform numbers in [lo, hi).
     struct Lcg(u64);
@@ -841,7 +841,7 @@ mod tests {
             WalkerError::NoSegments("k".into())
         );
         // And the straight derivation points at this one.
-        let message = crate::walker::derive_walker(&WalkerSpec::kneed("k"))
+        let message = crate::mechanics::walker::derive_walker(&WalkerSpec::kneed("k"))
             .unwrap_err()
             .to_string();
         assert!(message.contains("derive_kneed_walker"), "{message}");

@@ -14,7 +14,7 @@
 //! the point masses at the hip and the feet, and one leg's segments from the hip down
 //! (both legs are the same). Its slope is the run-time parameter [`SLOPE_PARAMETER`].
 
-use crate::walker::{LegSpec, WalkerSpec};
+use crate::mechanics::walker::{LegSpec, WalkerSpec};
 use crate::{ChainSpec, Expr, InertiaReference, JointSpec, SegmentSpec, Symbol};
 use std::collections::HashMap;
 

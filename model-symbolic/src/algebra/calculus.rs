@@ -1,7 +1,7 @@
 //! Differentiation, substitution and numerical evaluation of expressions.
 
-use crate::expr::{Expr, Node, Symbol};
-use crate::num::Num;
+use crate::algebra::expr::{Expr, Node, Symbol};
+use crate::algebra::num::Num;
 use std::collections::HashMap;
 use std::ops::Mul;
 
@@ -159,7 +159,7 @@ pub fn split_quadratic(e: &Expr, vars: &[Symbol]) -> QuadraticSplit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::expr::SymbolKind;
+    use crate::algebra::expr::SymbolKind;
 
     #[test]
     fn derivatives_of_products_and_trig() {

@@ -1,9 +1,9 @@
 //! The derived equations as named, grouped text and LaTeX: what the CLI prints, the
 //! macro embeds, and the snapshot tests pin.
 
-use crate::expr::{Expr, Node};
+use crate::algebra::expr::{Expr, Node};
 use crate::mechanics::Mechanics;
-use crate::print::{latex, text};
+use crate::algebra::print::{latex, text};
 
 /// One printed equation: `name = text`.
 #[derive(Clone, Debug, PartialEq)]
@@ -203,7 +203,7 @@ fn input_jacobian(m: &Mechanics) -> Vec<PrintedEquation> {
                     format!(
                         "\\partial \\ddot{{\\theta}}_{{{}}} / \\partial {}",
                         i + 1,
-                        crate::print::symbol_latex(u)
+                        crate::algebra::print::symbol_latex(u)
                     ),
                     &block[i][k],
                 ),
@@ -212,7 +212,7 @@ fn input_jacobian(m: &Mechanics) -> Vec<PrintedEquation> {
                     format!(
                         "\\partial f_{{{}}} / \\partial {}",
                         i + 1,
-                        crate::print::symbol_latex(u)
+                        crate::algebra::print::symbol_latex(u)
                     ),
                     &m.dforces_du[i][k],
                 ),

@@ -38,7 +38,7 @@
 //! may depend on the order of the operands, but which is a NaN either way.
 //! [`Function::eval`] stays the slow, obviously correct reference.
 
-use crate::program::{Function, Input, Op, Value};
+use crate::codegen::program::{Function, Input, Op, Value};
 use std::collections::HashMap;
 
 /// Where a function's state inputs sit in the register file: theta_1..theta_N in
@@ -92,7 +92,7 @@ impl InputLayout {
 }
 
 /// Why a function could not be translated: it does not fit the model it is translated
-/// for. [`crate::compile::build_programs`] never produces such a function.
+/// for. [`crate::codegen::compile::build_programs`] never produces such a function.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum MachineError {
     /// An input outside the [`InputLayout`] (a momentum, an acceleration, an index beyond
@@ -276,7 +276,7 @@ enum Known {
 
 impl Machine {
     /// Translates `function` for the prelude values `prelude` (from
-    /// [`crate::program::ModelPrograms::eval_prelude`]) and the inputs of `layout`.
+    /// [`crate::codegen::program::ModelPrograms::eval_prelude`]) and the inputs of `layout`.
     pub fn new(
         function: &Function,
         prelude: &[f64],
@@ -331,10 +331,10 @@ impl Machine {
                 Instr::DivRK(d, a, b) => r[d as usize] = r[a as usize] / k[b as usize],
                 Instr::DivKR(d, a, b) => r[d as usize] = k[a as usize] / r[b as usize],
                 Instr::Neg(d, a) => r[d as usize] = -r[a as usize],
-                Instr::Sin(d, a) => r[d as usize] = crate::trig::sin(r[a as usize]),
-                Instr::Cos(d, a) => r[d as usize] = crate::trig::cos(r[a as usize]),
+                Instr::Sin(d, a) => r[d as usize] = crate::algebra::trig::sin(r[a as usize]),
+                Instr::Cos(d, a) => r[d as usize] = crate::algebra::trig::cos(r[a as usize]),
                 Instr::SinCos(s, c, a) => {
-                    let (sin, cos) = crate::trig::sin_cos(r[a as usize]);
+                    let (sin, cos) = crate::algebra::trig::sin_cos(r[a as usize]);
                     r[s as usize] = sin;
                     r[c as usize] = cos;
                 }
@@ -354,7 +354,7 @@ impl Machine {
                     r[d as usize] = r[a as usize] * r[b as usize] * k[c as usize] + k[e as usize]
                 }
                 Instr::SinCosSub(s, c, a, b) => {
-                    let (sin, cos) = crate::trig::sin_cos(r[a as usize] - r[b as usize]);
+                    let (sin, cos) = crate::algebra::trig::sin_cos(r[a as usize] - r[b as usize]);
                     r[s as usize] = sin;
                     r[c as usize] = cos;
                 }
@@ -486,9 +486,9 @@ impl<'f> Translation<'f> {
                     }
                     Op::Neg(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(-a)),
                     Op::Sin(a) => constant(a)?
-                        .map_or(Known::Computed, |a| Known::Constant(crate::trig::sin(a))),
+                        .map_or(Known::Computed, |a| Known::Constant(crate::algebra::trig::sin(a))),
                     Op::Cos(a) => constant(a)?
-                        .map_or(Known::Computed, |a| Known::Constant(crate::trig::cos(a))),
+                        .map_or(Known::Computed, |a| Known::Constant(crate::algebra::trig::cos(a))),
                 };
             known.push(k);
         }
@@ -805,7 +805,7 @@ impl ConstantPool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compile::build_programs;
+    use crate::codegen::compile::build_programs;
     use crate::mechanics::{derive, ChainSpec};
 
     /// Every function of chains of 1 to 4 segments, with and without joint elements,

@@ -6,7 +6,7 @@
 //! operations, each operand a prelude value or an earlier body value. Each function's
 //! outputs sit at positions given by its *layout* ([`MassForcesLayout`], ...), so a
 //! reader of the outputs names what it wants (`layout.mass(i, j)`) instead of computing
-//! offsets. [`crate::compile::build_programs`] builds them, [`crate::interpret`] runs them,
+//! offsets. [`crate::codegen::compile::build_programs`] builds them, [`crate::codegen::interpret`] runs them,
 //! and the `limb_model!` macro turns them into Rust.
 
 /// A value: computed in the prelude, or in the current function's body.
@@ -326,7 +326,7 @@ impl InputMatrixLayout {
 }
 
 /// The explicit formulas, built for chains of up to
-/// [`crate::compile::MAX_EXPLICIT_DOF`] segments.
+/// [`crate::codegen::compile::MAX_EXPLICIT_DOF`] segments.
 #[derive(Clone, Debug)]
 pub struct ExplicitPrograms {
     /// theta''_1..N (paper Eq. 30-31 for N = 2).

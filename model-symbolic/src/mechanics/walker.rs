@@ -41,13 +41,13 @@
 //! labels: theta+ = (theta2-, theta1-), omega+ = (v2, v1).
 //!
 //! A leg of two segments (thigh and shank, a knee that locks) is derived by
-//! [`crate::kneed::derive_kneed_walker`]; [`derive_walker`] refuses it with
+//! [`crate::mechanics::kneed::derive_kneed_walker`]; [`derive_walker`] refuses it with
 //! [`WalkerError::LegHasAKnee`], which points there.
 
-use crate::calculus::{diff, substitute};
-use crate::expr::{Expr, Symbol, SymbolKind};
+use crate::algebra::calculus::{diff, substitute};
+use crate::algebra::expr::{Expr, Symbol, SymbolKind};
 use crate::mechanics::{InertiaReference, SegmentSpec};
-use crate::simplify::combine_trig;
+use crate::algebra::simplify::combine_trig;
 use std::collections::HashMap;
 
 /// One leg (both legs are the same): its segments from the hip down and a point mass at
@@ -91,7 +91,7 @@ pub enum WalkerError {
         /// The number of segments declared.
         segments: usize,
     },
-    /// The kneed derivation ([`crate::kneed::derive_kneed_walker`]) given legs that are
+    /// The kneed derivation ([`crate::mechanics::kneed::derive_kneed_walker`]) given legs that are
     /// not a thigh and a shank.
     #[error("walker `{name}`: a kneed walker's legs have two segments (thigh from the hip, shank from the knee), not {segments}")]
     NotThighAndShank {
@@ -530,7 +530,7 @@ impl WalkerSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calculus::evaluate;
+    use crate::algebra::calculus::evaluate;
 
     /// Values of symbols, looked up by symbol.
     struct Values(HashMap<Symbol, f64>);
@@ -929,7 +929,7 @@ mod tests {
         let w = compass();
         for row in &w.strike.velocity_map {
             for e in row {
-                let text = crate::print::text(e);
+                let text = crate::algebra::print::text(e);
                 assert!(text.len() < 200, "{} characters: {text}", text.len());
             }
         }

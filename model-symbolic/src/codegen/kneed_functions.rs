@@ -10,11 +10,11 @@
 
 use std::collections::HashMap;
 
-use crate::calculus::diff;
-use crate::expr::{Expr, Symbol};
-use crate::kneed::{KneedImpact, KneedPhase, KneedWalker};
-use crate::lower::Lowering;
-use crate::program::Function;
+use crate::algebra::calculus::diff;
+use crate::algebra::expr::{Expr, Symbol};
+use crate::mechanics::kneed::{KneedImpact, KneedPhase, KneedWalker};
+use crate::codegen::lower::Lowering;
+use crate::codegen::program::Function;
 
 /// One of a kneed walker's numeric functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -182,8 +182,8 @@ fn impact_outputs(i: &KneedImpact, q: &[Symbol], sub: &dyn Fn(&Expr) -> Expr) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kneed::derive_kneed_walker;
-    use crate::walker::WalkerSpec;
+    use crate::mechanics::kneed::derive_kneed_walker;
+    use crate::mechanics::walker::WalkerSpec;
 
     #[test]
     fn every_function_has_the_length_it_announces() {
@@ -223,9 +223,9 @@ mod tests {
 #[cfg(test)]
 mod system_tests {
     use super::*;
-    use crate::calculus::evaluate;
-    use crate::kneed::derive_kneed_walker;
-    use crate::walker::WalkerSpec;
+    use crate::algebra::calculus::evaluate;
+    use crate::mechanics::kneed::derive_kneed_walker;
+    use crate::mechanics::walker::WalkerSpec;
 
     /// Numbers for every parameter and coordinate of the symbolic kneed walker.
     fn value(s: &Symbol) -> Option<f64> {

@@ -6,9 +6,9 @@
 //! that the macro's parser and validator read back the same [`ChainSpec`] and derive
 //! the same equations.
 
-use crate::expr::Expr;
+use crate::algebra::expr::Expr;
 use crate::mechanics::{ChainSpec, InertiaReference, JointSpec};
-use crate::pinned::parameter_unit;
+use crate::formats::pinned::parameter_unit;
 use std::fmt::Write as _;
 
 /// A Rust type name for a model name: its words capitalised and joined
@@ -47,7 +47,7 @@ fn value_text(e: &Expr) -> String {
         (Some(s), _) => s.name.to_string(),
         (None, Some(n)) => float_literal(n.to_f64()),
         // A chain read from a declaration or a model file has only symbols and numbers.
-        (None, None) => crate::print::text(e),
+        (None, None) => crate::algebra::print::text(e),
     }
 }
 

@@ -1,14 +1,14 @@
-//! A derived walker ([`crate::walker::Walker`]) as canonical text, the form
+//! A derived walker ([`crate::mechanics::walker::Walker`]) as canonical text, the form
 //! `limb equations` prints for a walker and the snapshot tests pin: its coordinates and
 //! their convention, K, V, M(q), f, the full coordinates of the heel strike with M_full,
 //! the swing foot and the contact Jacobian, the strike's event function, and the heel
 //! strike's maps (coordinates after, velocity map G, impulse map).
 //!
-//! Groups start with `# name` as in [`crate::equations::render_text`]; matrices are
+//! Groups start with `# name` as in [`crate::mechanics::equations::render_text`]; matrices are
 //! printed entry by entry, `M11 = ..` with 1-based row and column.
 
-use crate::print::text;
-use crate::walker::Walker;
+use crate::algebra::print::text;
+use crate::mechanics::walker::Walker;
 use crate::Expr;
 
 /// The walker's derivation as text, every expression canonical.
@@ -118,7 +118,7 @@ fn matrix(out: &mut String, name: &str, m: &[Vec<Expr>]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::walker::{derive_walker, WalkerSpec};
+    use crate::mechanics::walker::{derive_walker, WalkerSpec};
 
     #[test]
     fn every_group_and_entry_is_printed_once() {

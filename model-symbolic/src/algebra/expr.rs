@@ -2,7 +2,7 @@
 //!
 //! An [`Expr`] is an immutable, reference-counted node whose children are shared, not
 //! copied: equal subtrees built once are one allocation, and the straight-line lowering
-//! ([`crate::lower`]) merges any that were built twice. Every constructor returns the
+//! ([`crate::codegen::lower`]) merges any that were built twice. Every constructor returns the
 //! canonical form, so two expressions are mathematically equal *as polynomials in their
 //! atoms* exactly when they are structurally equal:
 //!
@@ -13,9 +13,9 @@
 //! - `sin` and `cos` take a canonical argument: an argument whose leading coefficient is
 //!   negative is negated (sin(-x) = -sin x, cos(-x) = cos x).
 //!
-//! Trigonometric identities beyond that are applied on request ([`crate::simplify`]).
+//! Trigonometric identities beyond that are applied on request ([`crate::algebra::simplify`]).
 
-use crate::num::Num;
+use crate::algebra::num::Num;
 use std::cmp::Ordering;
 use std::collections::hash_map::DefaultHasher;
 use std::collections::BTreeMap;
@@ -135,7 +135,7 @@ impl Hash for Expr {
 
 impl fmt::Debug for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", crate::print::text(self))
+        write!(f, "{}", crate::algebra::print::text(self))
     }
 }
 
@@ -491,7 +491,7 @@ impl Expr {
             return if n.is_zero() {
                 Expr::zero()
             } else {
-                Expr::float(crate::trig::sin(n.to_f64()))
+                Expr::float(crate::algebra::trig::sin(n.to_f64()))
             };
         }
         if self.has_negative_lead() {
@@ -506,7 +506,7 @@ impl Expr {
             return if n.is_zero() {
                 Expr::one()
             } else {
-                Expr::float(crate::trig::cos(n.to_f64()))
+                Expr::float(crate::algebra::trig::cos(n.to_f64()))
             };
         }
         if self.has_negative_lead() {

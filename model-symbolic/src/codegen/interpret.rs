@@ -1,9 +1,9 @@
 //! Running straight-line programs without compiling them, operation by operation: the
 //! slow, obviously correct reference that the generated code and the register machines
-//! of [`crate::machine`] (the fast way to evaluate a model known only at run time) are
+//! of [`crate::codegen::machine`] (the fast way to evaluate a model known only at run time) are
 //! checked against.
 
-use crate::program::{Function, Input, ModelPrograms, Op, Value};
+use crate::codegen::program::{Function, Input, ModelPrograms, Op, Value};
 
 impl ModelPrograms {
     /// Evaluates the prelude for the given parameter values (by name).
@@ -12,7 +12,7 @@ impl ModelPrograms {
     }
 }
 
-/// Evaluates a prelude (the parameter-only operations of [`crate::lower::Lowering`]) for
+/// Evaluates a prelude (the parameter-only operations of [`crate::codegen::lower::Lowering`]) for
 /// the given parameter values (by name).
 pub fn eval_prelude_ops(prelude: &[Op], param: &dyn Fn(&str) -> f64) -> Vec<f64> {
     let mut vals: Vec<f64> = Vec::with_capacity(prelude.len());
@@ -70,7 +70,7 @@ fn eval_op(
         Op::Mul(a, b) => get(a) * get(b),
         Op::Div(a, b) => get(a) / get(b),
         Op::Neg(a) => -get(a),
-        Op::Sin(a) => crate::trig::sin(get(a)),
-        Op::Cos(a) => crate::trig::cos(get(a)),
+        Op::Sin(a) => crate::algebra::trig::sin(get(a)),
+        Op::Cos(a) => crate::algebra::trig::cos(get(a)),
     }
 }

@@ -10,11 +10,11 @@
 //! v_P the velocity of segment i's proximal joint and e_i = (cos theta_i, sin theta_i),
 //! a point at distance s moves with v_P + s w_i e_i, so integrating over the mass gives
 //! K_i = m_i |v_P|^2 / 2 + m_i C_i w_i (v_P . e_i) + I_i w_i^2 / 2. The dot products
-//! are expanded and then simplified by the identities in [`crate::simplify`].
+//! are expanded and then simplified by the identities in [`crate::algebra::simplify`].
 
-use crate::calculus::{diff, split_quadratic, substitute};
-use crate::expr::{Expr, Symbol, SymbolKind};
-use crate::simplify::combine_trig;
+use crate::algebra::calculus::{diff, split_quadratic, substitute};
+use crate::algebra::expr::{Expr, Symbol, SymbolKind};
+use crate::algebra::simplify::combine_trig;
 use std::collections::HashMap;
 
 /// Where a declared moment of inertia is taken about.

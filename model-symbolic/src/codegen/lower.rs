@@ -5,10 +5,10 @@
 //! once when a model is built), the others into the function's body. Equal operations on
 //! equal operands are numbered once (value numbering), so for example `sin(theta1)` is
 //! evaluated a single time however many terms use it, and a parameter product used by
-//! several functions is computed once. The types produced are in [`crate::program`].
+//! several functions is computed once. The types produced are in [`crate::codegen::program`].
 
-use crate::expr::{Expr, Node, Symbol, SymbolKind};
-use crate::program::{Function, Input, Op, Value};
+use crate::algebra::expr::{Expr, Node, Symbol, SymbolKind};
+use crate::codegen::program::{Function, Input, Op, Value};
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Mul;
 

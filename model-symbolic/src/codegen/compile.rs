@@ -1,15 +1,15 @@
 //! From derived mechanics to the [`ModelPrograms`] a generated model runs.
 //!
 //! Each function's outputs are lowered in the order of its layout (see
-//! [`crate::program`]); the functions are lowered in a fixed order (explicit
+//! [`crate::codegen::program`]); the functions are lowered in a fixed order (explicit
 //! accelerations and Jacobian, mass and forces, Jacobian parts, energies,
 //! linearisation, lengths, gravity), which fixes the numbering of the shared prelude and
 //! so the generated code, operation for operation.
 
-use crate::expr::{Expr, Symbol};
-use crate::lower::Lowering;
+use crate::algebra::expr::{Expr, Symbol};
+use crate::codegen::lower::Lowering;
 use crate::mechanics::Mechanics;
-use crate::program::{
+use crate::codegen::program::{
     ExplicitJacobianLayout, ExplicitPrograms, Function, InputMatrixLayout, JacobianPartsLayout,
     LinearisationLayout, MassForcesLayout, ModelPrograms, PerSegmentLayout, Program, ScalarLayout,
 };
@@ -243,10 +243,10 @@ fn square(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calculus::evaluate;
-    use crate::expr::{Symbol, SymbolKind};
+    use crate::algebra::calculus::evaluate;
+    use crate::algebra::expr::{Symbol, SymbolKind};
     use crate::mechanics::{derive, ChainSpec};
-    use crate::program::Input;
+    use crate::codegen::program::Input;
 
     /// Parameter values 1.1, 1.2, ... by first appearance, and a fixed state.
     struct Point {
