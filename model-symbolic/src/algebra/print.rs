@@ -136,7 +136,8 @@ fn render_sum(e: &Expr, style: Style) -> String {
     if !common.is_empty() {
         // Re-order what is left inside the brackets as a sum of its own.
         let as_expr = |f: &Vec<(Expr, i32)>| Expr::mul_all(f.iter().map(|(b, k)| b.powi(*k)));
-        inner_terms.sort_by(|a, b| crate::algebra::expr::term_order(&as_expr(&a.1), &as_expr(&b.1)));
+        inner_terms
+            .sort_by(|a, b| crate::algebra::expr::term_order(&as_expr(&a.1), &as_expr(&b.1)));
     }
     // Pull a common sign out when every term is negative.
     let all_negative = !inner_terms.is_empty()

@@ -8,11 +8,11 @@
 
 use crate::algebra::expr::{Expr, Symbol};
 use crate::codegen::lower::Lowering;
-use crate::mechanics::Mechanics;
 use crate::codegen::program::{
     ExplicitJacobianLayout, ExplicitPrograms, Function, InputMatrixLayout, JacobianPartsLayout,
     LinearisationLayout, MassForcesLayout, ModelPrograms, PerSegmentLayout, Program, ScalarLayout,
 };
+use crate::mechanics::Mechanics;
 use std::collections::HashMap;
 
 /// The number of segments up to which accelerations are generated in explicit form.
@@ -245,8 +245,8 @@ mod tests {
     use super::*;
     use crate::algebra::calculus::evaluate;
     use crate::algebra::expr::{Symbol, SymbolKind};
-    use crate::mechanics::{derive, ChainSpec};
     use crate::codegen::program::Input;
+    use crate::mechanics::{derive, ChainSpec};
 
     /// Parameter values 1.1, 1.2, ... by first appearance, and a fixed state.
     struct Point {

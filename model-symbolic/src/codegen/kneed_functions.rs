@@ -12,9 +12,9 @@ use std::collections::HashMap;
 
 use crate::algebra::calculus::diff;
 use crate::algebra::expr::{Expr, Symbol};
-use crate::mechanics::kneed::{KneedImpact, KneedPhase, KneedWalker};
 use crate::codegen::lower::Lowering;
 use crate::codegen::program::Function;
+use crate::mechanics::kneed::{KneedImpact, KneedPhase, KneedWalker};
 
 /// One of a kneed walker's numeric functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

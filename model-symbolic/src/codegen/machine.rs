@@ -467,29 +467,30 @@ impl<'f> Translation<'f> {
             let both = |a: &Value, b: &Value| -> Result<Option<(f64, f64)>, MachineError> {
                 Ok(constant(a)?.zip(constant(b)?))
             };
-            let k =
-                match op {
-                    Op::Const(x) => Known::Constant(*x),
-                    Op::Param(p) => return Err(MachineError::Parameter(p.clone())),
-                    Op::Input(input) => Known::Input(layout.register(input)? as u32),
-                    Op::Add(a, b) => {
-                        both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a + b))
-                    }
-                    Op::Sub(a, b) => {
-                        both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a - b))
-                    }
-                    Op::Mul(a, b) => {
-                        both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a * b))
-                    }
-                    Op::Div(a, b) => {
-                        both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a / b))
-                    }
-                    Op::Neg(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(-a)),
-                    Op::Sin(a) => constant(a)?
-                        .map_or(Known::Computed, |a| Known::Constant(crate::algebra::trig::sin(a))),
-                    Op::Cos(a) => constant(a)?
-                        .map_or(Known::Computed, |a| Known::Constant(crate::algebra::trig::cos(a))),
-                };
+            let k = match op {
+                Op::Const(x) => Known::Constant(*x),
+                Op::Param(p) => return Err(MachineError::Parameter(p.clone())),
+                Op::Input(input) => Known::Input(layout.register(input)? as u32),
+                Op::Add(a, b) => {
+                    both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a + b))
+                }
+                Op::Sub(a, b) => {
+                    both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a - b))
+                }
+                Op::Mul(a, b) => {
+                    both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a * b))
+                }
+                Op::Div(a, b) => {
+                    both(a, b)?.map_or(Known::Computed, |(a, b)| Known::Constant(a / b))
+                }
+                Op::Neg(a) => constant(a)?.map_or(Known::Computed, |a| Known::Constant(-a)),
+                Op::Sin(a) => constant(a)?.map_or(Known::Computed, |a| {
+                    Known::Constant(crate::algebra::trig::sin(a))
+                }),
+                Op::Cos(a) => constant(a)?.map_or(Known::Computed, |a| {
+                    Known::Constant(crate::algebra::trig::cos(a))
+                }),
+            };
             known.push(k);
         }
         for v in &function.outputs {

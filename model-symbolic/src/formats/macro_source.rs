@@ -7,8 +7,8 @@
 //! the same equations.
 
 use crate::algebra::expr::Expr;
-use crate::mechanics::{ChainSpec, InertiaReference, JointSpec};
 use crate::formats::pinned::parameter_unit;
+use crate::mechanics::{ChainSpec, InertiaReference, JointSpec};
 use std::fmt::Write as _;
 
 /// A Rust type name for a model name: its words capitalised and joined

@@ -10,8 +10,8 @@
 //! two: per equation the terms added and removed, the parameters whose values changed,
 //! and the equations and parameters added or removed.
 
-use crate::mechanics::equations::printed_equations;
 use crate::algebra::expr::{Expr, Symbol};
+use crate::mechanics::equations::printed_equations;
 use crate::mechanics::{ChainSpec, Mechanics};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;

@@ -2,8 +2,8 @@
 //! macro embeds, and the snapshot tests pin.
 
 use crate::algebra::expr::{Expr, Node};
-use crate::mechanics::Mechanics;
 use crate::algebra::print::{latex, text};
+use crate::mechanics::Mechanics;
 
 /// One printed equation: `name = text`.
 #[derive(Clone, Debug, PartialEq)]

@@ -46,10 +46,12 @@
 
 use crate::algebra::calculus::{diff, substitute};
 use crate::algebra::expr::{Expr, Symbol, SymbolKind};
-use crate::mechanics::{InertiaReference, SegmentSpec};
 use crate::algebra::simplify::combine_trig;
-use crate::mechanics::walker::{heel_strike_of, matmul, rate, solve2, strike_system, transpose, Symbols};
+use crate::mechanics::walker::{
+    heel_strike_of, matmul, rate, solve2, strike_system, transpose, Symbols,
+};
 use crate::mechanics::walker::{WalkerError, WalkerSpec};
+use crate::mechanics::{InertiaReference, SegmentSpec};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 

@@ -46,8 +46,8 @@
 
 use crate::algebra::calculus::{diff, substitute};
 use crate::algebra::expr::{Expr, Symbol, SymbolKind};
-use crate::mechanics::{InertiaReference, SegmentSpec};
 use crate::algebra::simplify::combine_trig;
+use crate::mechanics::{InertiaReference, SegmentSpec};
 use std::collections::HashMap;
 
 /// One leg (both legs are the same): its segments from the hip down and a point mass at

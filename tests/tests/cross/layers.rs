@@ -51,8 +51,16 @@ const SYMBOLIC_FLAT: [(&str, &str); 29] = [
 /// `model/`, whose run-time model solves with its Cholesky factorisation); `data/`
 /// needs only `model/` and `numeric/`.
 const CORE_LAYERS: [&str; 10] = [
-    "numeric", "model", "data", "integrate", "simulate", "gait", "walk", "analysis",
-    "control", "study",
+    "numeric",
+    "model",
+    "data",
+    "integrate",
+    "simulate",
+    "gait",
+    "walk",
+    "analysis",
+    "control",
+    "study",
 ];
 
 fn crate_src(name: &str) -> PathBuf {
@@ -145,7 +153,9 @@ fn offences(name: &str, layers: &[&str], layer_of: impl Fn(&str) -> Option<Strin
         let text = fs::read_to_string(&file).expect("source is UTF-8");
         for (n, line) in text.lines().enumerate() {
             for head in crate_paths(code_of(line)) {
-                let Some(target) = layer_of(&head) else { continue };
+                let Some(target) = layer_of(&head) else {
+                    continue;
+                };
                 let target_rank = rank(&target).expect("layer_of gives a listed layer");
                 if target_rank > own_rank {
                     found.push(format!(
@@ -169,7 +179,11 @@ fn model_symbolic_imports_only_earlier_layers() {
         let flat = SYMBOLIC_FLAT.iter().find(|(n, _)| *n == head);
         Some(flat.unwrap_or_else(|| panic!("`crate::{head}` in model-symbolic is neither a layer nor a flat re-export this test knows: add it to SYMBOLIC_FLAT")).1.to_string())
     });
-    assert!(found.is_empty(), "imports into a later layer:\n{}", found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "imports into a later layer:\n{}",
+        found.join("\n")
+    );
 }
 
 #[test]
@@ -177,13 +191,23 @@ fn model_core_imports_only_earlier_layers() {
     let found = offences("model-core", &CORE_LAYERS, |head| {
         CORE_LAYERS.contains(&head).then(|| head.to_string())
     });
-    assert!(found.is_empty(), "imports into a later layer:\n{}", found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "imports into a later layer:\n{}",
+        found.join("\n")
+    );
 }
 
 #[test]
 fn a_path_into_a_later_layer_is_found() {
-    assert_eq!(crate_paths("use crate::codegen::lower::Lowering;"), ["codegen"]);
-    assert_eq!(crate_paths("use crate::{Expr, algebra::num::Num};"), ["Expr", "algebra"]);
+    assert_eq!(
+        crate_paths("use crate::codegen::lower::Lowering;"),
+        ["codegen"]
+    );
+    assert_eq!(
+        crate_paths("use crate::{Expr, algebra::num::Num};"),
+        ["Expr", "algebra"]
+    );
     assert_eq!(code_of("let x = 1; // crate::formats"), "let x = 1; ");
     assert!(crate_paths(code_of("/// see [`crate::formats::pinned`]")).is_empty());
 }
