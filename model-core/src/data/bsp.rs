@@ -57,12 +57,11 @@
 //! Gravity is the standard 9.80665 m/s^2 ([`STANDARD_GRAVITY`]); the paper's Table 1
 //! uses 9.8 m/s^2.
 
-use std::fmt;
-use std::str::FromStr;
 use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::keyword::keyword_enum;
 use crate::data::population::{InertiaConvention, PrincipalMoments, Source};
 use crate::data::units::{parse_length, parse_mass, QuantityKind, UnitError};
 use crate::model::chain::{ChainParameters, SegmentParameters, STANDARD_GRAVITY};
@@ -134,67 +133,34 @@ pub enum BspError {
 // ---------------------------------------------------------------------------------
 // Sex, table, individual
 
-/// The sex whose columns of a table are used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Sex {
-    Male,
-    Female,
-}
-
-impl Sex {
-    /// `"male"` or `"female"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Sex::Male => "male",
-            Sex::Female => "female",
-        }
+keyword_enum! {
+    /// The sex whose columns of a table are used.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+    #[serde(rename_all = "lowercase")]
+    pub enum Sex;
+    error(BspError) = |s| BspError::UnknownSex { input: s.to_string() };
+    {
+        Male => "male",
+        Female => "female",
     }
 }
 
-impl fmt::Display for Sex {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
+keyword_enum! {
+    /// A published body-segment parameter table.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+    pub enum BspTable;
+    error(BspError) = |s| BspError::UnknownTable { input: s.to_string() };
+    {
+        /// de Leva (1996) Table 4, male and female.
+        #[serde(rename = "de-leva")]
+        DeLeva => "de-leva",
+        /// Winter (2009) Table 4.1 (after Dempster 1955) with Fig. 4.1; not by sex.
+        #[serde(rename = "winter")]
+        Winter => "winter",
     }
-}
-
-impl FromStr for Sex {
-    type Err = BspError;
-    /// `male` or `female` (ASCII case-insensitive).
-    fn from_str(s: &str) -> Result<Self, BspError> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "male" => Ok(Sex::Male),
-            "female" => Ok(Sex::Female),
-            _ => Err(BspError::UnknownSex {
-                input: s.to_string(),
-            }),
-        }
-    }
-}
-
-/// A published body-segment parameter table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum BspTable {
-    /// de Leva (1996) Table 4, male and female.
-    #[serde(rename = "de-leva")]
-    DeLeva,
-    /// Winter (2009) Table 4.1 (after Dempster 1955) with Fig. 4.1; not by sex.
-    #[serde(rename = "winter")]
-    Winter,
 }
 
 impl BspTable {
-    /// Both tables.
-    pub const ALL: [BspTable; 2] = [BspTable::DeLeva, BspTable::Winter];
-
-    /// The name on the command line and in output: `"de-leva"` or `"winter"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            BspTable::DeLeva => "de-leva",
-            BspTable::Winter => "winter",
-        }
-    }
-
     /// Whether the table gives a longitudinal moment, so that the `paper`
     /// convention (Eq. 32) can be formed.
     pub fn has_longitudinal_moment(self) -> bool {
@@ -204,26 +170,6 @@ impl BspTable {
     /// The table's source (citation, DOI, table, note) from its fixture.
     pub fn source(self) -> Result<Source, BspError> {
         Ok(tables()?.get(self).source.clone())
-    }
-}
-
-impl fmt::Display for BspTable {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for BspTable {
-    type Err = BspError;
-    /// `de-leva` or `winter` (ASCII case-insensitive).
-    fn from_str(s: &str) -> Result<Self, BspError> {
-        let t = s.trim();
-        BspTable::ALL
-            .into_iter()
-            .find(|b| b.as_str().eq_ignore_ascii_case(t))
-            .ok_or_else(|| BspError::UnknownTable {
-                input: s.to_string(),
-            })
     }
 }
 

@@ -6,6 +6,7 @@
 
 pub mod bsp;
 pub mod c3d;
+mod keyword;
 pub mod model_file;
 pub mod population;
 pub mod torque;

@@ -24,10 +24,10 @@
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::keyword::keyword_enum;
 use crate::data::units::{QuantityKind, UnitError};
 use crate::model::chain::{ChainParameters, SegmentParameters};
 
@@ -39,29 +39,22 @@ pub const EMBEDDED_PAPER_RESULTS: &str = include_str!("../../../fixtures/paper_r
 // ---------------------------------------------------------------------------------
 // Inertia convention
 
-/// How the moment of inertia about the proximal joint is formed from the principal
-/// moments about the centre of mass (see the module documentation).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum InertiaConvention {
-    /// Paper Eq. 32: I = (Ixx + Iyy - Izz)/2 + m C^2.
-    Paper,
-    /// Rigid body about a transverse joint axis: I = (Ixx + Iyy)/2 + m C^2.
-    Rigid,
+keyword_enum! {
+    /// How the moment of inertia about the proximal joint is formed from the principal
+    /// moments about the centre of mass (see the module documentation).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+    #[serde(rename_all = "lowercase")]
+    pub enum InertiaConvention;
+    error(PopulationError) = |s| PopulationError::UnknownConvention { input: s.to_string() };
+    {
+        /// Paper Eq. 32: I = (Ixx + Iyy - Izz)/2 + m C^2.
+        Paper => "paper",
+        /// Rigid body about a transverse joint axis: I = (Ixx + Iyy)/2 + m C^2.
+        Rigid => "rigid",
+    }
 }
 
 impl InertiaConvention {
-    /// Both conventions, `paper` first.
-    pub const ALL: [InertiaConvention; 2] = [InertiaConvention::Paper, InertiaConvention::Rigid];
-
-    /// The name used on the command line and in output: `"paper"` or `"rigid"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            InertiaConvention::Paper => "paper",
-            InertiaConvention::Rigid => "rigid",
-        }
-    }
-
     /// The formula, for output: `"I = (Ixx + Iyy - Izz)/2 + m C^2 (paper Eq. 32)"`.
     pub fn formula(self) -> &'static str {
         match self {
@@ -77,27 +70,6 @@ impl InertiaConvention {
             InertiaConvention::Paper => (moments.xx + moments.yy - moments.zz) / 2.0,
             InertiaConvention::Rigid => (moments.xx + moments.yy) / 2.0,
         }
-    }
-}
-
-impl fmt::Display for InertiaConvention {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for InertiaConvention {
-    type Err = PopulationError;
-
-    /// Parses `"paper"` or `"rigid"` (ASCII case-insensitive).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let t = s.trim();
-        InertiaConvention::ALL
-            .into_iter()
-            .find(|c| c.as_str().eq_ignore_ascii_case(t))
-            .ok_or_else(|| PopulationError::UnknownConvention {
-                input: s.to_string(),
-            })
     }
 }
 

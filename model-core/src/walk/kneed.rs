@@ -625,6 +625,15 @@ fn map_derivative(out: &[f64], rows: usize, n: usize, k: usize, i: usize, j: usi
     out[rows * n * (1 + k) + i * n + j]
 }
 
+/// The n x n sensitivity matrix dx(t)/dx(t0) of a variational state `y` laid out as
+/// the n state components, then the sensitivities row by row (the layout of
+/// `integrate::variational`): rows n.. n + n^2 of `y`.
+fn sensitivity_block(y: &[f64], n: usize) -> DMatrix<f64> {
+    let (state, rest) = y.split_at(n);
+    debug_assert_eq!(state.len(), n);
+    DMatrix::from_row_slice(n, n, &rest[..n * n])
+}
+
 /// dP/dx0 = dDelta_hs (I - f- dh/(dh f-)) S_locked Xi S_unlocked (module docs).
 fn stride_jacobian(
     e: &dyn KneedEquations,
@@ -635,8 +644,8 @@ fn stride_jacobian(
     g_out: &[f64],
     before_strike: &[f64],
 ) -> DMatrix<f64> {
-    let s1 = DMatrix::from_row_slice(6, 6, &y_lock[6..42]);
-    let s2 = DMatrix::from_row_slice(4, 4, &y_strike[4..20]);
+    let s1 = sensitivity_block(y_lock, 6);
+    let s2 = sensitivity_block(y_strike, 4);
     let x_minus = &y_lock[..6];
     // The knee lock: Delta(x) = (theta1, theta2, K(q) w).
     let mut f_minus = [0.0; 6];
