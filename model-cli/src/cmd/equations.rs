@@ -5,13 +5,14 @@
 
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load_description, ModelArgs, ModelDescription};
-use crate::output::{json_text, print_stdout};
+use crate::output::{check_writable, json_text, print_stdout, write_atomic};
 use crate::walker_source;
 use clap::{Args, ValueEnum};
 use model_core::model::leg::{DrivenLeg, PaperLeg};
 use model_symbolic::equations::{printed_equations, render_text, PrintedEquation};
 use model_symbolic::macro_source;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// Output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -46,6 +47,10 @@ pub struct EquationsArgs {
     pub elements: bool,
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Write the equations to FILE instead of stdout (atomically: a failed run leaves
+    /// no partial file), e.g. a pin for `limb check`: `--format json --out pinned.json`.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -65,11 +70,20 @@ struct JsonEquations<'a> {
 
 /// Runs the command.
 pub fn run(args: &EquationsArgs) -> CliResult {
+    if let Some(out) = &args.out {
+        check_writable(out)?;
+    }
     if let Some(model) = &args.model.model {
         if let Some(walker) = walker_source::describe(model)? {
-            return print_stdout(&walker_equations(&walker, args.format)?);
+            return emit(
+                args.out.as_deref(),
+                &walker_equations(&walker, args.format)?,
+            );
         }
-        return print_stdout(&model_equations(&load_description(model)?, args.format));
+        return emit(
+            args.out.as_deref(),
+            &model_equations(&load_description(model)?, args.format),
+        );
     }
     if args.format == Format::Rust {
         return Err(CliError::input(
@@ -112,7 +126,7 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                         .collect(),
                 })?,
             };
-            print_stdout(&text)
+            emit(args.out.as_deref(), &text)
         }
         Some(n) => {
             if !(1..=8).contains(&n) {
@@ -144,7 +158,7 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                         .collect(),
                 })?,
             };
-            print_stdout(&text)
+            emit(args.out.as_deref(), &text)
         }
     }
 }
@@ -203,5 +217,13 @@ fn model_equations(d: &ModelDescription, format: Format) -> String {
             s.push('\n');
             s + &render_text(&printed_equations(&d.mechanics()))
         }
+    }
+}
+
+/// Writes `text` to `out` atomically, or to stdout without one.
+fn emit(out: Option<&Path>, text: &str) -> CliResult {
+    match out {
+        Some(path) => write_atomic(path, text.as_bytes()),
+        None => print_stdout(text),
     }
 }

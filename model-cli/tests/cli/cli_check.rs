@@ -253,3 +253,27 @@ fn format_rust_round_trips_every_shipped_model() {
         }
     }
 }
+
+#[test]
+fn equations_out_writes_what_stdout_prints_and_nothing_on_a_bad_path() {
+    let dir = scratch("equations-out");
+    let out = dir.join("pinned.json");
+    let (code, _, stderr) = limb(&[
+        "equations",
+        "--model",
+        "paper-leg",
+        "--format",
+        "json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, stdout, _) = limb(&["equations", "--model", "paper-leg", "--format", "json"]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), stdout);
+    assert_eq!(check("paper-leg", &out).0, 0);
+    // A directory that does not exist is refused before any work, naming the path.
+    let missing = dir.join("no-such-dir").join("x.json");
+    let (code, _, stderr) = limb(&["equations", "--out", missing.to_str().unwrap()]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("no-such-dir"), "{stderr}");
+}

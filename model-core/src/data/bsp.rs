@@ -67,10 +67,10 @@ use crate::data::units::{parse_length, parse_mass, QuantityKind, UnitError};
 use crate::model::chain::{ChainParameters, SegmentParameters, STANDARD_GRAVITY};
 
 /// `fixtures/bsp/de_leva_1996.toml`, embedded: de Leva (1996) Table 4, thigh and shank.
-pub const EMBEDDED_DE_LEVA: &str = include_str!("../../../fixtures/bsp/de_leva_1996.toml");
+pub const EMBEDDED_DE_LEVA: &str = include_str!("../../fixtures/bsp/de_leva_1996.toml");
 /// `fixtures/bsp/winter_2009.toml`, embedded: Winter (2009) Table 4.1 and Fig. 4.1,
 /// thigh and leg.
-pub const EMBEDDED_WINTER: &str = include_str!("../../../fixtures/bsp/winter_2009.toml");
+pub const EMBEDDED_WINTER: &str = include_str!("../../fixtures/bsp/winter_2009.toml");
 
 /// Accepted body heights (m), inclusive.
 pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);

@@ -274,25 +274,25 @@ const SHIPPED: [ShippedModel; 4] = [
         name: "paper-leg",
         file_name: "paper-leg.toml",
         summary: "the paper's swing leg: the Bulgarian thigh and shank of Table 1, paper inertia convention",
-        text: include_str!("../../../fixtures/models/paper-leg.toml"),
+        text: include_str!("../../fixtures/models/paper-leg.toml"),
     },
     ShippedModel {
         name: "leg-with-foot",
         file_name: "leg-with-foot.toml",
         summary: "the paper's leg with a foot as a third link (de Leva 1996, scaled to the Bulgarian subject)",
-        text: include_str!("../../../fixtures/models/leg-with-foot.toml"),
+        text: include_str!("../../fixtures/models/leg-with-foot.toml"),
     },
     ShippedModel {
         name: "arm",
         file_name: "arm.toml",
         summary: "upper arm, forearm and hand of de Leva's (1996) male reference subject",
-        text: include_str!("../../../fixtures/models/arm.toml"),
+        text: include_str!("../../fixtures/models/arm.toml"),
     },
     ShippedModel {
         name: "paper-leg-knee-damper",
         file_name: "paper-leg-knee-damper.toml",
         summary: "the paper's leg with a viscous damper at the knee",
-        text: include_str!("../../../fixtures/models/paper-leg-knee-damper.toml"),
+        text: include_str!("../../fixtures/models/paper-leg-knee-damper.toml"),
     },
 ];
 

@@ -32,9 +32,9 @@ use crate::data::units::{QuantityKind, UnitError};
 use crate::model::chain::{ChainParameters, SegmentParameters};
 
 /// `fixtures/populations.toml`, embedded: Table 1 of the paper.
-pub const EMBEDDED_POPULATIONS: &str = include_str!("../../../fixtures/populations.toml");
+pub const EMBEDDED_POPULATIONS: &str = include_str!("../../fixtures/populations.toml");
 /// `fixtures/paper_results.toml`, embedded: the values the paper printed.
-pub const EMBEDDED_PAPER_RESULTS: &str = include_str!("../../../fixtures/paper_results.toml");
+pub const EMBEDDED_PAPER_RESULTS: &str = include_str!("../../fixtures/paper_results.toml");
 
 // ---------------------------------------------------------------------------------
 // Inertia convention

@@ -67,12 +67,12 @@ const SHIPPED: [ShippedWalker; 2] = [
     ShippedWalker {
         name: "simplest",
         file_name: "simplest-walker.toml",
-        text: include_str!("../../../fixtures/models/simplest-walker.toml"),
+        text: include_str!("../../fixtures/models/simplest-walker.toml"),
     },
     ShippedWalker {
         name: "compass",
         file_name: "compass-walker.toml",
-        text: include_str!("../../../fixtures/models/compass-walker.toml"),
+        text: include_str!("../../fixtures/models/compass-walker.toml"),
     },
 ];
 
