@@ -7,6 +7,7 @@ mod data;
 mod error;
 mod given;
 mod interrupt;
+mod joints;
 mod model_source;
 mod output;
 mod plot;

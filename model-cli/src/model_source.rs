@@ -6,6 +6,7 @@
 //! `Driven` traits.
 
 use crate::error::{CliError, CliResult};
+use crate::joints::Joints;
 use clap::Args;
 use model_core::data::model_file::ModelFile;
 use model_core::{ChainParameters, SegmentParameters};
@@ -18,7 +19,9 @@ pub struct ModelArgs {
     /// A model file (TOML, the grammar of `limb_model!`), or the name of a shipped
     /// model (paper-leg, leg-with-foot, arm, paper-leg-knee-damper), instead of the
     /// paper's leg of a population. The file gives the segments, so --population,
-    /// --height and --data do not apply.
+    /// --height and --data do not apply. Joints take the names the file gives them
+    /// (`[segment.joint] name = "knee"`); an unnamed joint is called `<segment>_joint`
+    /// (the foot's is `foot_joint`); the paper's leg has `hip` and `knee`.
     #[arg(long, value_name = "FILE|NAME")]
     pub model: Option<String>,
 }
@@ -47,8 +50,15 @@ pub struct ModelDescription {
     pub values: Vec<(String, f64)>,
     /// The segments' names, proximal first.
     pub segment_names: Vec<String>,
-    /// The declared joints' names, proximal first.
+    /// The declared joints' names, proximal first: the joints with elements.
     pub joint_names: Vec<String>,
+    /// Every segment's proximal joint's label, proximal first: the declared name,
+    /// else `<segment>_joint`.
+    pub joint_labels: Vec<String>,
+    /// Every joint's declared range of theta_j - theta_{j-1} (rad), proximal first.
+    pub joint_ranges: Vec<Option<(f64, f64)>>,
+    /// `step_point = "JOINT"` of the file, if any.
+    pub step_point: Option<String>,
 }
 
 /// A model file with the model that runs it (`M` is the runtime model; tests use a
@@ -113,6 +123,15 @@ impl ModelDescription {
         })
     }
 
+    /// The joints in the model's words (labels, ranges, step point).
+    pub fn joints(&self) -> Joints {
+        Joints {
+            labels: self.joint_labels.clone(),
+            ranges: self.joint_ranges.clone(),
+            step_point: self.step_point.clone(),
+        }
+    }
+
     /// The mechanics derived from the chain.
     pub fn mechanics(&self) -> Mechanics {
         derive(&self.spec)
@@ -172,6 +191,9 @@ pub fn load_description(arg: &str) -> CliResult<ModelDescription> {
         values: file.values,
         segment_names: file.segment_names,
         joint_names: file.joint_names,
+        joint_labels: file.joint_labels,
+        joint_ranges: file.joint_ranges,
+        step_point: file.step_point,
     })
 }
 

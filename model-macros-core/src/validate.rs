@@ -40,10 +40,12 @@ pub fn validate(decl: &ModelDecl) -> syn::Result<Validated> {
                 .map(|(name, roles)| (parameter_ident(decl, &name.text), roles.clone()))
                 .collect(),
             segment_names: decl.segments.iter().map(|s| s.name.clone()).collect(),
+            // The joints with elements (a named free hinge is not in `spec.joints`).
             joint_names: decl
                 .segments
                 .iter()
                 .filter_map(|s| s.joints.first().map(|j| j.name.clone()))
+                .filter(|j| v.joint_names.iter().any(|n| *j == n.text))
                 .collect(),
         }),
         Err(diagnostics) => Err(combined(diagnostics)),
@@ -203,10 +205,13 @@ pub fn declaration_of(decl: &ModelDecl) -> Declaration<Span> {
                                 value: e.value.as_ref().map(value),
                             })
                             .collect(),
+                        // The macro declares no ranges (a model file does).
+                        range: Vec::new(),
                     })
                     .collect(),
             })
             .collect(),
+        step_point: None,
     }
 }
 

@@ -108,11 +108,28 @@ pub struct Element<S> {
 }
 
 /// The elements at a segment's proximal joint, with the location of the `joint` keyword.
+/// A joint with a name and no element is a named free hinge.
 #[derive(Clone, Debug)]
 pub struct Joint<S> {
     pub keyword: S,
     pub name: Name<S>,
     pub elements: Vec<Element<S>>,
+    /// `range = [LOWER, UPPER]`, each time it is given (one is allowed).
+    pub range: Vec<JointRange<S>>,
+}
+
+/// The allowed range of a joint's relative angle theta_j - theta_{j-1} (rad), as
+/// declared: `range = ["-90deg", "0deg"]` in a model file. It constrains the motion a
+/// command plans or allows (`limb control`, `limb fit`, joint stops); it adds nothing to
+/// the equations of motion.
+#[derive(Clone, Debug)]
+pub struct JointRange<S> {
+    /// Where `range` was written.
+    pub key: S,
+    /// The lower bound (rad).
+    pub lower: Value<S>,
+    /// The upper bound (rad).
+    pub upper: Value<S>,
 }
 
 /// A segment: its name, its fields in order, and the joints declared in it (one is
@@ -131,6 +148,9 @@ pub struct Declaration<S> {
     pub name: Name<S>,
     pub gravity: Vec<Gravity<S>>,
     pub segments: Vec<Segment<S>>,
+    /// `step_point = "JOINT"`: the joint whose distance from the pivot along the
+    /// straight chain is the leg length of a step (a model file's top-level key).
+    pub step_point: Option<Name<S>>,
 }
 
 /// One mistake: where, and what is wrong and what is allowed.
@@ -172,8 +192,25 @@ pub struct Validated<S> {
     /// The values of the [`Value::NamedNumber`] parameters (SI), in first-use order.
     pub values: Vec<(String, f64)>,
     pub segment_names: Vec<Name<S>>,
-    /// The declared joints' names, proximal first (the order of `spec.joints`).
+    /// The declared joints' names, proximal first (the order of `spec.joints`): the
+    /// joints with elements.
     pub joint_names: Vec<Name<S>>,
+    /// Every segment's proximal joint's label, proximal first: its declared name, else
+    /// [`default_joint_label`] of the segment. Named free hinges are here, not in
+    /// `spec.joints`.
+    pub joint_labels: Vec<String>,
+    /// Every segment's proximal joint's declared range of theta_j - theta_{j-1} (rad),
+    /// lower < upper, proximal first; `None` where none is declared.
+    pub joint_ranges: Vec<Option<(f64, f64)>>,
+    /// The segment (0-based, at least 1) at whose proximal joint the step point lies,
+    /// if `step_point` was declared.
+    pub step_point: Option<usize>,
+}
+
+/// The label of the proximal joint of segment `segment` when the declaration names
+/// none: `<segment>_joint` (`foot_joint` for a segment `foot`).
+pub fn default_joint_label(segment: &str) -> String {
+    format!("{segment}_joint")
 }
 
 /// Whether a parameter name would clash with a generated symbol: theta1.., omega1..,
@@ -200,6 +237,7 @@ pub fn validate<S: Clone>(decl: &Declaration<S>) -> Result<Validated<S>, Vec<Dia
         errors: Vec::new(),
         params: Vec::new(),
         values: Vec::new(),
+        joint_count: 0,
     };
     let gravity = checker.gravity(&decl.name, &decl.gravity);
     checker.has_segments(decl);
@@ -207,15 +245,34 @@ pub fn validate<S: Clone>(decl: &Declaration<S>) -> Result<Validated<S>, Vec<Dia
     let mut segments = Vec::new();
     let mut joint_names: Vec<Name<S>> = Vec::new();
     let mut joints = Vec::new();
+    let mut labelled: Vec<Name<S>> = Vec::new();
+    let mut joint_ranges = Vec::new();
     for (i, seg) in decl.segments.iter().enumerate() {
         checker.unique_segment_name(seg, &segment_names);
         segment_names.push(seg.name.clone());
         segments.push(checker.segment(i, seg));
-        if let Some(joint) = checker.joint(i, seg, &joint_names) {
+        joint_ranges.push(seg.joints.first().and_then(|j| checker.joint_range(j)));
+        if let Some(joint) = checker.joint(i, seg, &labelled) {
             joint_names.push(seg.joints[0].name.clone());
             joints.push(joint);
         }
+        if let Some(declared) = seg.joints.first() {
+            labelled.push(declared.name.clone());
+        }
     }
+    let joint_labels: Vec<String> = decl
+        .segments
+        .iter()
+        .map(|seg| match seg.joints.first() {
+            Some(j) => j.name.text.clone(),
+            None => default_joint_label(&seg.name.text),
+        })
+        .collect();
+    checker.labels_unique(decl, &joint_labels);
+    let step_point = decl
+        .step_point
+        .as_ref()
+        .and_then(|name| checker.step_point(decl, name, &joint_labels));
     if !checker.errors.is_empty() {
         return Err(checker.errors);
     }
@@ -230,6 +287,9 @@ pub fn validate<S: Clone>(decl: &Declaration<S>) -> Result<Validated<S>, Vec<Dia
         values: checker.values,
         segment_names,
         joint_names,
+        joint_labels,
+        joint_ranges,
+        step_point,
     })
 }
 
@@ -289,6 +349,7 @@ pub fn validate_walker<S: Clone>(
         errors: Vec::new(),
         params: Vec::new(),
         values: Vec::new(),
+        joint_count: 0,
     };
     let gravity = checker.gravity(&decl.name, &decl.gravity);
     let masses = checker.walker_fields(decl);
@@ -347,6 +408,8 @@ struct Checker<S> {
     errors: Vec<Diagnostic<S>>,
     params: Vec<(Name<S>, Vec<Role>)>,
     values: Vec<(String, f64)>,
+    /// Joints with elements met so far (the k of [`Role::Damping`]).
+    joint_count: usize,
 }
 
 impl<S: Clone> Checker<S> {
@@ -786,16 +849,6 @@ impl<S: Clone> Checker<S> {
             self.push(&first.at, "first used here");
         }
         let elements = self.joint_elements(decl);
-        if elements.is_empty() {
-            let add = match self.notation {
-                Notation::Macro => "add `torque` (an input), `damping: c` (N m s/rad) or `stiffness: k` (N m/rad)",
-                Notation::File => "add `torque = true` (an input), `damping = c` (N m s/rad) or `stiffness = k` (N m/rad)",
-            };
-            self.push(
-                &decl.name.at,
-                format!("joint `{name}` declares no element: {add}"),
-            );
-        }
         if let (Some((rest, _)), None) = (elements.get("rest"), elements.get("stiffness")) {
             let add = match self.notation {
                 Notation::Macro => "`stiffness: k`",
@@ -833,7 +886,12 @@ impl<S: Clone> Checker<S> {
                 );
             }
         }
-        let k = earlier.len();
+        if elements.is_empty() {
+            // A named free hinge: a label (and maybe a range), nothing in the equations.
+            return None;
+        }
+        let k = self.joint_count;
+        self.joint_count += 1;
         let mut value = |key: &str, role: Role| -> Option<Expr> {
             match elements.get(key) {
                 Some((_, Some(v))) => Some(self.value(v, role)),
@@ -853,6 +911,82 @@ impl<S: Clone> Checker<S> {
         })
     }
 
+    /// The declared range of a joint (rad), if given once with finite bounds, lower
+    /// below upper; `None` (after an error) otherwise.
+    fn joint_range(&mut self, decl: &Joint<S>) -> Option<(f64, f64)> {
+        let (range, extra) = decl.range.split_first()?;
+        let name = &decl.name.text;
+        for more in extra {
+            self.push(&more.key, format!("`range` is given twice in joint `{name}`"));
+        }
+        let (lower, upper) = (range.lower.number(), range.upper.number());
+        let form = match self.notation {
+            Notation::Macro => "`range: [LOWER, UPPER]`",
+            Notation::File => "`range = [\"-90deg\", \"0deg\"]`",
+        };
+        let mut ok = true;
+        for (bound, what) in [(lower, "lower"), (upper, "upper")] {
+            if let Some((x, at)) = bound {
+                if !x.is_finite() {
+                    self.push(at, format!("the {what} bound of the range of joint `{name}` must be finite (rad), got {x}; write {form}, the relative angle theta_j - theta_(j-1) from LOWER to UPPER"));
+                    ok = false;
+                }
+            }
+        }
+        let ((lo, _), (hi, hi_at)) = (lower?, upper?);
+        if ok && lo >= hi {
+            self.push(hi_at, format!("the range of joint `{name}` is empty or inverted: the lower bound {lo} rad must be below the upper bound {hi} rad; write {form}, LOWER first"));
+            ok = false;
+        }
+        ok.then_some((lo, hi))
+    }
+
+    /// No declared joint name is another segment's default label, so that every label
+    /// names one joint.
+    fn labels_unique(&mut self, decl: &Declaration<S>, labels: &[String]) {
+        for (i, seg) in decl.segments.iter().enumerate() {
+            let Some(joint) = seg.joints.first() else {
+                continue;
+            };
+            let clash = labels.iter().enumerate().find(|(k, l)| {
+                *k != i && **l == joint.name.text && decl.segments[*k].joints.is_empty()
+            });
+            if let Some((k, _)) = clash {
+                let other = &decl.segments[k].name.text;
+                self.push(&joint.name.at, format!("joint name `{}` is the default name of the unnamed joint of segment `{other}`; name that joint, or choose another name", joint.name.text));
+            }
+        }
+    }
+
+    /// The segment whose proximal joint `step_point` names: a joint of the chain other
+    /// than the first (the pivot, where the leg starts).
+    fn step_point(
+        &mut self,
+        decl: &Declaration<S>,
+        name: &Name<S>,
+        labels: &[String],
+    ) -> Option<usize> {
+        let found = labels.iter().position(|l| *l == name.text);
+        match found {
+            Some(k) if k >= 1 => Some(k),
+            _ => {
+                let allowed = labels.iter().skip(1).map(|l| format!("`{l}`")).collect::<Vec<_>>();
+                let why = if found == Some(0) {
+                    format!("`{}` is the chain's first joint, where the leg starts", name.text)
+                } else {
+                    format!("`{}` is not a joint of model `{}`", name.text, decl.name.text)
+                };
+                let allowed = if allowed.is_empty() {
+                    "this chain has one segment, so it has no joint below its first; leave `step_point` out (the step point is then the chain's distal end)".to_string()
+                } else {
+                    format!("allowed: {} (or leave `step_point` out for the chain's distal end)", allowed.join(", "))
+                };
+                self.push(&name.at, format!("`step_point`: {why}; {allowed}"));
+                None
+            }
+        }
+    }
+
     /// The elements of a joint by key; unknown keys, keys given twice, a value for
     /// `torque` and a missing value elsewhere are refused.
     fn joint_elements<'d>(&mut self, decl: &'d Joint<S>) -> Elements<'d, S> {
@@ -864,7 +998,7 @@ impl<S: Clone> Checker<S> {
             let Some(&known) = JOINT_ELEMENTS.iter().find(|k| **k == key) else {
                 let allowed = match self.notation {
                     Notation::Macro => "`torque` (an input, given at run time), `damping: c` (N m s/rad), `stiffness: k` (N m/rad), `rest: r` (rad, with a stiffness)",
-                    Notation::File => "`name`, `torque = true` (an input, given at run time), `damping = c` (N m s/rad), `stiffness = k` (N m/rad), `rest = r` (rad, with a stiffness)",
+                    Notation::File => "`name`, `torque = true` (an input, given at run time), `damping = c` (N m s/rad), `stiffness = k` (N m/rad), `rest = r` (rad, with a stiffness), `range = [\"-90deg\", \"0deg\"]` (the relative angle's bounds)",
                 };
                 self.push(
                     at,
@@ -957,6 +1091,7 @@ mod tests {
                 value: num(9.81, 102),
             }],
             segments,
+            step_point: None,
         }
     }
 
@@ -1057,6 +1192,7 @@ mod tests {
                     value: Some(num(f64::INFINITY, 35)),
                 },
             ],
+            range: Vec::new(),
         });
         assert_eq!(
             errors(&d),

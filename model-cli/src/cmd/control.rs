@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE};
+use crate::joints::{parse_actuate, Joints};
 use crate::model_source::{
     load_description, refuse_population_flags, ModelArgs, RuntimeModel, MODEL_FILE_INERTIA,
 };
@@ -92,15 +93,14 @@ pub struct ControlArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// The actuation named by `--actuate`.
-fn parse_actuation(spec: &str) -> CliResult<Actuation> {
-    let mut names: Vec<&str> = spec.split(',').map(str::trim).collect();
-    names.sort_unstable();
-    match names.as_slice() {
-        ["hip"] => Ok(Actuation::Hip),
-        ["hip", "knee"] => Ok(Actuation::HipKnee),
+/// The actuation named by `--actuate`, the names resolved against the model's joints.
+fn parse_actuation(spec: &str, joints: &Joints) -> CliResult<Actuation> {
+    match parse_actuate(spec, joints)?.as_slice() {
+        [true, false] => Ok(Actuation::Hip),
+        [true, true] => Ok(Actuation::HipKnee),
         _ => Err(CliError::input(format!(
-            "--actuate {spec}: allowed values are `hip` and `hip,knee`"
+            "--actuate {spec}: allowed values are `{0}` and `{0},{1}`",
+            joints.labels[0], joints.labels[1]
         ))),
     }
 }
@@ -197,9 +197,9 @@ fn parse_target(args: &ControlArgs, sweep: Option<&SweepSpec>) -> CliResult<Cont
 }
 
 /// The solver's options from the flags.
-fn parse_options(args: &ControlArgs) -> CliResult<ControlOptions> {
+fn parse_options(args: &ControlArgs, joints: &Joints) -> CliResult<ControlOptions> {
     Ok(ControlOptions {
-        actuation: parse_actuation(&args.actuate)?,
+        actuation: parse_actuation(&args.actuate, joints)?,
         knee: match args.knee {
             KneeName::Free => KneeRange::FREE,
             KneeName::NoHyperextension => KneeRange::NO_HYPEREXTENSION,
@@ -271,12 +271,12 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
         .map(|s| parse_sweep(s, args.steps))
         .transpose()?;
     let target = parse_target(args, sweep.as_ref())?;
-    let options = parse_options(args)?;
     if let Some(model) = &args.model.model {
         refuse_population_flags()?;
         let description = load_description(model)?;
         // The report's columns are the hip's and the knee's of a two-segment leg.
         description.require_segments(2, "limb control")?;
+        let options = parse_options(args, &description.joints())?;
         let spec = description
             .spec
             .clone()
@@ -290,6 +290,7 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
         let labels = (description.name.as_str(), MODEL_FILE_INERTIA);
         return solve(args, &leg, labels, &target, sweep.as_ref(), &options);
     }
+    let options = parse_options(args, &Joints::paper_leg())?;
     let leg = DrivenLeg::from_chain(&chain(args)?)?;
     let labels = (population_label(args), args.data.inertia.as_str());
     solve(args, &leg, labels, &target, sweep.as_ref(), &options)

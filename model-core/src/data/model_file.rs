@@ -19,7 +19,11 @@
 //! damping = "0.05 N m s/rad"
 //! stiffness = 2.0             # N m/rad
 //! rest = "5deg"               # with a stiffness
+//! range = ["-90deg", "0deg"]  # optional: theta_j - theta_(j-1) from LOWER to UPPER
 //! ```
+//!
+//! A joint table with only a `name` (and maybe a `range`) names a free hinge. A
+//! top-level `step_point = "JOINT"` names the joint that ends the leg of a step.
 //!
 //! Every number is SI, or a string with a unit that fits its key. The grammar with
 //! every key, unit and range is in `docs/conventions.md` "Model files".
@@ -35,7 +39,8 @@
 //! either a shipped name or a path.
 
 use model_symbolic::declaration::{
-    self, Declaration, Diagnostic, Element, Field, Gravity, Joint, Name, Notation, Segment, Value,
+    self, Declaration, Diagnostic, Element, Field, Gravity, Joint, JointRange, Name, Notation,
+    Segment, Value,
     WalkerDeclaration,
 };
 use model_symbolic::ChainSpec;
@@ -58,8 +63,17 @@ pub struct ModelFile {
     pub values: Vec<(String, f64)>,
     /// Segment names, proximal first.
     pub segment_names: Vec<String>,
-    /// Declared joints' names, proximal first.
+    /// Declared joints' names, proximal first: the joints with elements (the order of
+    /// `spec.joints`).
     pub joint_names: Vec<String>,
+    /// Every segment's proximal joint's label, proximal first: the declared name, else
+    /// `<segment>_joint` (`model_symbolic::declaration::default_joint_label`).
+    pub joint_labels: Vec<String>,
+    /// Every segment's proximal joint's declared range of theta_j - theta_{j-1} (rad),
+    /// proximal first.
+    pub joint_ranges: Vec<Option<(f64, f64)>>,
+    /// `step_point = "JOINT"`: the joint's label, if declared.
+    pub step_point: Option<String>,
 }
 
 /// A place in a model file: 1-based line and column (in characters).
@@ -167,6 +181,9 @@ impl ModelFile {
                 values: v.values,
                 segment_names: v.segment_names.into_iter().map(|n| n.text).collect(),
                 joint_names: v.joint_names.into_iter().map(|n| n.text).collect(),
+                step_point: v.step_point.map(|k| v.joint_labels[k].clone()),
+                joint_labels: v.joint_labels,
+                joint_ranges: v.joint_ranges,
             }),
             Ok(_) => Err(invalid(file_errors(errors))),
             Err(more) => {
@@ -515,6 +532,7 @@ impl Reader<'_> {
         let mut segments = Vec::new();
         let mut segment_at = None;
         let mut walker: Option<(Location, WalkerParts)> = None;
+        let mut step_point = None;
         let Node::Table(entries) = root else {
             self.error(start, "a model file is a TOML table");
             return (
@@ -551,8 +569,15 @@ impl Reader<'_> {
                     _ => self.error(key_at, "`segment` is an array of tables: write each segment as a `[[segment]]` table"),
                 },
                 "walker" => walker = Some((key_at, self.walker(value))),
+                "step_point" => {
+                    let at = self.at(value.span());
+                    match value.get_ref() {
+                        Node::String(s) => step_point = Some(Name::new(s.clone(), at)),
+                        other => self.error(at, format!("`step_point` names the joint whose distance from the pivot is the leg length, a string such as `step_point = \"ankle\"`, got {}", other.kind())),
+                    }
+                }
                 "joint" => self.error(key_at, "a joint is declared inside the segment it drives, at the segment's proximal joint: a `[segment.joint]` table after that segment's `[[segment]]`, with `name` and its elements `torque = true`, `damping`, `stiffness`, `rest`"),
-                other => self.error(key_at, format!("unknown key `{other}` at the top of the model file; allowed keys: name, gravity and `[[segment]]` tables (a chain) or a `[walker]` table (a walker)")),
+                other => self.error(key_at, format!("unknown key `{other}` at the top of the model file; allowed keys: name, gravity, step_point and `[[segment]]` tables (a chain) or a `[walker]` table (a walker)")),
             }
         }
         let name = name.unwrap_or_else(|| {
@@ -586,6 +611,7 @@ impl Reader<'_> {
                 name,
                 gravity,
                 segments,
+                step_point,
             }),
             model_name,
         )
@@ -790,11 +816,16 @@ impl Reader<'_> {
             "it names the joint's parameters, `c_NAME`, `k_NAME` and `r_NAME`, and its input `u_NAME`",
         );
         let mut elements = Vec::new();
+        let mut range = Vec::new();
         for (key, value) in entries {
             let key_name = Name::new(key.get_ref().clone(), self.at(key.span()));
             let k = key.get_ref().as_str();
             let context = format!("`{k}` of joint `{}`", name.text);
             if k == "name" {
+                continue;
+            }
+            if k == "range" {
+                range.push(self.joint_range(value, key_name.at, &name.text));
                 continue;
             }
             if k == "torque" {
@@ -826,7 +857,46 @@ impl Reader<'_> {
             keyword: table_at,
             name,
             elements,
+            range,
         })
+    }
+
+    /// `range = [LOWER, UPPER]` of joint `joint`: two angles, each a number (rad) or a
+    /// string with an angle unit, negative allowed; the declaration's rules check
+    /// their order.
+    fn joint_range(
+        &mut self,
+        value: &Located<Node>,
+        key: Location,
+        joint: &str,
+    ) -> JointRange<Location> {
+        let at = self.at(value.span());
+        let form = "`range = [\"-90deg\", \"0deg\"]`, the lower and upper bound of the relative angle theta_j - theta_(j-1) (a number in rad or a string with an angle unit)";
+        let Node::Array(items) = value.get_ref() else {
+            self.error(
+                at,
+                format!("`range` of joint `{joint}` is an array of two angles, {form}; got {}", value.get_ref().kind()),
+            );
+            return JointRange { key, lower: Value::Invalid(at), upper: Value::Invalid(at) };
+        };
+        if items.len() != 2 {
+            self.error(
+                at,
+                format!("`range` of joint `{joint}` has {} values; it has two, {form}", items.len()),
+            );
+            return JointRange { key, lower: Value::Invalid(at), upper: Value::Invalid(at) };
+        }
+        let mut bound = |item: &Located<Node>, what: &str| {
+            let context = format!("the {what} bound in `range` of joint `{joint}`");
+            match self.quantity(item, &context, QuantityKind::Angle, String::new()) {
+                // A bound is a number, not a parameter of the equations.
+                Value::NamedNumber { value, at, .. } => Value::Number(value, at),
+                other => other,
+            }
+        };
+        let lower = bound(&items[0], "lower");
+        let upper = bound(&items[1], "upper");
+        JointRange { key, lower, upper }
     }
 
     /// A number (SI) or a string with a unit of `kind`, as the parameter `parameter`.
@@ -879,6 +949,7 @@ fn empty_declaration(origin: &str, at: Location) -> Declaration<Location> {
         name: Name::new(origin, at),
         gravity: Vec::new(),
         segments: Vec::new(),
+        step_point: None,
     }
 }
 

@@ -74,19 +74,34 @@ fn the_four_shipped_models_parse_and_validate() {
         names,
         ["paper-leg", "leg-with-foot", "arm", "paper-leg-knee-damper"]
     );
-    for (name, segments, joints) in [
-        ("paper-leg", vec!["thigh", "shank"], vec![]),
-        ("leg-with-foot", vec!["thigh", "shank", "foot"], vec![]),
-        ("arm", vec!["upper_arm", "forearm", "hand"], vec![]),
+    for (name, segments, joints, labels) in [
+        ("paper-leg", vec!["thigh", "shank"], vec![], vec!["hip", "knee"]),
+        (
+            "leg-with-foot",
+            vec!["thigh", "shank", "foot"],
+            vec![],
+            vec!["hip", "knee", "ankle"],
+        ),
+        (
+            "arm",
+            vec!["upper_arm", "forearm", "hand"],
+            vec![],
+            vec!["shoulder", "elbow", "wrist"],
+        ),
         (
             "paper-leg-knee-damper",
             vec!["thigh", "shank"],
             vec!["knee"],
+            vec!["hip", "knee"],
         ),
     ] {
         let model = load(name);
         assert_eq!(model.segment_names, segments, "{name}");
         assert_eq!(model.joint_names, joints, "{name}");
+        assert_eq!(model.joint_labels, labels, "{name}");
+        assert!(model.joint_ranges.iter().all(Option::is_none), "{name}");
+        let step = (name == "leg-with-foot").then(|| "ankle".to_string());
+        assert_eq!(model.step_point, step, "{name}");
         assert_eq!(model.spec.segments.len(), segments.len());
         // Every parameter symbol of the derivation has exactly one value.
         let mechanics = model_symbolic::derive(&model.spec);
@@ -267,7 +282,7 @@ fn an_unknown_key_is_refused_with_the_allowed_keys() {
     );
     assert_eq!(
         errors(&format!("colour = \"red\"\n{}", leg_with_shank(SHANK))),
-        ["leg.toml:1:1: unknown key `colour` at the top of the model file; allowed keys: name, gravity and `[[segment]]` tables (a chain) or a `[walker]` table (a walker)"]
+        ["leg.toml:1:1: unknown key `colour` at the top of the model file; allowed keys: name, gravity, step_point and `[[segment]]` tables (a chain) or a `[walker]` table (a walker)"]
     );
 }
 
@@ -346,14 +361,13 @@ fn rest_without_stiffness_and_a_joint_name_twice_are_refused() {
 }
 
 #[test]
-fn missing_fields_and_a_joint_without_elements_are_named() {
+fn missing_fields_are_named_and_a_joint_without_elements_is_a_free_hinge() {
     let shank = "name = \"shank\"\nlength = 0.4\ncom = 0.17\n[segment.joint]\nname = \"knee\"\ntorque = false";
     assert_eq!(
         errors(&leg_with_shank(shank)),
         [
             "leg.toml:12:8: segment `shank` is missing `mass`",
             "leg.toml:12:8: segment `shank` is missing `inertia` (about the proximal joint) or `inertia_cm` (about the centre of mass)",
-            "leg.toml:16:8: joint `knee` declares no element: add `torque = true` (an input), `damping = c` (N m s/rad) or `stiffness = k` (N m/rad)"
         ]
     );
     assert_eq!(
@@ -523,4 +537,83 @@ fn the_shipped_files_and_their_macro_twins_give_the_same_accelerations_and_jacob
             I3: v(&arm, "I3"),
         }),
     );
+}
+
+/// `leg_with_shank` with a three-segment foot appended and `top` at the top.
+fn leg_with_foot(top: &str, shank_joint: &str, foot_joint: &str) -> String {
+    format!(
+        "name = \"leg\"\ngravity = 9.81\n{top}\n[[segment]]\nname = \"thigh\"\nlength = 0.5\nmass = 10.0\ncom = 0.2\ninertia = 0.6\n\n[[segment]]\n{SHANK}\n{shank_joint}\n[[segment]]\nname = \"foot\"\nlength = 0.25\nmass = 1.0\ncom = 0.1\ninertia_cm = 0.004\n{foot_joint}\n"
+    )
+}
+
+#[test]
+fn unnamed_joints_get_the_default_label_and_named_free_hinges_add_no_element() {
+    let text = leg_with_foot("", "[segment.joint]\nname = \"knee\"\n", "");
+    let model = ModelFile::from_toml_str(&text, "leg.toml").unwrap();
+    assert_eq!(model.joint_labels, ["thigh_joint", "knee", "foot_joint"]);
+    assert!(model.joint_names.is_empty());
+    assert!(model.spec.joints.is_empty());
+    assert_eq!(model.step_point, None);
+    // A declared name equal to another joint's default label would name two joints.
+    let text = leg_with_foot("", "[segment.joint]\nname = \"foot_joint\"\n", "");
+    assert_eq!(
+        errors(&text),
+        ["leg.toml:18:8: joint name `foot_joint` is the default name of the unnamed joint of segment `foot`; name that joint, or choose another name"]
+    );
+}
+
+#[test]
+fn a_joint_range_is_read_in_rad_from_angles_with_units() {
+    let knee = "[segment.joint]\nname = \"knee\"\nrange = [\"-90deg\", \"0deg\"]\n";
+    let ankle = "[segment.joint]\nname = \"ankle\"\nrange = [1.0, \"2 rad\"]\ntorque = true\n";
+    let model = ModelFile::from_toml_str(&leg_with_foot("", knee, ankle), "leg.toml").unwrap();
+    assert_eq!(model.joint_labels, ["thigh_joint", "knee", "ankle"]);
+    let (lo, hi) = model.joint_ranges[1].unwrap();
+    assert!((lo + std::f64::consts::FRAC_PI_2).abs() < 1e-15 && hi == 0.0);
+    assert_eq!(model.joint_ranges[2], Some((1.0, 2.0)));
+    assert_eq!(model.joint_ranges[0], None);
+    // Only the ankle has an element: a range adds none, and no parameter.
+    assert_eq!(model.joint_names, ["ankle"]);
+    assert!(model.values.iter().all(|(n, _)| !n.is_empty()));
+}
+
+#[test]
+fn a_bad_joint_range_is_refused_at_its_value_with_the_allowed_form() {
+    let with = |range: &str| {
+        leg_with_foot(
+            "",
+            &format!("[segment.joint]\nname = \"knee\"\nrange = {range}\n"),
+            "",
+        )
+    };
+    let e = errors(&with("[\"0deg\", \"-90deg\"]"));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("leg.toml:19:18: the range of joint `knee` is empty or inverted: the lower bound 0 rad must be below the upper bound -1.5707963267948966 rad; write `range = [\"-90deg\", \"0deg\"]`"), "{}", e[0]);
+    let e = errors(&with("\"-90deg..0deg\""));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("leg.toml:19:9: `range` of joint `knee` is an array of two angles"), "{}", e[0]);
+    let e = errors(&with("[\"1deg\"]"));
+    assert!(e[0].contains("has 1 values; it has two"), "{}", e[0]);
+    let e = errors(&with("[\"1 m\", 2.0]"));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("leg.toml:19:10: the lower bound in `range` of joint `knee`"), "{}", e[0]);
+}
+
+#[test]
+fn the_step_point_names_a_joint_below_the_first() {
+    let named = |top: &str| {
+        leg_with_foot(
+            top,
+            "[segment.joint]\nname = \"knee\"\n",
+            "[segment.joint]\nname = \"ankle\"\n",
+        )
+    };
+    let model = ModelFile::from_toml_str(&named("step_point = \"ankle\""), "leg.toml").unwrap();
+    assert_eq!(model.step_point.as_deref(), Some("ankle"));
+    let e = errors(&named("step_point = \"toe\""));
+    assert_eq!(e, ["leg.toml:3:14: `step_point`: `toe` is not a joint of model `leg`; allowed: `knee`, `ankle` (or leave `step_point` out for the chain's distal end)"]);
+    let e = errors(&named("step_point = \"thigh_joint\""));
+    assert!(e[0].contains("`thigh_joint` is the chain's first joint, where the leg starts"), "{}", e[0]);
+    let e = errors(&named("step_point = 2"));
+    assert!(e[0].starts_with("leg.toml:3:14: `step_point` names the joint"), "{}", e[0]);
 }
