@@ -93,6 +93,27 @@ pub enum SimulateError {
         /// Time reached (s).
         t: f64,
     },
+    /// A joint stop that names no joint of the model, a range that is empty or not a
+    /// number, a joint given twice, or stops combined with a knee policy.
+    #[error("joint stop on joint {joint}: {reason}")]
+    InvalidStop {
+        /// The joint (0-based, 0 the hip).
+        joint: usize,
+        /// What is wrong, in words.
+        reason: String,
+    },
+    /// The initial state has a joint outside the range of its stop.
+    #[error("the initial state has joint {joint} at {phi} rad, outside its range [{lower}, {upper}] rad")]
+    OutsideRange {
+        /// The joint (0-based, 0 the hip).
+        joint: usize,
+        /// Its relative angle (rad).
+        phi: f64,
+        /// Lower bound (rad).
+        lower: f64,
+        /// Upper bound (rad).
+        upper: f64,
+    },
     /// The sample sink failed (e.g. the output file could not be written); the run was
     /// stopped there.
     #[error("writing the sample at t = {t} s failed: {source}")]
@@ -120,7 +141,9 @@ impl SimulateError {
             | SimulateError::KneePolicy { .. }
             | SimulateError::HyperextendedStart { .. }
             | SimulateError::TooManyJoints { .. }
-            | SimulateError::TooManyInputs { .. } => true,
+            | SimulateError::TooManyInputs { .. }
+            | SimulateError::InvalidStop { .. }
+            | SimulateError::OutsideRange { .. } => true,
             SimulateError::TooManyKneeEvents { .. } | SimulateError::Sink { .. } => false,
         }
     }

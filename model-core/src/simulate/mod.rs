@@ -71,11 +71,13 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod joints;
 pub mod knee;
 
 pub mod decimal;
 mod energy;
 mod error;
+mod joint_run;
 mod options;
 mod output;
 mod phase;
@@ -86,6 +88,10 @@ mod system;
 
 pub use energy::EnergyReport;
 pub use error::SimulateError;
+pub use joints::{
+    free_momenta, relative_angle, JointImpact, JointLockEvent, JointStop, JointUnlockEvent,
+    ParseStopActionError, StopAction,
+};
 pub use knee::{
     hip_angular_momentum, knee_impact, KneeImpact, KneePolicy, LockedLeg, LockedState,
     ParseKneePolicyError,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::integrate::{EventDetector, Method, Options};
 
-use super::{KneePolicy, SimulateError};
+use super::{JointStop, KneePolicy, SimulateError};
 
 /// How to run a simulation. `SimulationOptions::default()` is the free double pendulum
 /// (knee `ignore`, as in the paper) with DOP853 at rtol = atol = 1e-10, no sampling.
@@ -20,6 +20,10 @@ pub struct SimulationOptions {
     pub integrator: Options,
     /// What to do about the knee constraint.
     pub knee: KneePolicy,
+    /// Stops on any joints (see [`joints`](super::joints)), at most one per joint;
+    /// empty by default. Needs `knee` = `Ignore` (the knee's own stop is then the stop
+    /// on joint 1 with [`JointStop::knee`]).
+    pub stops: Vec<JointStop>,
     /// Sampling interval DT of the trajectory (s), finite and > 0; `None` for no
     /// samples (events, energy and statistics only).
     pub sample_interval: Option<f64>,
@@ -50,6 +54,7 @@ impl Default for SimulationOptions {
             },
             integrator: Options::default(),
             knee: KneePolicy::Ignore,
+            stops: Vec::new(),
             sample_interval: None,
             event_time_tolerance: EventDetector::DEFAULT_TIME_TOLERANCE,
             event_scan: 1,
@@ -70,6 +75,12 @@ impl SimulationOptions {
     /// The same options with knee policy `knee`.
     pub fn with_knee(mut self, knee: KneePolicy) -> Self {
         self.knee = knee;
+        self
+    }
+
+    /// The same options with the joint stop `stop` added.
+    pub fn with_stop(mut self, stop: JointStop) -> Self {
+        self.stops.push(stop);
         self
     }
 
@@ -102,6 +113,30 @@ impl SimulationOptions {
         }
         if self.event_scan == 0 {
             return Err(bad("event_scan", 0.0, "an integer >= 1"));
+        }
+        for (k, s) in self.stops.iter().enumerate() {
+            let bad_stop = |reason: &str| SimulateError::InvalidStop {
+                joint: s.joint,
+                reason: reason.to_string(),
+            };
+            if s.lower_rad.is_nan() || s.upper_rad.is_nan() || s.lower_rad > s.upper_rad {
+                return Err(bad_stop(&format!(
+                    "the range [{}, {}] rad is empty or not a number: give lo <= hi",
+                    s.lower_rad, s.upper_rad
+                )));
+            }
+            if s.lower_rad == f64::INFINITY || s.upper_rad == f64::NEG_INFINITY {
+                return Err(bad_stop("the range holds no finite angle"));
+            }
+            if self.stops[..k].iter().any(|o| o.joint == s.joint) {
+                return Err(bad_stop("the joint has two stops: give one"));
+            }
+            if self.knee != KneePolicy::Ignore {
+                return Err(bad_stop(&format!(
+                    "joint stops replace knee policy `{}`: give the knee's stop as a joint stop (JointStop::knee) instead",
+                    self.knee
+                )));
+            }
         }
         if self.max_knee_events == 0 {
             return Err(bad("max_knee_events", 0.0, "an integer >= 1"));

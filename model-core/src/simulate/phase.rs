@@ -19,9 +19,10 @@ use crate::integrate::{
 };
 use crate::numeric::root::locate_crossing;
 
+use super::joints::{relative_angle, JointStop, Locks};
 use super::knee::locked_full_state;
 use super::recorder::Recorder;
-use super::system::{Free, Locked, RunModel};
+use super::system::{holding_moment, Constrained, Free, Locked, RunModel};
 use super::{KneeCrossing, KneeDirection, KneePolicy, SimulateError, SimulationOptions};
 
 /// Which equations a phase integrates.
@@ -32,6 +33,9 @@ pub(super) enum PhaseKind {
     /// The two-segment leg with the knee locked straight, state (theta, W), and in a
     /// run with joint elements their work.
     Locked,
+    /// A run with joint stops: the chain with the joints of the set held (none: the
+    /// free chain), in the full state (q, w) and the joints' work.
+    Chain(Locks),
 }
 
 impl PhaseKind {
@@ -39,7 +43,7 @@ impl PhaseKind {
     /// itself, or (theta, theta, W, W, work) for the locked leg.
     pub(super) fn write_full(self, y: &[f64], full: &mut [f64]) {
         match self {
-            PhaseKind::Free => full.copy_from_slice(y),
+            PhaseKind::Free | PhaseKind::Chain(_) => full.copy_from_slice(y),
             PhaseKind::Locked => {
                 full[..4].copy_from_slice(&locked_full_state(y[0], y[1]));
                 full[4..].copy_from_slice(&y[2..]);
@@ -51,7 +55,7 @@ impl PhaseKind {
     /// chain, else written into `scratch` (of the full state's length).
     pub(super) fn full_state<'a>(self, y: &'a [f64], scratch: &'a mut [f64]) -> &'a [f64] {
         match self {
-            PhaseKind::Free => y,
+            PhaseKind::Free | PhaseKind::Chain(_) => y,
             PhaseKind::Locked => {
                 self.write_full(y, scratch);
                 scratch
@@ -63,7 +67,7 @@ impl PhaseKind {
     /// [`PhaseKind::write_full`]).
     pub(super) fn to_full(self, y: &[f64]) -> Vec<f64> {
         match self {
-            PhaseKind::Free => y.to_vec(),
+            PhaseKind::Free | PhaseKind::Chain(_) => y.to_vec(),
             PhaseKind::Locked => {
                 let mut full = locked_full_state(y[0], y[1]).to_vec();
                 full.extend_from_slice(&y[2..]);
@@ -75,7 +79,7 @@ impl PhaseKind {
     /// Angles in the phase state of an `n`-segment model: n, or the locked leg's one.
     fn angles(self, n: usize) -> usize {
         match self {
-            PhaseKind::Free => n,
+            PhaseKind::Free | PhaseKind::Chain(_) => n,
             PhaseKind::Locked => 1,
         }
     }
@@ -98,6 +102,15 @@ impl Phase {
         }
     }
 
+    /// The chain of a run with joint stops, the joints of `locks` held, from the full
+    /// state (q, w, W).
+    pub(super) fn chain(locks: Locks, state: Vec<f64>) -> Self {
+        Phase {
+            kind: PhaseKind::Chain(locks),
+            state,
+        }
+    }
+
     /// The locked leg from (theta, W).
     pub(super) fn locked(state: Vec<f64>) -> Self {
         Phase {
@@ -114,7 +127,7 @@ impl Phase {
 
 /// What an event of a phase watches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Watch {
+pub(super) enum Watch {
     /// omega1 = 0 (omega = 0 locked): the thigh's turning points.
     Turn,
     /// theta1 = 0 (theta = 0 locked): the zero crossings.
@@ -131,6 +144,22 @@ enum Watch {
     TurnRate,
     /// The locked knee's moment lambda falls through zero: the knee unlocks (terminal).
     Unlock,
+    /// A joint with a stop reaches a bound (`bound` the bits of the f64 in rad):
+    /// hi - phi or phi - lo falls through zero (terminal).
+    Bound {
+        joint: usize,
+        upper: bool,
+        bound: u64,
+    },
+    /// The rate of that function crosses zero: watched only to find bound crossings
+    /// that come in pairs inside one scan sub-interval (a grazing contact).
+    BoundRate {
+        joint: usize,
+        upper: bool,
+        bound: u64,
+    },
+    /// A locked joint's holding moment falls through zero: it unlocks (terminal).
+    Release { joint: usize },
 }
 
 impl Watch {
@@ -141,6 +170,15 @@ impl Watch {
             Watch::Turn => Some(Watch::Zero),
             Watch::KneeRate => Some(Watch::Knee),
             Watch::TurnRate => Some(Watch::Turn),
+            Watch::BoundRate {
+                joint,
+                upper,
+                bound,
+            } => Some(Watch::Bound {
+                joint,
+                upper,
+                bound,
+            }),
             _ => None,
         }
     }
@@ -187,6 +225,89 @@ impl<'m> PhaseEvents<'m> {
         e
     }
 
+    /// The chain of a run with joint stops `stops` (one per joint at most), the joints
+    /// of `locks` held, of `model` with `n` segments.
+    fn chain<R: RunModel + ?Sized>(
+        n: usize,
+        stops: &[JointStop],
+        locks: Locks,
+        model: &'m R,
+    ) -> Self {
+        let mut e = PhaseEvents {
+            events: Vec::with_capacity(6 + 2 * stops.len()),
+            watches: Vec::with_capacity(6 + 2 * stops.len()),
+        };
+        // Under a locked hip theta1 and omega1 stay where the impact left them.
+        let thigh_moves = !locks.has(0);
+        if thigh_moves {
+            e.push(Watch::Turn, Event::zero_of(n).named("omega1 = 0"));
+            e.push(Watch::Zero, Event::zero_of(0).named("theta1 = 0"));
+        }
+        // The knee's hyperextension bookkeeping, unless the knee is held or its own stop
+        // keeps theta2 <= theta1 (the stop watches the same function then).
+        let knee_stopped = stops.iter().any(|s| s.joint == 1 && s.upper_rad <= 0.0);
+        if n >= 2 && !locks.has(1) && !knee_stopped {
+            e.push(
+                Watch::Knee,
+                Event::difference(0, 1).named("theta1 - theta2 = 0"),
+            );
+            let rate = Event::difference(n, n + 1).named("omega1 - omega2 = 0");
+            e.push(
+                Watch::KneeRate,
+                rate.only_if(may_hide_a_pair(Watch::Knee, n)),
+            );
+        }
+        for s in stops {
+            let j = s.joint;
+            if locks.has(j) {
+                if !s.is_weld() {
+                    let release = Event::when(move |t, y: &[f64]| holding_moment(model, t, y, locks, j))
+                        .falling()
+                        .terminal()
+                        .named(format!("holding moment of joint {j} = 0"));
+                    e.push(Watch::Release { joint: j }, release);
+                }
+                continue;
+            }
+            for upper in [true, false] {
+                let b = s.bound(upper);
+                if !b.is_finite() {
+                    continue;
+                }
+                let bound = Watch::Bound {
+                    joint: j,
+                    upper,
+                    bound: b.to_bits(),
+                };
+                let g = Event::when(move |_t, y: &[f64]| signal(bound, n, y))
+                    .falling()
+                    .terminal()
+                    .named(format!("joint {j} at {b} rad"));
+                e.push(bound, g);
+                let sign = if upper { -1.0 } else { 1.0 };
+                // The rate of hi - phi is -phi', of phi - lo +phi'.
+                let rate = Event::when(move |_t, y: &[f64]| sign * relative_angle(&y[n..], j))
+                    .named(format!("rate of joint {j} = 0"));
+                e.push(
+                    Watch::BoundRate {
+                        joint: j,
+                        upper,
+                        bound: b.to_bits(),
+                    },
+                    rate.only_if(may_hide_a_pair(bound, n)),
+                );
+            }
+        }
+        if thigh_moves {
+            let turn_rate = Event::extremum_of(n).named("omega1' = 0");
+            e.push(
+                Watch::TurnRate,
+                turn_rate.only_if(may_hide_a_pair(Watch::Turn, n)),
+            );
+        }
+        e
+    }
+
     /// The locked leg of `model`.
     fn locked<R: RunModel + ?Sized>(model: &'m R) -> Self {
         let mut e = PhaseEvents {
@@ -225,7 +346,7 @@ fn may_hide_a_pair(f: Watch, angles: usize) -> impl Fn(Direction, &[f64], &[f64]
 
 /// A located event of a phase.
 pub(super) struct Hit {
-    watch: Watch,
+    pub(super) watch: Watch,
     /// Time (s).
     pub(super) t: f64,
     /// Phase state there: (q, w) free, (theta, W) locked.
@@ -250,6 +371,7 @@ pub(super) fn run_phase<R: RunModel + ?Sized>(
     let events = match phase.kind {
         PhaseKind::Free => PhaseEvents::free(rec.n, rec.policy),
         PhaseKind::Locked => PhaseEvents::locked(model),
+        PhaseKind::Chain(locks) => PhaseEvents::chain(rec.n, &options.stops, locks, model),
     };
     let detector = EventDetector::new(events.events)
         .with_time_tolerance(options.event_time_tolerance)?
@@ -271,6 +393,13 @@ pub(super) fn run_phase<R: RunModel + ?Sized>(
     let outcome = match phase.kind {
         PhaseKind::Free => integrate(&Free(model), method, t0, x0, t_end, iopts, &mut obs),
         PhaseKind::Locked => integrate(&Locked(model), method, t0, x0, t_end, iopts, &mut obs),
+        PhaseKind::Chain(locks) if locks.is_empty() => {
+            integrate(&Free(model), method, t0, x0, t_end, iopts, &mut obs)
+        }
+        PhaseKind::Chain(locks) => {
+            let chain = Constrained { run: model, locks };
+            integrate(&chain, method, t0, x0, t_end, iopts, &mut obs)
+        }
     };
     Ok((outcome, obs.terminal.take()))
 }
@@ -365,8 +494,13 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
             let t1 = locate_crossing(&mut g, a, ga, h.t, gs, self.time_tolerance);
             let t2 = locate_crossing(&mut g, h.t, gs, b, gb, self.time_tolerance);
             for (t, falling) in [(t1, ga > 0.0), (t2, gs > 0.0)] {
-                // Under `stop` and `lock` the knee event is falling and terminal only.
-                let stop = f == Watch::Knee && self.rec.policy != KneePolicy::Ignore;
+                // Under `stop` and `lock` the knee event is falling and terminal only, as
+                // a joint stop's bound always is.
+                let stop = match f {
+                    Watch::Knee => self.rec.policy != KneePolicy::Ignore,
+                    Watch::Bound { .. } => true,
+                    _ => false,
+                };
                 if stop && !falling {
                     continue;
                 }
@@ -473,7 +607,7 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
                 theta1: hit.x[0],
                 theta2: match self.kind {
                     PhaseKind::Locked => Some(hit.x[0]),
-                    PhaseKind::Free => (rec.n >= 2).then(|| hit.x[1]),
+                    PhaseKind::Free | PhaseKind::Chain(_) => (rec.n >= 2).then(|| hit.x[1]),
                 },
             }),
             Watch::Zero => rec.zero_crossings.push(hit.t),
@@ -492,7 +626,13 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
                     return;
                 }
             }
-            Watch::KneeRate | Watch::TurnRate => {}
+            Watch::Bound { .. } | Watch::Release { .. } => {
+                if hit.terminal {
+                    self.terminal = Some(hit);
+                    return;
+                }
+            }
+            Watch::KneeRate | Watch::TurnRate | Watch::BoundRate { .. } => {}
         }
         // Filed: its state vector serves a later hit.
         self.detector.recycle(hit.x);
@@ -547,6 +687,18 @@ fn signal(f: Watch, angles: usize, y: &[f64]) -> f64 {
     match f {
         Watch::Zero => y[0],
         Watch::Turn => y[angles],
+        Watch::Bound {
+            joint,
+            upper,
+            bound,
+        } => {
+            let (phi, b) = (relative_angle(&y[..angles], joint), f64::from_bits(bound));
+            if upper {
+                b - phi
+            } else {
+                phi - b
+            }
+        }
         _ => y[0] - y[1],
     }
 }

@@ -5,6 +5,7 @@ use super::TurningPoint;
 use crate::integrate::Control;
 
 use super::energy::EnergyTracker;
+use super::joints::{JointLockEvent, JointStop, JointUnlockEvent};
 use super::output::ProgressTracker;
 use super::phase::Phase;
 use super::system::RunModel;
@@ -36,6 +37,10 @@ pub(super) struct Recorder<'o> {
     pub(super) knee_crossings: Vec<KneeCrossing>,
     pub(super) locks: Vec<LockEvent>,
     pub(super) unlocks: Vec<UnlockEvent>,
+    /// The stop of each joint, if it has one.
+    pub(super) stops: Vec<Option<JointStop>>,
+    pub(super) joint_locks: Vec<JointLockEvent>,
+    pub(super) joint_unlocks: Vec<JointUnlockEvent>,
     /// Scratch full state (q, w, W): W the joints' work in a run with elements.
     pub(super) full: Vec<f64>,
     /// Scratch joint torques (N m), one per work component.
@@ -73,6 +78,11 @@ impl<'o> Recorder<'o> {
             knee_crossings: Vec::new(),
             locks: Vec::new(),
             unlocks: Vec::new(),
+            stops: (0..n)
+                .map(|j| options.stops.iter().find(|s| s.joint == j).copied())
+                .collect(),
+            joint_locks: Vec::new(),
+            joint_unlocks: Vec::new(),
             full: vec![0.0; 2 * n + joints],
             torque: vec![0.0; joints],
         }

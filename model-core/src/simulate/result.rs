@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::integrate::{Method, Stats};
 
+use super::joints::{JointLockEvent, JointUnlockEvent};
 use super::{EnergyReport, KneeImpact, KneePolicy, SampledTrajectory};
 
 /// A turning point of the thigh: omega1 = 0 (the event a run locates for the gait
@@ -107,6 +108,15 @@ pub enum RunEnd {
         /// Time of the stop (s).
         t_s: f64,
     },
+    /// A joint stop of action `stop`: the joint left its range at `t_s` (s).
+    JointStop {
+        /// Time of the stop (s).
+        t_s: f64,
+        /// The joint (0-based, 0 the hip).
+        joint: usize,
+        /// At its upper (`true`) or lower bound.
+        upper: bool,
+    },
 }
 
 /// The result of a run: events, gait inputs, knee and energy reports, statistics, and
@@ -149,6 +159,12 @@ pub struct Simulation {
     pub locks: Vec<LockEvent>,
     /// Knee unlocks (`lock`).
     pub unlocks: Vec<UnlockEvent>,
+    /// Locks of joint stops ([`SimulationOptions::stops`](super::SimulationOptions::stops)), in time order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joint_locks: Vec<JointLockEvent>,
+    /// Unlocks of joint stops, in time order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joint_unlocks: Vec<JointUnlockEvent>,
     /// Energy bookkeeping and drift.
     pub energy: EnergyReport,
     /// The joints' work, in a run with joint elements

@@ -7,12 +7,13 @@ use crate::integrate::{IntegrationError, Options, Stats, Termination};
 use crate::model::driven::{Driven, InputSchedule, MAX_INPUTS};
 use crate::model::dynamics::Dynamics;
 
-use super::phase::{run_phase, Phase, PhaseKind};
+use super::joints::relative_angle;
+use super::phase::{run_phase, Phase, PhaseKind, Watch};
 use super::recorder::Recorder;
 use super::result::hyperextended_time;
 use super::system::{Elements, Passive, RunModel, MAX_JOINTS};
 use super::{
-    JointReport, KneePolicy, ProgressHook, RunEnd, SampleSink, SampledTrajectory, SimulateError,
+    JointReport, KneePolicy, ProgressHook, StopAction, RunEnd, SampleSink, SampledTrajectory, SimulateError,
     Simulation, SimulationOptions, UnlockEvent,
 };
 
@@ -119,11 +120,29 @@ fn run_model<'a, R: RunModel + ?Sized>(
     start.resize(2 * n + joints, 0.0);
     // Straight-kneed and about to hyperextend counts as hyperextended from t = 0.
     let entering_at_start = n >= 2 && model.entering_hyperextension(x0);
-    let (end, final_state) = match phases.start(&mut rec, model, &start, entering_at_start)? {
-        None => (RunEnd::KneeStop { t_s: 0.0 }, start),
-        Some(first) => phases.run(&mut rec, model, first)?,
+    let (end, final_state) = if options.stops.is_empty() {
+        match phases.start(&mut rec, model, &start, entering_at_start)? {
+            None => (RunEnd::KneeStop { t_s: 0.0 }, start),
+            Some(first) => phases.run(&mut rec, model, first)?,
+        }
+    } else {
+        match rec.start_chain(model, &start) {
+            Err(end) => {
+                if let Some((t, source)) = rec.sink_error.take() {
+                    return Err(SimulateError::Sink { t, source });
+                }
+                (end, start)
+            }
+            Ok(first) => phases.run(&mut rec, model, first)?,
+        }
     };
-    let hyperextended_at_start = entering_at_start && options.knee == KneePolicy::Ignore;
+    // A knee stop that keeps theta2 <= theta1 acts instead of a hyperextension.
+    let knee_stopped = options
+        .stops
+        .iter()
+        .any(|s| s.joint == 1 && s.upper_rad <= 0.0);
+    let hyperextended_at_start =
+        entering_at_start && options.knee == KneePolicy::Ignore && !knee_stopped;
     Ok(finish(
         model,
         x0,
@@ -198,6 +217,32 @@ fn check_inputs<R: RunModel + ?Sized>(
                 field: "sample_interval",
                 value: dt,
                 allowed: "at least t_end / 10^8 (at most 10^8 samples, some 10 GB of CSV)",
+            });
+        }
+    }
+    if !options.stops.is_empty() && n > 32 {
+        return Err(SimulateError::InvalidStop {
+            joint: 0,
+            reason: format!("joint stops take chains of at most 32 segments, the model has {n}"),
+        });
+    }
+    for s in &options.stops {
+        if s.joint >= n {
+            return Err(SimulateError::InvalidStop {
+                joint: s.joint,
+                reason: format!(
+                    "the model has {n} joint(s), 0 (the hip) to {}",
+                    n.saturating_sub(1)
+                ),
+            });
+        }
+        let phi = relative_angle(&x0[..n], s.joint);
+        if !(s.lower_rad <= phi && phi <= s.upper_rad) {
+            return Err(SimulateError::OutsideRange {
+                joint: s.joint,
+                phi,
+                lower: s.lower_rad,
+                upper: s.upper_rad,
             });
         }
     }
@@ -294,6 +339,17 @@ impl<'s> PhaseLoop<'s> {
             };
             let t = self.t;
             phase = match (phase.kind, rec.policy) {
+                (PhaseKind::Chain(locks), _) => match hit.watch {
+                    Watch::Bound { joint, upper, .. } => {
+                        let lock = rec.stops[joint].map(|s| s.action) == Some(StopAction::Lock);
+                        if !lock {
+                            return Ok((RunEnd::JointStop { t_s: t, joint, upper }, full));
+                        }
+                        rec.lock_joint(model, t, &full, locks, joint, upper)
+                    }
+                    Watch::Release { joint } => rec.release_joint(model, t, &full, locks, joint),
+                    _ => return Ok((RunEnd::Completed, full)),
+                },
                 (PhaseKind::Locked, _) => {
                     unlock(rec, model, t, &hit.x);
                     Phase::free(full)
@@ -373,7 +429,7 @@ fn finish<R: RunModel + ?Sized>(
     });
     let t_end = rec.t_end;
     let t_reached = match end {
-        RunEnd::KneeStop { t_s } => t_s,
+        RunEnd::KneeStop { t_s } | RunEnd::JointStop { t_s, .. } => t_s,
         RunEnd::Completed => t_end,
     };
     rec.progress.finish(t_reached, t_end);
@@ -404,6 +460,8 @@ fn finish<R: RunModel + ?Sized>(
         },
         locks: rec.locks,
         unlocks: rec.unlocks,
+        joint_locks: rec.joint_locks,
+        joint_unlocks: rec.joint_unlocks,
         energy: rec.energy.report(v_min, final_energy),
         joints,
         stats: phases.stats,

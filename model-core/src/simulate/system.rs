@@ -24,6 +24,7 @@
 use crate::model::driven::{joint_rates, Driven, DrivenFirstOrder, InputSchedule, MAX_INPUTS};
 use crate::model::dynamics::{finite_difference_jacobian, Dynamics, FirstOrder, OdeSystem};
 
+use super::joints::{self, Locks};
 use super::knee::{self, LockedLeg};
 
 /// The largest number of segments a run with joint elements takes (its scratch space
@@ -56,6 +57,14 @@ pub(super) trait RunModel {
     fn entering_hyperextension(&self, x: &[f64]) -> bool;
     /// Each carried joint's total torque (N m) at time `t` (s), state (q, w, ...).
     fn joint_torques(&self, t: f64, x: &[f64], tau: &mut [f64]);
+    /// The generalised forces g = M a_free (N m) of the free chain at time `t` (s):
+    /// the model's forces, and with elements the joints' torques too.
+    fn generalised_forces(&self, t: f64, q: &[f64], w: &[f64], g: &mut [f64]);
+    /// The free chain's accelerations (rad/s^2) at time `t` (s).
+    fn free_accelerations(&self, t: f64, q: &[f64], w: &[f64], acc: &mut [f64]);
+    /// The rates of the work components (W) at time `t` (s), full state x = (q, w, W);
+    /// nothing for a passive run.
+    fn work_rates(&self, t: f64, x: &[f64], dwork: &mut [f64]);
 }
 
 /// A passive chain: the free equations and the locked leg of [`knee`].
@@ -94,6 +103,13 @@ impl<D: Dynamics + ?Sized> RunModel for Passive<'_, D> {
         knee::entering_hyperextension(self.0, x)
     }
     fn joint_torques(&self, _t: f64, _x: &[f64], _tau: &mut [f64]) {}
+    fn generalised_forces(&self, _t: f64, q: &[f64], w: &[f64], g: &mut [f64]) {
+        self.0.forces(q, w, g)
+    }
+    fn free_accelerations(&self, _t: f64, q: &[f64], w: &[f64], acc: &mut [f64]) {
+        self.0.accelerations(q, w, acc)
+    }
+    fn work_rates(&self, _t: f64, _x: &[f64], _dwork: &mut [f64]) {}
 }
 
 /// A chain with joint elements under the inputs u(t) of `schedule`, carrying each
@@ -239,6 +255,24 @@ impl<D: Driven + ?Sized, U: InputSchedule> RunModel for Elements<'_, D, U> {
         self.model
             .joint_torques(&x[..n], &x[n..2 * n], &u[..m], &mut tau[..n]);
     }
+    fn generalised_forces(&self, t: f64, q: &[f64], w: &[f64], g: &mut [f64]) {
+        let n = self.model.dof();
+        let mut a = [0.0; MAX_JOINTS];
+        self.free_accelerations(t, q, w, &mut a[..n]);
+        let mut mm = [0.0; MAX_JOINTS * MAX_JOINTS];
+        self.model.mass_matrix(q, &mut mm[..n * n]);
+        for i in 0..n {
+            g[i] = (0..n).map(|j| mm[i * n + j] * a[j]).sum();
+        }
+    }
+    fn free_accelerations(&self, t: f64, q: &[f64], w: &[f64], acc: &mut [f64]) {
+        let mut u = [0.0; MAX_INPUTS];
+        let m = self.inputs(t, &mut u);
+        self.model.driven_accelerations(q, w, &u[..m], acc);
+    }
+    fn work_rates(&self, t: f64, x: &[f64], dwork: &mut [f64]) {
+        self.powers(t, x, dwork)
+    }
 }
 
 /// The free chain of a run as the integrators' [`OdeSystem`], state (q, w, W).
@@ -266,6 +300,69 @@ impl<R: RunModel + ?Sized> OdeSystem for Locked<'_, R> {
     }
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.0.locked_rhs(t, x, dx)
+    }
+    fn jacobian(&self, t: f64, x: &[f64], jac: &mut [f64]) {
+        finite_difference_jacobian(self, t, x, jac)
+    }
+}
+
+/// The accelerations (rad/s^2) and, if asked, the constraint moments lambda (N m, 0 for
+/// free joints) of the chain of a run at time `t` (s), full state `x` = (q, w, ...),
+/// with the joints of `locks` held (see [`joints`](super::joints)).
+pub(super) fn constrained_state<R: RunModel + ?Sized>(
+    run: &R,
+    t: f64,
+    x: &[f64],
+    locks: Locks,
+    acc: &mut [f64],
+    lambda: Option<&mut [f64]>,
+) {
+    let model = run.model();
+    let n = model.dof();
+    let (q, w) = (&x[..n], &x[n..2 * n]);
+    let mut m = vec![0.0; n * n];
+    let mut g = vec![0.0; n];
+    model.mass_matrix(q, &mut m);
+    run.generalised_forces(t, q, w, &mut g);
+    joints::constrained_accelerations(&m, &g, locks, acc);
+    if let Some(lambda) = lambda {
+        joints::reactions(&m, &g, acc, locks, lambda);
+    }
+}
+
+/// The holding moment mu_j (N m) of locked joint `j` of a run at time `t` (s), full
+/// state `x`: > 0 while its stop pushes.
+pub(super) fn holding_moment<R: RunModel + ?Sized>(
+    run: &R,
+    t: f64,
+    x: &[f64],
+    locks: Locks,
+    j: usize,
+) -> f64 {
+    let n = run.model().dof();
+    let (mut acc, mut lambda) = (vec![0.0; n], vec![0.0; n]);
+    constrained_state(run, t, x, locks, &mut acc, Some(&mut lambda));
+    joints::holding_moment(lambda[j], locks, j)
+}
+
+/// The chain of a run with the joints of `locks` held, in the full coordinates
+/// (q, w, W) (see [`joints`](super::joints)); its Jacobian by central differences.
+pub(super) struct Constrained<'a, R: ?Sized> {
+    pub(super) run: &'a R,
+    pub(super) locks: Locks,
+}
+
+impl<R: RunModel + ?Sized> OdeSystem for Constrained<'_, R> {
+    fn dim(&self) -> usize {
+        2 * self.run.model().dof() + self.run.work_components()
+    }
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.run.model().dof();
+        dx[..n].copy_from_slice(&x[n..2 * n]);
+        let (_, rest) = dx.split_at_mut(n);
+        let (acc, dwork) = rest.split_at_mut(n);
+        constrained_state(self.run, t, x, self.locks, acc, None);
+        self.run.work_rates(t, &x[..2 * n], dwork);
     }
     fn jacobian(&self, t: f64, x: &[f64], jac: &mut [f64]) {
         finite_difference_jacobian(self, t, x, jac)

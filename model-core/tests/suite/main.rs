@@ -20,6 +20,7 @@ mod fit_error_norm;
 mod gait;
 mod gait_fit;
 mod integrators;
+mod joint_stops;
 mod model_file;
 mod model_file_fuzz;
 mod modes;
