@@ -154,6 +154,11 @@ fn checked<M>(
             "`limb chaos` analyses the free double pendulum (--knee ignore): with a knee stop the flow is not smooth, and the variational equations of its Jacobian do not give its exponent",
         ));
     }
+    if !args.run.stops.stops.is_empty() {
+        return Err(CliError::input(
+            "`limb chaos` analyses the free chain: --stop makes the flow non-smooth (impacts, locked phases), and the variational equations of its Jacobian do not give its exponent",
+        ));
+    }
     check_svg_paths(args)?;
     setup(&args.run)
 }

@@ -129,7 +129,8 @@ pub fn compute_model<M: Driven>(
 ) -> CliResult<(Simulation, GaitReport)> {
     refuse_population_flags()?;
     let options = args.options()?;
-    let setup = args.run.setup_with(&loaded.model)?;
+    let table = crate::cmd::stops::table_of(&loaded.description);
+    let setup = args.run.setup_for(&loaded.model, &table)?;
     let schedule = model_schedule(loaded, &args.elements, setup.t_end)?;
     let chain: Chain<'_, M, M> = match &schedule {
         None => Chain::Passive(&loaded.model),
@@ -168,6 +169,13 @@ pub fn run(args: &GaitArgs) -> CliResult {
         None => compute(args)?,
         Some(m) => compute_model(args, m)?,
     };
+    let table = match &loaded {
+        None => crate::cmd::stops::JointTable::default_for(run.segment_lengths_m.len()),
+        Some(m) => crate::cmd::stops::table_of(&m.description),
+    };
+    for line in crate::cmd::stops::event_lines(&run, &table) {
+        eprintln!("{line}");
+    }
     let (population, inertia) = match &loaded {
         None => (args.run.population.as_str(), args.run.data.inertia.as_str()),
         Some(m) => (m.description.name.as_str(), MODEL_FILE_INERTIA),

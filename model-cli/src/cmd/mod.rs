@@ -12,5 +12,6 @@ pub mod modes;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;
+pub mod stops;
 pub mod walk;
 pub mod walk_sweep;

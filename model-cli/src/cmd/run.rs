@@ -186,6 +186,8 @@ pub struct RunArgs {
     /// The knee constraint theta2 <= theta1 (after the paper's Eq. 29).
     #[arg(long, value_enum, default_value = "ignore")]
     pub knee: KneeName,
+    #[command(flatten)]
+    pub stops: crate::cmd::stops::StopArgs,
 }
 
 /// A run's inputs in SI, validated.
@@ -281,9 +283,23 @@ impl RunArgs {
     /// Everything a run of `leg` needs, validated: the state has one angle and rate
     /// per segment of `leg`.
     pub fn setup_with<M: Dynamics>(&self, leg: M) -> CliResult<RunSetup<M>> {
-        let options = SimulationOptions::default()
+        let table = crate::cmd::stops::JointTable::default_for(leg.dof());
+        self.setup_for(leg, &table)
+    }
+
+    /// [`RunArgs::setup_with`] for a chain whose joints (names and ranges) are `table`:
+    /// `--stop` and, beyond two segments, `--knee` resolved on them.
+    pub fn setup_for<M: Dynamics>(
+        &self,
+        leg: M,
+        table: &crate::cmd::stops::JointTable,
+    ) -> CliResult<RunSetup<M>> {
+        let (knee, stops) =
+            crate::cmd::stops::resolve(self.knee_policy(), &self.stops.stops, table)?;
+        let mut options = SimulationOptions::default()
             .with_method(self.method()?)
-            .with_knee(self.knee_policy());
+            .with_knee(knee);
+        options.stops = stops;
         Ok(RunSetup {
             x0: self.initial_state(leg.dof())?,
             leg,

@@ -145,6 +145,10 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         write_plot(plot, &args.run.population, &run, samples)?;
     }
     eprintln!("{}", summary(&run));
+    let table = crate::cmd::stops::JointTable::default_for(run.segment_lengths_m.len());
+    for line in crate::cmd::stops::event_lines(&run, &table) {
+        eprintln!("{line}");
+    }
     warn_on_drift(&run);
     Ok(())
 }
@@ -157,7 +161,8 @@ pub fn run_model<M: Driven>(
     format: TrajectoryFormat,
 ) -> CliResult {
     refuse_population_flags()?;
-    let setup = args.run.setup_with(&loaded.model)?;
+    let table = crate::cmd::stops::table_of(&loaded.description);
+    let setup = args.run.setup_for(&loaded.model, &table)?;
     let dt = sample_interval(args)?;
     let schedule = model_schedule(loaded, &args.elements, setup.t_end)?;
     let chain: Chain<'_, M, M> = match &schedule {
@@ -172,6 +177,9 @@ pub fn run_model<M: Driven>(
         write_plot(plot, &loaded.description.name, &run, samples)?;
     }
     eprintln!("{}", summary(&run));
+    for line in crate::cmd::stops::event_lines(&run, &table) {
+        eprintln!("{line}");
+    }
     warn_on_drift(&run);
     Ok(())
 }
@@ -346,6 +354,11 @@ fn passive_summary(run: &Simulation) -> String {
             run.t_end_requested_s,
             &run.final_state[..run.final_state.len() / 2],
             &run.final_state[run.final_state.len() / 2..]
+        ),
+        // The joint and the state there follow on a line of their own.
+        RunEnd::JointStop { t_s, .. } => format!(
+            " (of {} s asked: --stop ended it at t = {t_s} s)",
+            run.t_end_requested_s
         ),
     };
     format!(

@@ -81,12 +81,12 @@ fn set_ups_a_run_cannot_take_are_usage_errors() {
             "leg-with-foot",
             "--theta",
             "20deg,10deg,0deg",
-            "--knee",
-            "lock",
+            "--stop",
+            "toe=lock",
             "--t-end",
             "0.1s",
         ],
-        "lock",
+        "toe",
     );
     refused(
         &[

@@ -15,6 +15,7 @@ mod cli_model_file;
 mod cli_modes;
 mod cli_reproduce;
 mod cli_simulate;
+mod cli_stops;
 mod cli_walk;
 mod cli_walk_kneed;
 mod cli_walker_files;
