@@ -15,10 +15,10 @@ use std::path::PathBuf;
 pub struct DataArgs {
     /// An individual instead of a population: body height with unit (e.g. 180cm).
     /// Needs --mass and --sex; the segments come from --bsp.
-    #[arg(long, requires_all = ["mass", "sex"])]
+    #[arg(long, requires_all = ["mass", "sex"], allow_hyphen_values = true)]
     pub height: Option<String>,
     /// Body mass of the individual, with unit (e.g. 78kg).
-    #[arg(long, requires = "height")]
+    #[arg(long, requires = "height", allow_hyphen_values = true)]
     pub mass: Option<String>,
     /// Sex of the individual: male or female.
     #[arg(long, requires = "height")]
@@ -64,13 +64,23 @@ impl DataArgs {
         Ok(Some((individual, table)))
     }
 
-    /// The chain of the individual, if --height was given.
+    /// The chain of the individual, if --height was given. The first call also says on
+    /// stderr which segments were built ([`individual_text`]), since they come from a
+    /// regression the user did not see.
     pub fn individual_chain(&self) -> CliResult<Option<ChainParameters>> {
         match self.individual()? {
-            Some((individual, table)) => Ok(Some(
-                individual_chain(&individual, table, self.inertia)
-                    .map_err(|e| CliError::input(e.to_string()))?,
-            )),
+            Some((individual, table)) => {
+                let chain = individual_chain(&individual, table, self.inertia)
+                    .map_err(|e| CliError::input(e.to_string()))?;
+                static SAID: std::sync::Once = std::sync::Once::new();
+                SAID.call_once(|| {
+                    eprint!(
+                        "{}",
+                        individual_text(&individual, table, self.inertia, &chain)
+                    );
+                });
+                Ok(Some(chain))
+            }
             None => Ok(None),
         }
     }
@@ -101,6 +111,32 @@ impl DataArgs {
             None => PopulationTable::embedded()?,
         })
     }
+}
+
+/// The segments built for an individual, one line each with its length L (m), mass m
+/// (kg), centre of mass C from the proximal joint (m) and inertia I about that joint
+/// (kg m^2), after a line naming the individual, the table and the convention.
+pub fn individual_text(
+    individual: &Individual,
+    table: BspTable,
+    inertia: InertiaConvention,
+    chain: &ChainParameters,
+) -> String {
+    let mut s = format!(
+        "limb: individual of {} m, {} kg, {}: segments from the {table} table, inertia `{}` about the proximal joint, g = {} m/s^2\n",
+        crate::render::quantity(individual.height_m, 4),
+        crate::render::quantity(individual.mass_kg, 3),
+        individual.sex,
+        inertia.as_str(),
+        chain.gravity
+    );
+    for seg in &chain.segments {
+        s.push_str(&format!(
+            "limb:   {:<6} L = {:.4} m, m = {:.3} kg, C = {:.4} m, I = {:.5} kg m^2\n",
+            seg.name, seg.length, seg.mass, seg.com, seg.inertia
+        ));
+    }
+    s
 }
 
 /// The populations called `name` (`all` for every one), in table order.

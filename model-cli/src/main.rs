@@ -41,16 +41,26 @@ enum Command {
     /// Left/right phase differences and step-length asymmetry (Section 7.2), model or measured.
     Asymmetry(cmd::asymmetry::AsymmetryArgs),
     /// Initial state for a target step length and cadence (Clarabel); exit 3 if unreachable.
+    #[command(after_help = EXIT_STATUS_FIT)]
     Fit(cmd::fit::FitArgs),
     /// Maximal Lyapunov exponent, spectrum and Poincare section: is a run regular or chaotic (Section 5.2)?
     Chaos(cmd::chaos::ChaosArgs),
     /// Minimum-effort periodic swing: the hip (and knee) torques for a target step length and cadence.
+    #[command(after_help = EXIT_STATUS_CONTROL)]
     Control(cmd::control::ControlArgs),
     /// Compare a model file's equations and values with a pinned file; exit 1 with a diff if they changed.
     Check(cmd::check::CheckArgs),
     /// Period-one gaits of a passive walker on a slope: state after strike, step, speed, stability; exit 3 if none.
+    #[command(after_help = EXIT_STATUS_WALK)]
     Walk(cmd::walk::WalkArgs),
 }
+
+/// The exit codes of `limb fit`, in its --help.
+const EXIT_STATUS_FIT: &str = "Exit status: 0 the target is reached; 1 a failure doing the work; 2 bad input (a flag or file out of range); 3 the target is unreachable under the model.";
+/// The exit codes of `limb control`, in its --help.
+const EXIT_STATUS_CONTROL: &str = "Exit status: 0 optimal; 1 the solver failed, or a failure doing the work; 2 bad input (a flag or file out of range); 3 infeasible (no stride meets the target and the constraints), and with --sweep when any target of the sweep is not optimal.";
+/// The exit codes of `limb walk`, in its --help.
+const EXIT_STATUS_WALK: &str = "Exit status: 0 a gait is found; 1 a failure doing the work; 2 bad input (a flag or file out of range); 3 no period-one gait at --slope, and with --sweep when the walker falls at every slope.";
 
 /// Runs the command; Ok holds the exit code (non-zero only for an unreachable fit, an
 /// infeasible or failed control problem, or a model that differs from its pinned file).

@@ -78,9 +78,42 @@ fn write_in_place(
 }
 
 /// Refuses, before any work, a file path that [`write_atomic`] could not write: one in
-/// a directory that does not exist, or one that names a directory.
+/// a directory that does not exist, one that names a directory, or one whose directory
+/// does not let this process create a file (read-only, no permission, a full disk).
+///
+/// The last is found by doing what [`write_atomic`] will do: creating a temporary file
+/// beside the path, then removing it at once. Asking for permissions instead would be
+/// wrong for root, for ACLs and for read-only mounts. A device, pipe or socket is
+/// written in place and not probed.
 pub fn check_writable(path: &Path) -> CliResult {
-    writable(path).map(|_| ())
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            return Ok(());
+        }
+    }
+    let (dir, name) = writable(path)?;
+    let probe = dir.join(format!(
+        ".{}.probe-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let created = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe);
+    match created {
+        Ok(file) => {
+            let _registered = crate::interrupt::register(&probe);
+            drop(file);
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(CliError::input(format!(
+            "cannot write {}: cannot create a file in {}: {e}",
+            path.display(),
+            dir.display()
+        ))),
+    }
 }
 
 /// The directory and the file name of a path [`write_atomic`] can write.

@@ -34,6 +34,19 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// An axis tick's text: plotters' own for a real axis (1 to 5 decimals, the fewest
+/// that show the value), without the sign of a tick that rounds to zero: a tick
+/// computed as -1e-17 reads `0.0`, not `-0.0`.
+fn tick_label(v: &f64) -> String {
+    let text = plotters::data::float::FloatPrettyPrinter {
+        allow_scientific: false,
+        min_decimal: 1,
+        max_decimal: 5,
+    }
+    .print(*v);
+    crate::render::unsigned_zero(text)
+}
+
 fn plot_err<E: std::fmt::Debug>(e: E) -> CliError {
     CliError::failure(format!("cannot draw the figure: {e:?}"))
 }
@@ -60,6 +73,8 @@ where
         .map_err(plot_err)?;
     chart
         .configure_mesh()
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(("sans-serif", 13))
@@ -198,6 +213,14 @@ pub fn side_by_side(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tick_at_a_rounded_zero_has_no_sign() {
+        assert_eq!(tick_label(&-1e-17), "0.0");
+        assert_eq!(tick_label(&-0.0), "0.0");
+        assert_eq!(tick_label(&-0.25), "-0.25");
+        assert_eq!(tick_label(&0.1), "0.1");
+    }
 
     #[test]
     fn figure_is_svg_with_unit_labels() {

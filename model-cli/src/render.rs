@@ -13,6 +13,26 @@ pub fn percent(x: f64) -> String {
     format!("{:+.2} %", 100.0 * x)
 }
 
+/// `text` of a number without its minus sign when every digit is zero: `-0.000000`
+/// (a value that rounds to zero at the printed precision, or -0) reads `0.000000`.
+pub fn unsigned_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+/// `x` with `decimals` decimals, as `{x:.decimals$}` prints it but never `-0.000`:
+/// a value that rounds to zero is printed without a sign.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    unsigned_zero(format!("{x:.decimals$}"))
+}
+
+/// A number as `{x}` prints it (shortest round trip), but `0` for -0.
+pub fn shortest(x: f64) -> String {
+    unsigned_zero(format!("{x}"))
+}
+
 /// A printed value with its unit, e.g. `0.44 s`.
 pub fn printed_cell(p: &PrintedValue) -> String {
     format!("{} {}", p.value, p.unit)
@@ -94,5 +114,17 @@ mod tests {
         assert_eq!(quantity(1.6500000000000001, 4), "1.65");
         assert_eq!(quantity(78.0, 4), "78");
         assert_eq!(quantity(0.1 + 0.2, 6), "0.3");
+    }
+
+    #[test]
+    fn a_number_that_rounds_to_zero_has_no_sign() {
+        assert_eq!(fixed(-1e-9, 6), "0.000000");
+        assert_eq!(fixed(-0.0, 3), "0.000");
+        assert_eq!(fixed(-0.0000006, 6), "-0.000001");
+        assert_eq!(fixed(-1.25, 2), "-1.25");
+        assert_eq!(shortest(-0.0), "0");
+        assert_eq!(shortest(-0.5), "-0.5");
+        assert_eq!(unsigned_zero("-0".into()), "0");
+        assert_eq!(unsigned_zero("-inf".into()), "-inf");
     }
 }

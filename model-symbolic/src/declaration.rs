@@ -428,7 +428,7 @@ impl<S: Clone> Checker<S> {
                 }
                 if let Some((x, at)) = first.value.number() {
                     if !(x > 0.0 && x.is_finite()) {
-                        self.push(at, format!("gravity must be positive (m/s^2), got {x}"));
+                        self.push(at, format!("gravity {}", must_be(x, "positive (m/s^2)")));
                     }
                 }
                 self.value(&first.value, Role::Gravity)
@@ -483,8 +483,9 @@ impl<S: Clone> Checker<S> {
                     self.push(
                         at,
                         format!(
-                            "the {what} mass (kg) of walker `{}` must be zero or positive, got {x}",
-                            decl.name.text
+                            "the {what} mass (kg) of walker `{}` {}",
+                            decl.name.text,
+                            must_be(x, "zero or positive")
                         ),
                     );
                 }
@@ -652,8 +653,9 @@ impl<S: Clone> Checker<S> {
                     self.push(
                         at,
                         format!(
-                            "the {what} of segment `{}` must be {range}, got {x}",
-                            seg.name.text
+                            "the {what} of segment `{}` {}",
+                            seg.name.text,
+                            must_be(x, range)
                         ),
                     );
                 }
@@ -673,13 +675,16 @@ impl<S: Clone> Checker<S> {
                     self.push(
                         at,
                         format!(
-                            "the moment of inertia (kg m^2) of segment `{}` must be {}, got {x}",
+                            "the moment of inertia (kg m^2) of segment `{}` {}",
                             seg.name.text,
-                            if about_joint {
-                                "positive"
-                            } else {
-                                "non-negative"
-                            }
+                            must_be(
+                                x,
+                                if about_joint {
+                                    "positive"
+                                } else {
+                                    "non-negative"
+                                }
+                            )
                         ),
                     );
                 }
@@ -817,7 +822,10 @@ impl<S: Clone> Checker<S> {
                 if !(x >= 0.0 && x.is_finite()) {
                     self.push(
                         at,
-                        format!("the {what} of joint `{name}` must be zero or positive, got {x}"),
+                        format!(
+                            "the {what} of joint `{name}` {}",
+                            must_be(x, "zero or positive")
+                        ),
                     );
                 }
             }
@@ -907,6 +915,16 @@ impl<S: Clone> Checker<S> {
 /// The number given for `key`, with its location, if it is a number.
 fn number<'d, S>(fields: &Fields<'d, S>, key: &str) -> Option<(f64, &'d S)> {
     fields.get(key).and_then(|v| v.number())
+}
+
+/// "must be {range}, got {x}" for a value out of its range, or "must be finite, got
+/// inf" for an infinite or NaN one, whose sign says nothing about the mistake.
+fn must_be(x: f64, range: &str) -> String {
+    if x.is_finite() {
+        format!("must be {range}, got {x}")
+    } else {
+        format!("must be finite, got {x}")
+    }
 }
 
 #[cfg(test)]
@@ -1002,6 +1020,21 @@ mod tests {
                 "the mass (kg) of segment `a` must be positive, got -2".to_string()
             )]
         );
+    }
+
+    #[test]
+    fn an_infinite_value_must_be_finite_whatever_its_sign() {
+        for value in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let mut d = decl(vec![rod("a", 10)]);
+            d.segments[0].fields[1].value = num(value, 2);
+            assert_eq!(
+                errors(&d),
+                [(
+                    2,
+                    format!("the mass (kg) of segment `a` must be finite, got {value}")
+                )]
+            );
+        }
     }
 
     #[test]

@@ -590,8 +590,11 @@ fn render(c: &Context<'_>, s: &SwingSolution) -> String {
     }
     let x = &s.initial_state;
     out.push_str(&format!(
-        "initial state: theta1 = {:.6} rad, theta2 = {:.6} rad, omega1 = {:.6} rad/s, omega2 = {:.6} rad/s\n",
-        x[0], x[1], x[2], x[3]
+        "initial state: theta1 = {} rad, theta2 = {} rad, omega1 = {} rad/s, omega2 = {} rad/s\n",
+        crate::render::fixed(x[0], 6),
+        crate::render::fixed(x[1], 6),
+        crate::render::fixed(x[2], 6),
+        crate::render::fixed(x[3], 6)
     ));
     out.push_str(&format!(
         "defect: the torque re-simulated with DOP853 from the initial state departs from the optimised angles by at most {:.3e} rad\n",

@@ -3,6 +3,7 @@
 //! at runtime, or of a walker (a shipped one by name, or a walker file): its
 //! coordinates, energies, M(q), f, contact Jacobian and heel-strike maps.
 
+use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load_description, ModelArgs, ModelDescription};
 use crate::output::{json_text, print_stdout};
@@ -46,6 +47,54 @@ pub struct EquationsArgs {
     pub elements: bool,
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Also print the values of the leg's parameters for this population of Table 1 (or
+    /// of --data): bulgarian, russian, german, us-american.
+    #[arg(long)]
+    pub population: Option<String>,
+    #[command(flatten)]
+    pub data: DataArgs,
+}
+
+impl EquationsArgs {
+    /// The values of g, L1, m1, C1, I1, L2, .. (SI, named as the equations name them)
+    /// of the individual of --height/--mass/--sex or of --population, with who they
+    /// are; None without either. Flags that choose values without either are refused,
+    /// rather than ignored.
+    fn values(&self) -> CliResult<Option<(String, Vec<(String, f64)>)>> {
+        let individual = self.data.height.is_some();
+        let choosing = ["data", "inertia", "bsp"]
+            .into_iter()
+            .find(|f| crate::given::was_given(f));
+        if !individual && self.population.is_none() {
+            if let Some(flag) = choosing {
+                return Err(CliError::input(format!(
+                    "--{flag} chooses the values of the equations' parameters: give --population or --height/--mass/--sex with it"
+                )));
+            }
+            return Ok(None);
+        }
+        if self.model.model.is_some() || self.segments.is_some() {
+            return Err(CliError::input(
+                "--population and --height/--mass/--sex give the values of the paper's leg; a --model file has its own and --segments none",
+            ));
+        }
+        let population = self.population.as_deref().unwrap_or("bulgarian");
+        let chain = self.data.chain_for(population)?;
+        let who = if individual {
+            "the individual of --height, --mass, --sex".to_string()
+        } else {
+            format!("the {population} population")
+        };
+        let mut values = vec![("g".to_string(), chain.gravity)];
+        for (i, seg) in chain.segments.iter().enumerate() {
+            let k = i + 1;
+            values.push((format!("L{k}"), seg.length));
+            values.push((format!("m{k}"), seg.mass));
+            values.push((format!("C{k}"), seg.com));
+            values.push((format!("I{k}"), seg.inertia));
+        }
+        Ok(Some((who, values)))
+    }
 }
 
 #[derive(Serialize)]
@@ -61,10 +110,14 @@ struct JsonEquations<'a> {
     model: &'a str,
     symbols: Vec<(&'a str, &'a str)>,
     equations: Vec<JsonEquation<'a>>,
+    /// The parameters' values (SI) of --population or of an individual, if given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    values: Option<Vec<(String, f64)>>,
 }
 
 /// Runs the command.
 pub fn run(args: &EquationsArgs) -> CliResult {
+    let values = args.values()?;
     if let Some(model) = &args.model.model {
         if let Some(walker) = walker_source::describe(model)? {
             return print_stdout(&walker_equations(&walker, args.format)?);
@@ -92,10 +145,11 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                     for (name, meaning) in set.symbols {
                         s.push_str(&format!("#   {name}: {meaning}\n"));
                     }
+                    s.push_str(&values_text("#", &values));
                     s.push('\n');
                     s + &set.to_text()
                 }
-                Format::Latex => set.to_latex(),
+                Format::Latex => values_text("%", &values) + &set.to_latex(),
                 Format::Rust => unreachable!("refused above"),
                 Format::Json => json_text(&JsonEquations {
                     model: set.model,
@@ -110,6 +164,7 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                             latex: e.latex,
                         })
                         .collect(),
+                    values: values.map(|(_, v)| v),
                 })?,
             };
             print_stdout(&text)
@@ -142,11 +197,31 @@ pub fn run(args: &EquationsArgs) -> CliResult {
                             latex: &e.latex,
                         })
                         .collect(),
+                    values: None,
                 })?,
             };
             print_stdout(&text)
         }
     }
+}
+
+/// The comment lines (after `mark`, `#` or `%`) giving the parameters' values, or
+/// nothing without values.
+fn values_text(mark: &str, values: &Option<(String, Vec<(String, f64)>)>) -> String {
+    let Some((who, values)) = values else {
+        return String::new();
+    };
+    let unit = |name: &str| match name.chars().next() {
+        Some('g') => "m/s^2",
+        Some('m') => "kg",
+        Some('I') => "kg m^2",
+        _ => "m",
+    };
+    let mut s = format!("{mark} parameter values (SI) of {who}\n");
+    for (name, value) in values {
+        s.push_str(&format!("{mark}   {name} = {value} {}\n", unit(name)));
+    }
+    s
 }
 
 /// One `name &= latex \\` line per equation.

@@ -375,13 +375,13 @@ fn render(
         FitStatus::Unreachable => s.push_str(&format!("status: unreachable: the passive leg does not make this gait within the bounds; the closest gait found is below ({})\n", stop_reason(&o.termination))),
     }
     s.push_str(&format!(
-        "initial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {:.6} rad/s, omega2 = {:.6} rad/s\n",
-        x[0],
-        x[0].to_degrees(),
-        x[1],
-        x[1].to_degrees(),
-        x[2],
-        x[3]
+        "initial state: theta1 = {} rad ({} deg), theta2 = {} rad ({} deg), omega1 = {} rad/s, omega2 = {} rad/s\n",
+        crate::render::fixed(x[0], 6),
+        crate::render::fixed(x[0].to_degrees(), 3),
+        crate::render::fixed(x[1], 6),
+        crate::render::fixed(x[1].to_degrees(), 3),
+        crate::render::fixed(x[2], 6),
+        crate::render::fixed(x[3], 6)
     ));
     s.push_str(&format!(
         "achieved: step length {:.6} m (relative residual {:+.2e}), cadence {:.4} steps/min (relative residual {:+.2e}), T1/2 {:.5} s, speed {:.4} m/s ({:.3} km/h)\n",

@@ -223,16 +223,11 @@ fn render_run(population: &str, inertia: &str, run: &Simulation) -> String {
         );
     }
     format!(
-        "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\n\n",
+        "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s\ninitial state: {}\n\n",
         run.knee.as_str(),
         run.method.name(),
         run.t_end_s,
-        x[0],
-        x[0].to_degrees(),
-        x[1],
-        x[1].to_degrees(),
-        x[2],
-        x[3]
+        state_text(x)
     )
 }
 
@@ -242,13 +237,19 @@ pub fn state_text(x: &[f64]) -> String {
     let n = x.len() / 2;
     let angles = (0..n).map(|i| {
         format!(
-            "theta{} = {:.6} rad ({:.3} deg)",
+            "theta{} = {} rad ({} deg)",
             i + 1,
-            x[i],
-            x[i].to_degrees()
+            crate::render::fixed(x[i], 6),
+            crate::render::fixed(x[i].to_degrees(), 3)
         )
     });
-    let rates = (0..n).map(|i| format!("omega{} = {} rad/s", i + 1, x[n + i]));
+    let rates = (0..n).map(|i| {
+        format!(
+            "omega{} = {} rad/s",
+            i + 1,
+            crate::render::shortest(x[n + i])
+        )
+    });
     angles.chain(rates).collect::<Vec<_>>().join(", ")
 }
 

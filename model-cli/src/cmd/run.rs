@@ -183,10 +183,19 @@ pub struct RunArgs {
     /// Step of the fixed-step methods (rk4, gauss, gauss3), with unit (default 1ms).
     #[arg(long, allow_hyphen_values = true)]
     pub step: Option<String>,
+    /// The most integration steps (accepted and rejected) of the whole run, 1 to
+    /// 10^10: a run that needs more stops with an error naming the time it reached.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS, allow_hyphen_values = true)]
+    pub max_steps: i64,
     /// The knee constraint theta2 <= theta1 (after the paper's Eq. 29).
     #[arg(long, value_enum, default_value = "ignore")]
     pub knee: KneeName,
 }
+
+/// The step cap of a run when --max-steps is not given (the integrator's default).
+pub const DEFAULT_MAX_STEPS: i64 = 1_000_000;
+/// The largest --max-steps: 10^10 steps, hours of a fixed-step run.
+pub const MAX_MAX_STEPS: i64 = 10_000_000_000;
 
 /// A run's inputs in SI, validated.
 pub struct RunSetup<M = PaperLeg> {
@@ -213,6 +222,18 @@ impl RunArgs {
             }
         };
         let adaptive = matches!(self.method, MethodName::Dopri5 | MethodName::Dop853);
+        if !adaptive {
+            // A tolerance a fixed step does not read would be ignored in silence.
+            if let Some(flag) = ["rtol", "atol"]
+                .into_iter()
+                .find(|f| crate::given::was_given(f))
+            {
+                return Err(CliError::input(format!(
+                    "--{flag} applies to the adaptive methods (dopri5, dop853); {} takes a fixed --step",
+                    self.method.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default()
+                )));
+            }
+        }
         if adaptive && self.step.is_some() {
             return Err(CliError::input(format!(
                 "--step applies to the fixed-step methods (rk4, gauss, gauss3); {} controls its step by --rtol and --atol",
@@ -243,6 +264,23 @@ impl RunArgs {
                 atol: tolerance("atol", self.atol)?,
             },
         })
+    }
+
+    /// The step cap of --max-steps, 1 to [`MAX_MAX_STEPS`].
+    pub fn max_steps(&self) -> CliResult<usize> {
+        if (1..=MAX_MAX_STEPS).contains(&self.max_steps) {
+            usize::try_from(self.max_steps).map_err(|_| {
+                CliError::input(format!(
+                    "--max-steps {} is too large for this machine",
+                    self.max_steps
+                ))
+            })
+        } else {
+            Err(CliError::input(format!(
+                "--max-steps {}: the step cap of a run is 1 to 10^10 (default {DEFAULT_MAX_STEPS})",
+                self.max_steps
+            )))
+        }
     }
 
     /// The knee policy.
@@ -281,9 +319,10 @@ impl RunArgs {
     /// Everything a run of `leg` needs, validated: the state has one angle and rate
     /// per segment of `leg`.
     pub fn setup_with<M: Dynamics>(&self, leg: M) -> CliResult<RunSetup<M>> {
-        let options = SimulationOptions::default()
+        let mut options = SimulationOptions::default()
             .with_method(self.method()?)
             .with_knee(self.knee_policy());
+        options.integrator.max_steps = self.max_steps()?;
         Ok(RunSetup {
             x0: self.initial_state(leg.dof())?,
             leg,
@@ -374,6 +413,15 @@ impl<P: Dynamics + ?Sized, D: Driven + ?Sized> Chain<'_, P, D> {
         .map_err(|e| {
             if e.is_input_error() {
                 CliError::input(format!("the simulation cannot start: {e}"))
+            } else if matches!(
+                e,
+                model_core::simulate::SimulateError::Integration(
+                    model_core::integrate::IntegrationError::TooManySteps { .. }
+                )
+            ) {
+                CliError::failure(format!(
+                    "the simulation failed: {e}; --max-steps raises the cap (up to 10^10)"
+                ))
             } else {
                 CliError::failure(format!("the simulation failed: {e}"))
             }

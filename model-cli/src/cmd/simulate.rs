@@ -44,7 +44,7 @@ pub struct SimulateArgs {
     #[arg(long, value_enum)]
     pub format: Option<TrajectoryFormat>,
     /// Sampling interval of the written trajectory, with unit (from the dense output).
-    #[arg(long, default_value = "10ms")]
+    #[arg(long, default_value = "10ms", allow_hyphen_values = true)]
     pub sample: String,
     /// Also draw theta(t) and the phase portrait to this SVG file.
     #[arg(long, value_name = "FILE.svg")]

@@ -32,7 +32,7 @@ pub struct WalkArgs {
     /// Follow the gait along the slope, `slope=FROM..TO` with units (e.g.
     /// slope=0.001rad..0.02rad): the bifurcation diagram, period doublings, Lyapunov
     /// exponent and the slope past which the walker falls.
-    #[arg(long, value_name = "slope=FROM..TO")]
+    #[arg(long, value_name = "slope=FROM..TO", allow_hyphen_values = true)]
     pub sweep: Option<String>,
     /// Number of slopes of --sweep, evenly spaced, both ends included (default 100).
     #[arg(long, value_name = "N", requires = "sweep")]

@@ -5,7 +5,7 @@
 
 use super::walk::{json_eigenvalues, JsonEigenvalue};
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
-use crate::output::{json_text, print_stdout, write_atomic};
+use crate::output::{check_writable, json_text, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::walker_source::WalkerSource;
 use model_core::data::units;
@@ -189,6 +189,9 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
             "--strides {}: 4 to {MAX_STRIDES} strides per slope (half are discarded as transient)",
             request.strides
         )));
+    }
+    if let Some(path) = request.plot {
+        check_writable(path).map_err(|e| CliError::input(format!("--plot: {e}")))?;
     }
     let source = WalkerSource::open(request.model)?;
     let options = SweepOptions::evenly(from, to, request.steps, request.strides);

@@ -9,6 +9,7 @@ mod cli_chaos;
 mod cli_check;
 mod cli_control;
 mod cli_elements;
+mod cli_findings;
 mod cli_fit;
 mod cli_limits;
 mod cli_model_file;

@@ -354,7 +354,10 @@ pub fn parse_quantity_any_sign(input: &str, kind: QuantityKind) -> Result<f64, U
         unit: unit.to_string(),
         kind,
     })?;
-    let si = value * factor;
+    let si = match rational_factor(kind, unit) {
+        Some(ratio) => decimal_times_ratio(number, ratio).unwrap_or(value * factor),
+        None => value * factor,
+    };
     if !si.is_finite() {
         return Err(UnitError::NotFinite {
             input: text.to_string(),
@@ -362,6 +365,81 @@ pub fn parse_quantity_any_sign(input: &str, kind: QuantityKind) -> Result<f64, U
         });
     }
     Ok(si)
+}
+
+/// The factor to SI of `unit` as an exact ratio p/q of integers, for every unit whose
+/// factor is rational (all but those in degrees); None for the irrational ones.
+///
+/// With it a typed quantity is converted on its decimal digits ([`decimal_times_ratio`]):
+/// `37.2 cm` is 372/1000 m, the double nearest 0.372, where 37.2 * 0.01 in doubles is
+/// 0.37200000000000005. The tests check that p/q is the table's factor.
+fn rational_factor(kind: QuantityKind, unit: &str) -> Option<(u128, u128)> {
+    use QuantityKind as K;
+    Some(match (kind, unit) {
+        (K::Time, "ms") | (K::Length, "mm") | (K::Mass, "g") => (1, 1000),
+        (K::Time, "min") => (60, 1),
+        (K::Time, "h") => (3600, 1),
+        (K::Length, "cm") | (K::Acceleration, "cm/s^2") => (1, 100),
+        (K::Cadence, "/min" | "1/min" | "steps/min") => (1, 60),
+        (K::Cadence, "/h" | "1/h" | "steps/h") => (1, 3600),
+        (K::Speed, "km/h") => (5, 18),
+        (K::MomentOfInertia, "kg cm^2" | "kg*cm^2" | "kgcm^2") => (1, 10_000),
+        (K::MomentOfInertia, "kg mm^2") => (1, 1_000_000),
+        (K::Density, "g/cm^3") => (1000, 1),
+        _ => return None,
+    })
+}
+
+/// The double nearest `number` (a decimal as [`split_number`] finds it: sign, digits,
+/// point, exponent) times p/q, computed on the decimal digits: the digits times p are
+/// an exact integer, divided by q by long division to 40 significant digits with a
+/// sticky last digit for a non-zero remainder, and the decimal string is then rounded
+/// once by the standard library's correctly rounded parser. None when the number has
+/// more digits than a u128 holds or its exponent overflows (the caller then
+/// multiplies in doubles).
+fn decimal_times_ratio(number: &str, (p, q): (u128, u128)) -> Option<f64> {
+    let (sign, rest) = match number.as_bytes().first() {
+        Some(b'-') => ("-", &number[1..]),
+        Some(b'+') => ("", &number[1..]),
+        _ => ("", number),
+    };
+    let (mantissa, exponent) = match rest.find(['e', 'E']) {
+        Some(i) => (&rest[..i], rest[i + 1..].parse::<i64>().ok()?),
+        None => (rest, 0),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits = format!("{int}{frac}");
+    let digits = digits.trim_start_matches('0');
+    if digits.len() > 30 {
+        return None;
+    }
+    let d: u128 = if digits.is_empty() {
+        0
+    } else {
+        digits.parse().ok()?
+    };
+    let exponent = exponent.checked_sub(i64::try_from(frac.len()).ok()?)?;
+    let numerator = d.checked_mul(p)?;
+    // numerator / q as decimal digits with the position of the point shifted by
+    // `scale` further places.
+    let mut text = (numerator / q).to_string();
+    let mut remainder = numerator % q;
+    let mut scale: i64 = 0;
+    let significant = |t: &str| t.trim_start_matches('0').len();
+    while remainder != 0 && significant(&text) < 40 {
+        remainder *= 10;
+        text.push(char::from(b'0' + (remainder / q) as u8));
+        remainder %= q;
+        scale += 1;
+    }
+    if remainder != 0 {
+        // Sticky: strictly between the truncation and the next decimal, as the
+        // exact value is, so the one rounding below goes the same way.
+        text.push('1');
+        scale += 1;
+    }
+    let exponent = exponent.checked_sub(scale)?;
+    format!("{sign}{text}e{exponent}").parse().ok()
 }
 
 /// An angle (`9deg`, `0.157rad`, `9°`) in rad.
@@ -434,6 +512,73 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("; a time needs one of"), "{e}");
+    }
+
+    #[test]
+    fn quantities_convert_on_their_decimal_digits() {
+        // The double nearest the decimal, which a multiplication in doubles misses.
+        assert_eq!(parse_length("37.2 cm"), Ok(0.372));
+        assert_ne!(37.2 * M_PER_CM, 0.372);
+        assert_eq!(
+            parse_length("37.2cm"),
+            Ok("0.372".parse().unwrap_or(f64::NAN))
+        );
+        assert_eq!(parse_length("1.5e1 mm"), Ok(0.015));
+        assert_eq!(parse_time("0.7 min"), Ok(42.0));
+        assert_eq!(parse_mass("70.3g"), Ok(0.0703));
+        assert_eq!(parse_cadence("110/min"), Ok(110.0 / 60.0));
+        assert_eq!(parse_cadence("84/min"), Ok(1.4));
+        assert_eq!(parse_speed("4.5km/h"), Ok(1.25));
+        assert_eq!(
+            parse_quantity_any_sign("-37.2 cm/s^2", QuantityKind::Acceleration),
+            Ok(-0.372)
+        );
+        assert_eq!(
+            parse_quantity("1.23 kg cm^2", QuantityKind::MomentOfInertia),
+            Ok(0.000123)
+        );
+        assert_eq!(parse_length("0cm"), Ok(0.0));
+        // An inexact quotient: 1/3 m/s is 1.2 km/h, the double nearest 1/3.
+        assert_eq!(parse_speed("1.2km/h"), Ok(1.0 / 3.0));
+        // Beyond a u128 of digits the multiplication in doubles stands in.
+        let long = format!("{}cm", "1".repeat(40));
+        assert!(close(
+            parse_length(&long).unwrap_or(f64::NAN),
+            1.111_111_111_111_111e37
+        ));
+    }
+
+    #[test]
+    fn every_rational_factor_is_its_units_factor() {
+        let kinds = [
+            QuantityKind::Angle,
+            QuantityKind::AngularVelocity,
+            QuantityKind::Time,
+            QuantityKind::Length,
+            QuantityKind::Mass,
+            QuantityKind::Cadence,
+            QuantityKind::Speed,
+            QuantityKind::Acceleration,
+            QuantityKind::MomentOfInertia,
+            QuantityKind::Density,
+            QuantityKind::Torque,
+            QuantityKind::RotationalDamping,
+            QuantityKind::RotationalStiffness,
+        ];
+        for kind in kinds {
+            for &(unit, factor) in kind.table() {
+                match rational_factor(kind, unit) {
+                    Some((p, q)) => {
+                        assert_eq!(p as f64 / q as f64, factor, "{kind} {unit}")
+                    }
+                    // Only degrees (and SI units, factor 1) have no ratio.
+                    None => assert!(
+                        factor == 1.0 || unit.contains("deg") || unit.contains('°'),
+                        "{kind} {unit} has no exact ratio"
+                    ),
+                }
+            }
+        }
     }
 
     #[test]

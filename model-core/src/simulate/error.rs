@@ -93,6 +93,14 @@ pub enum SimulateError {
         /// Time reached (s).
         t: f64,
     },
+    /// The energy H = K + V of the state became NaN or infinite: the integration
+    /// diverged (typically a fixed step far too large for the motion), so the
+    /// trajectory from there on means nothing and the run is stopped.
+    #[error("the energy H = K + V is not finite (NaN or infinite) at t = {t} s: the integration diverged, so the run was stopped there")]
+    NonFiniteEnergy {
+        /// Time (s) of the first state whose energy is not finite.
+        t: f64,
+    },
     /// The sample sink failed (e.g. the output file could not be written); the run was
     /// stopped there.
     #[error("writing the sample at t = {t} s failed: {source}")]
@@ -121,7 +129,9 @@ impl SimulateError {
             | SimulateError::HyperextendedStart { .. }
             | SimulateError::TooManyJoints { .. }
             | SimulateError::TooManyInputs { .. } => true,
-            SimulateError::TooManyKneeEvents { .. } | SimulateError::Sink { .. } => false,
+            SimulateError::TooManyKneeEvents { .. }
+            | SimulateError::NonFiniteEnergy { .. }
+            | SimulateError::Sink { .. } => false,
         }
     }
 }

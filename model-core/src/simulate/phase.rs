@@ -531,13 +531,18 @@ impl<R: RunModel + ?Sized> PhaseObserver<'_, '_, R> {
     }
 
     /// Checks the energy at the (cut) step end `t1` (s), where the state is `end`, and
-    /// reports progress.
-    fn check_step_end(&mut self, t1: f64, end: &[f64]) {
+    /// reports progress; `Stop` once the energy is not finite (the run diverged).
+    fn check_step_end(&mut self, t1: f64, end: &[f64]) -> Control {
         let rec = &mut *self.rec;
         let mut scratch = std::mem::take(&mut rec.full);
-        rec.check_energy(self.model, self.kind.full_state(end, &mut scratch));
+        rec.check_energy(self.model, t1, self.kind.full_state(end, &mut scratch));
         rec.full = scratch;
         rec.progress.step(t1, rec.t_end);
+        if rec.non_finite_energy.is_some() {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
     }
 }
 
@@ -602,10 +607,10 @@ impl<R: RunModel + ?Sized> Observer for PhaseObserver<'_, '_, R> {
             self.crossings_at_the_stop(step, t1, end, last);
         }
         let sink_control = self.emit_samples(step, t1, end, cut);
-        self.check_step_end(t1, end);
+        let energy_control = self.check_step_end(t1, end);
         if let Some(e) = cut_end {
             self.end = e;
         }
-        control.earliest(sink_control)
+        control.earliest(sink_control).earliest(energy_control)
     }
 }

@@ -29,6 +29,9 @@ pub(super) struct Recorder<'o> {
     pub(super) next_sample: u64,
     /// The first failure of the sink, with the time of its sample (s).
     pub(super) sink_error: Option<(f64, SinkError)>,
+    /// The time (s) of the first state whose energy is NaN or infinite: the run
+    /// diverged and is stopped with an error there.
+    pub(super) non_finite_energy: Option<f64>,
     pub(super) progress: ProgressTracker<'o>,
     pub(super) energy: EnergyTracker,
     pub(super) turning_points: Vec<TurningPoint>,
@@ -62,6 +65,7 @@ impl<'o> Recorder<'o> {
             dt: options.sample_interval,
             next_sample: 0,
             sink_error: None,
+            non_finite_energy: None,
             progress: ProgressTracker::new(
                 progress,
                 options.progress_delay,
@@ -80,10 +84,19 @@ impl<'o> Recorder<'o> {
 }
 
 impl Recorder<'_> {
-    /// Checks the energy balance at the full state `x` = (q, w, W); returns H (J).
-    pub(super) fn check_energy<R: RunModel + ?Sized>(&mut self, model: &R, x: &[f64]) -> f64 {
+    /// Checks the energy balance at time `t` (s), full state `x` = (q, w, W); returns
+    /// H (J). A non-finite H is remembered in `non_finite_energy` (its first time).
+    pub(super) fn check_energy<R: RunModel + ?Sized>(
+        &mut self,
+        model: &R,
+        t: f64,
+        x: &[f64],
+    ) -> f64 {
         let n = self.n;
         let h = model.model().energy(&x[..n], &x[n..2 * n]);
+        if !h.is_finite() && self.non_finite_energy.is_none() {
+            self.non_finite_energy = Some(t);
+        }
         self.energy.check(h, work_done(x, n));
         h
     }
@@ -92,7 +105,11 @@ impl Recorder<'_> {
     /// checked.
     pub(super) fn send<R: RunModel + ?Sized>(&mut self, model: &R, t: f64, x: &[f64]) -> Control {
         let n = self.n;
-        let h = self.check_energy(model, x);
+        let h = self.check_energy(model, t, x);
+        if !h.is_finite() {
+            // A diverged state is not a sample: the run stops with an error instead.
+            return Control::Stop;
+        }
         let Some(sink) = self.sink.as_mut() else {
             return Control::Continue;
         };

@@ -112,6 +112,9 @@ fn run_model<'a, R: RunModel + ?Sized>(
     let n = model.model().dof();
     let joints = model.work_components();
     let h0 = model.model().energy(&x0[..n], &x0[n..]);
+    if !h0.is_finite() {
+        return Err(SimulateError::NonFiniteEnergy { t: 0.0 });
+    }
     let mut rec = Recorder::new(n, joints, t_end, h0, options, sink, progress);
     let mut phases = PhaseLoop::new(t_end, options);
     // The state (q, w) with the joints' work, zero at t = 0.
@@ -281,6 +284,9 @@ impl<'s> PhaseLoop<'s> {
                 run_phase(rec, model, &phase, self.t, self.t_end, &iopts, self.options)?;
             if let Some((t, source)) = rec.sink_error.take() {
                 return Err(SimulateError::Sink { t, source });
+            }
+            if let Some(t) = rec.non_finite_energy {
+                return Err(SimulateError::NonFiniteEnergy { t });
             }
             let outcome = outcome?;
             self.stats += &outcome.stats;

@@ -11,7 +11,7 @@ use model_core::data::population::{InertiaConvention, PaperResults, PopulationTa
 use model_core::gait::{
     hyperextension_fraction, GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition,
 };
-use model_core::integrate::{integrate, Control, Method, Observer, Step};
+use model_core::integrate::{integrate, Control, IntegrationError, Method, Observer, Step};
 use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::simulate::{
     column_names, hip_angular_momentum, simulate, simulate_with, KneeDirection, KneePolicy,
@@ -1058,4 +1058,34 @@ fn bad_input_gives_typed_errors() {
         .unwrap_err()
         .to_string()
         .contains("ignore, stop, lock"));
+}
+
+/// A fixed step far too large for the motion: RK4 at 10 s on the Figure 4 swing (a
+/// period near 1.4 s) flings the state to 1e13 rad and its energy to infinity or NaN.
+/// The run is an error at the time of the first such state, not a completed run whose
+/// drift reads NaN; energy is checked at every step end and sample, so that time is
+/// within the run and after its first step.
+#[test]
+fn a_run_whose_energy_stops_being_finite_is_an_error_at_that_time() {
+    let leg = bulgarian();
+    let x0 = figure_state(4);
+    let o = options(Method::Rk4 { step: 10.0 });
+    match simulate(&leg, &x0, 20.0, &o) {
+        Err(SimulateError::NonFiniteEnergy { t }) => assert!(t > 0.0 && t <= 20.0, "{t}"),
+        Err(SimulateError::Integration(IntegrationError::NonFiniteState { t })) => {
+            assert!(t > 0.0 && t <= 20.0, "{t}")
+        }
+        other => panic!("expected a non-finite energy, got {other:?}"),
+    }
+    // With samples streamed, no sample after the divergence is sent.
+    let mut samples = SampledTrajectory::new(2);
+    let sampled = o.clone().sample_every(0.01);
+    let err = simulate_with(&leg, &x0, 20.0, &sampled, Some(&mut samples), None).unwrap_err();
+    assert!(
+        matches!(err, SimulateError::NonFiniteEnergy { .. }),
+        "{err}"
+    );
+    assert!(samples.energy.iter().all(|e| e.is_finite()));
+    // An accurate run of the same swing completes with a finite energy throughout.
+    assert!(simulate(&leg, &x0, 20.0, &options(dop853(1e-10))).is_ok());
 }
