@@ -1,6 +1,7 @@
 //! `limb`: the command-line face of the limb toolkit. Argument parsing lives here and in
 //! each command's `Args`; the physics lives in `model-core`.
 
+mod animate;
 mod cmd;
 mod csv_pipe;
 mod data;

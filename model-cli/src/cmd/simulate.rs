@@ -3,6 +3,7 @@
 //! the paper's kind of figure. With joint elements (`--torque`, `--damping`,
 //! `--stiffness`, `--rest`) the trajectory adds each joint's torque and work.
 
+use crate::animate::{self, AnimateArgs};
 use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::csv_pipe::stream_csv;
@@ -49,6 +50,8 @@ pub struct SimulateArgs {
     /// Also draw theta(t) and the phase portrait to this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub animate: AnimateArgs,
 }
 
 fn format_of(args: &SimulateArgs) -> CliResult<TrajectoryFormat> {
@@ -82,7 +85,8 @@ fn run_streaming<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
     format: TrajectoryFormat,
 ) -> CliResult<Outcome> {
     let options = setup.options.clone().sample_every(dt);
-    let keep = format == TrajectoryFormat::Json || args.plot.is_some();
+    let keep =
+        format == TrajectoryFormat::Json || args.plot.is_some() || args.animate.animate.is_some();
     let joints = chain.joints();
     let mut kept = SampledTrajectory::with_joints(chain.dof(), &joints);
     let mut progress = terminal_progress();
@@ -125,6 +129,7 @@ type Outcome = (Simulation, Option<SampledTrajectory>);
 pub fn run(args: &SimulateArgs) -> CliResult {
     let format = format_of(args)?;
     check_plot_path(args)?;
+    args.animate.request()?;
     if let Some(model) = &args.run.model.model {
         return run_model(args, &load(model)?, format);
     }
@@ -143,6 +148,17 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
         write_plot(plot, &args.run.population, &run, samples)?;
+    }
+    if let Some(samples) = &samples {
+        let names = ["thigh".to_string(), "shank".to_string()];
+        write_animation(
+            args,
+            &args.run.population,
+            &setup.leg,
+            &names,
+            &run,
+            samples,
+        )?;
     }
     eprintln!("{}", summary(&run));
     warn_on_drift(&run);
@@ -170,6 +186,17 @@ pub fn run_model<M: Driven>(
     let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
         write_plot(plot, &loaded.description.name, &run, samples)?;
+    }
+    if let Some(samples) = &samples {
+        let names = &loaded.description.segment_names;
+        write_animation(
+            args,
+            &loaded.description.name,
+            &loaded.model,
+            names,
+            &run,
+            samples,
+        )?;
     }
     eprintln!("{}", summary(&run));
     warn_on_drift(&run);
@@ -260,6 +287,37 @@ fn stdout_writer() -> Box<dyn Write + Send> {
         }
     }
     Box::new(std::io::BufWriter::new(std::io::stdout()))
+}
+
+/// Writes --animate (when given) of the samples: the chain of `model` named `names`.
+fn write_animation<M: Dynamics + ?Sized>(
+    args: &SimulateArgs,
+    label: &str,
+    model: &M,
+    names: &[String],
+    run: &Simulation,
+    s: &SampledTrajectory,
+) -> CliResult {
+    let Some(request) = args.animate.request()? else {
+        return Ok(());
+    };
+    let mut lengths = vec![0.0; model.dof()];
+    model.segment_lengths(&mut lengths);
+    let motion = animate::chain::motion(&animate::chain::ChainRun {
+        title: format!(
+            "limb simulate: {label}, {} s, {}",
+            run.t_end_s,
+            run.method.name()
+        ),
+        lengths: &lengths,
+        segments: names,
+        t: &s.t,
+        theta: &s.theta,
+        joints: &s.joints,
+        torque: &s.torque,
+        looped: false,
+    });
+    animate::write(&request, &motion)
 }
 
 /// Draws theta(t) and the phase portrait of the samples to `plot`.
