@@ -9,9 +9,11 @@
 //! which command made it.
 
 pub mod chain;
+pub mod control;
 pub mod gif;
 pub mod html;
 pub mod raster;
+pub mod walker;
 
 use crate::error::{CliError, CliResult};
 use crate::output::check_writable;

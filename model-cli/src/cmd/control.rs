@@ -6,6 +6,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::animate::{self, AnimateArgs};
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE};
 use crate::model_source::{
@@ -90,6 +91,8 @@ pub struct ControlArgs {
     /// Draw the torques against time as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub animate: AnimateArgs,
 }
 
 /// The actuation named by `--actuate`.
@@ -265,6 +268,12 @@ const DEFECT_WARNING_RAD: f64 = 0.01;
 /// Runs the command; returns the exit code (0 optimal, 3 infeasible, 1 failed).
 pub fn run(args: &ControlArgs) -> CliResult<i32> {
     check_paths(args)?;
+    if args.sweep.is_some() && args.animate.animate.is_some() {
+        return Err(CliError::input(
+            "--animate applies to one stride, not to --sweep",
+        ));
+    }
+    args.animate.request()?;
     let sweep = args
         .sweep
         .as_deref()
@@ -324,9 +333,12 @@ fn solve<M: Driven>(
         if let Some(plot) = &args.plot {
             write_plot(plot, &context, &solution)?;
         }
-    } else if args.out.is_some() || args.plot.is_some() {
+        if let Some(request) = args.animate.request()? {
+            write_animation(&request, leg, &context, &solution)?;
+        }
+    } else if args.out.is_some() || args.plot.is_some() || args.animate.animate.is_some() {
         eprintln!(
-            "limb: --out and --plot not written: the solve ended {}",
+            "limb: --out, --plot and --animate not written: the solve ended {}",
             solution.status.name()
         );
     }
@@ -421,6 +433,29 @@ fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution) -> CliResult {
     );
     let svg = line_plot(&title, "t [s]", "torque [N m]", &series, false)?;
     write_atomic(plot, svg.as_bytes())
+}
+
+/// Writes --animate: the stride looped, with the torque arrows.
+fn write_animation<M: Driven>(
+    request: &animate::Request,
+    leg: &M,
+    c: &Context<'_>,
+    s: &SwingSolution,
+) -> CliResult {
+    let mut lengths = vec![0.0; leg.dof()];
+    leg.segment_lengths(&mut lengths);
+    let names: Vec<String> = match lengths.len() {
+        2 => vec!["thigh".into(), "shank".into()],
+        n => (1..=n).map(|i| format!("segment{i}")).collect(),
+    };
+    let title = format!(
+        "limb control ({}): minimum-effort stride, {:.2} m at {:.0} steps/min, period {:.4} s",
+        c.population, c.target.step_length_m, c.target.cadence_steps_per_min, s.period_s
+    );
+    animate::write(
+        request,
+        &animate::control::motion(s, &lengths, &names, title),
+    )
 }
 
 /// The JSON of `limb control --json`: the contract's fields, then the rest.

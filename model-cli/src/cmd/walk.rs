@@ -3,6 +3,7 @@
 //! numbers, the eigenvalues of the linearised stride map and their stability.
 
 use super::walk_sweep;
+use crate::animate::{self, AnimateArgs};
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
 use crate::output::{json_text, print_stdout};
 use crate::walker_source::WalkerSource;
@@ -46,6 +47,8 @@ pub struct WalkArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub animate: AnimateArgs,
 }
 
 /// An eigenvalue of a linearised stride map in the JSON contract.
@@ -113,6 +116,12 @@ fn json_gait(kind: String, g: &Gait, names: &[String], dimensionless: bool) -> J
 
 /// Runs `limb walk`; exit 3 when no gait is found on the slope.
 pub fn run(args: &WalkArgs) -> CliResult<i32> {
+    if args.sweep.is_some() && args.animate.animate.is_some() {
+        return Err(CliError::input(
+            "--animate applies to a walk at one --slope, not to --sweep",
+        ));
+    }
+    let animation = args.animate.request()?;
     if let Some(spec) = &args.sweep {
         return walk_sweep::run(&walk_sweep::SweepRequest {
             model: &args.model,
@@ -163,12 +172,44 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
     } else {
         render(&args.model, &out)
     };
+    if let Some(request) = &animation {
+        write_animation(request, &args.model, walker.as_ref(), &gaits)?;
+    }
     print_stdout(&text)?;
     Ok(if gaits.is_empty() {
         EXIT_UNREACHABLE
     } else {
         EXIT_OK
     })
+}
+
+/// Writes --animate: a few strides of the first stable gait (else the first gait);
+/// nothing, with a note on stderr, when there is no gait.
+fn write_animation(
+    request: &animate::Request,
+    model: &str,
+    walker: &dyn model_core::walk::Walking,
+    gaits: &[Gait],
+) -> CliResult {
+    let Some(gait) = gaits.iter().find(|g| g.stable).or(gaits.first()) else {
+        eprintln!("limb: --animate not written: no gait to animate");
+        return Ok(());
+    };
+    let unit = if walker.dimensionless() {
+        "sqrt(L/g)"
+    } else {
+        "s"
+    };
+    let title = format!(
+        "limb walk: {model} on a slope of {:.4} rad, {} strides of a {} gait (step period {:.4} {unit})",
+        walker.slope(),
+        animate::walker::STRIDES,
+        if gait.stable { "stable" } else { "unstable" },
+        gait.step_period
+    );
+    let motion = animate::walker::motion(walker, &gait.z, animate::walker::STRIDES, 0.01, title)
+        .map_err(|e| CliError::failure(format!("--animate: the gait's strides: {e}")))?;
+    animate::write(request, &motion)
 }
 
 fn render(model: &str, out: &JsonWalk) -> String {

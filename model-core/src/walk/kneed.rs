@@ -140,6 +140,12 @@ pub trait KneedEquations: Sync {
         default_starts(c.gravity, c.leg_length)
     }
 
+    /// The thigh's length, hip to knee (m; of L for a dimensionless walker); half the
+    /// leg unless the walker knows it.
+    fn thigh_length(&self) -> f64 {
+        self.constants().leg_length / 2.0
+    }
+
     /// The machine's total mass (kg): hip, two legs, two feet.
     fn total_mass(&self) -> f64 {
         self.constants().total_mass
@@ -684,6 +690,58 @@ fn stride_jacobian(
     d_strike * timing * s2 * xi * s1
 }
 
+/// One stride of `e` from a full post-strike state x0 (6) sampled for drawing it (see
+/// [`Walking::stride_samples`](crate::walk::Walking::stride_samples)): the unlocked
+/// phase to the knee lock, the locked phase (shank at the thigh's angle and rate) to
+/// the heel strike, then the state just before the strike.
+pub fn stride_samples(
+    e: &dyn KneedEquations,
+    x0: &[f64],
+    dt: f64,
+) -> Result<Vec<(f64, Vec<f64>)>, StrideError> {
+    let s = stride(e, x0, false)?;
+    let expand = |x: &[f64]| vec![x[0], x[1], x[1], x[2], x[3], x[3]];
+    let mut out = Vec::new();
+    let unlocked = Flow {
+        phase: Phase::unlocked(e),
+        sensitivity: false,
+    };
+    super::stride::sample_flow(
+        &unlocked,
+        (0.0, x0),
+        s.lock_time,
+        dt,
+        &mut out,
+        <[f64]>::to_vec,
+    )?;
+    let locked = Flow {
+        phase: Phase::locked(e),
+        sensitivity: false,
+    };
+    super::stride::sample_flow(
+        &locked,
+        (s.lock_time, &s.after_lock),
+        s.time,
+        dt,
+        &mut out,
+        expand,
+    )?;
+    out.push((s.time, expand(&s.before_strike)));
+    Ok(out)
+}
+
+/// A kneed walker's points at a full state (6) in the slope frame, stance foot at the
+/// origin: the foot, the hip (stance leg straight, `leg` long), the swing knee
+/// (`thigh` from the hip at theta2), the swing foot (`leg - thigh` on at theta3);
+/// angles from the slope normal, positive with the distal end downhill.
+pub fn points(thigh: f64, leg: f64, x: &[f64]) -> Vec<[f64; 2]> {
+    let hip = [-leg * x[0].sin(), leg * x[0].cos()];
+    let knee = [hip[0] + thigh * x[1].sin(), hip[1] - thigh * x[1].cos()];
+    let shank = leg - thigh;
+    let foot = [knee[0] + shank * x[2].sin(), knee[1] - shank * x[2].cos()];
+    vec![[0.0, 0.0], hip, knee, foot]
+}
+
 /// Starting points on the section for the gait search: stance angles from 0.12 to
 /// 0.36 rad, the stance rate -k theta1 sqrt(g/L) with k from 1.15 (the paper
 /// walker's gaits) to 1.7 about Hsu Chen's 1.5 (2007: theta1 = 0.238,
@@ -814,6 +872,21 @@ macro_rules! __impl_kneed_walking {
             }
             fn energy(&self, x: &[f64]) -> f64 {
                 $crate::walk::KneedEquations::unlocked_energy(self, x)
+            }
+            fn stride_samples(
+                &self,
+                z: &[f64],
+                dt: f64,
+            ) -> ::core::result::Result<
+                ::std::vec::Vec<(f64, ::std::vec::Vec<f64>)>,
+                $crate::walk::StrideError,
+            > {
+                $crate::walk::kneed::stride_samples(self, &$crate::walk::kneed::embed(z), dt)
+            }
+            fn points(&self, x: &[f64]) -> ::std::vec::Vec<[f64; 2]> {
+                let length = $crate::walk::KneedEquations::constants(self).leg_length;
+                let thigh = $crate::walk::KneedEquations::thigh_length(self);
+                $crate::walk::kneed::points(thigh, length, x)
             }
         }
     };

@@ -27,6 +27,8 @@ pub struct KneedRuntimeWalker {
     /// One machine per function, in the order of [`KneedFunction::ALL`].
     machines: Vec<Machine>,
     constants: KneedConstants,
+    /// Hip to knee (m).
+    thigh_length: f64,
     starts: Vec<Vec<f64>>,
 }
 
@@ -58,6 +60,10 @@ impl KneedRuntimeWalker {
             total_mass: constant(&total_mass)?,
             dimensionless: false,
         };
+        let thigh_length = match spec.leg.segments.first() {
+            Some(s) => constant(&s.length)?,
+            None => constants.leg_length / 2.0,
+        };
 
         let mut lowering = Lowering::new();
         let functions = lower_all(&symbolic, &sub, &mut lowering);
@@ -82,6 +88,7 @@ impl KneedRuntimeWalker {
             symbolic: Arc::new(symbolic),
             machines,
             constants,
+            thigh_length,
             starts,
         })
     }
@@ -148,6 +155,9 @@ impl KneedEquations for KneedRuntimeWalker {
     }
     fn gait_starts(&self) -> Vec<Vec<f64>> {
         self.starts.clone()
+    }
+    fn thigh_length(&self) -> f64 {
+        self.thigh_length
     }
 }
 

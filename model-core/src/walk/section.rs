@@ -113,4 +113,14 @@ pub trait Walking: Sync {
     fn half_interleg_angle(&self, step: &SectionStep) -> f64;
     /// Total energy H of a full state (J; dimensionless units for dimensionless walkers).
     fn energy(&self, x: &[f64]) -> f64;
+    /// One stride from z sampled for drawing it: (t, full state) on the grid
+    /// t = k dt (s, or sqrt(L/g)) from the strike that starts it, then the state just
+    /// before the strike that ends it; states in the layout of
+    /// [`Walking::state_names`] (a kneed walker's locked phase with the swing shank at
+    /// the thigh's angle and rate).
+    fn stride_samples(&self, z: &[f64], dt: f64) -> Result<Vec<(f64, Vec<f64>)>, StrideError>;
+    /// The machine's points at a full state (m, or L) in the slope frame (x along the
+    /// slope downhill, y along its normal) with the stance foot at the origin: the
+    /// stance foot, the hip, then the swing leg's joints down to its foot.
+    fn points(&self, x: &[f64]) -> Vec<[f64; 2]>;
 }

@@ -19,7 +19,10 @@
 use std::f64::consts::FRAC_PI_2;
 
 use crate::integrate::variational::Variational;
-use crate::integrate::{integrate, Event, EventDetector, IntegrationError, Method, Options};
+use crate::integrate::{
+    integrate, Control, Event, EventDetector, IntegrationError, Method, Options, Sampler,
+};
+use crate::model::dynamics::OdeSystem;
 use crate::model::dynamics::{Dynamics, FirstOrder};
 
 use super::section::{SectionStep, StraightWalker, Walking};
@@ -176,6 +179,36 @@ fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
     })
 }
 
+/// Appends to `out` the samples (t, map(x)) of `system`'s flow from (t0, x0) on the
+/// grid t = k dt (k = 0, 1, ..) for t0 <= t < t1, integrated as a stride is
+/// ([`STRIDE_METHOD`]); for drawing a stride whose events are already known.
+pub(crate) fn sample_flow<S: OdeSystem + ?Sized>(
+    system: &S,
+    (t0, x0): (f64, &[f64]),
+    t1: f64,
+    dt: f64,
+    out: &mut Vec<(f64, Vec<f64>)>,
+    map: impl Fn(&[f64]) -> Vec<f64>,
+) -> Result<(), StrideError> {
+    let sampler = Sampler::every(dt, |t, x: &[f64]| {
+        if t >= t0 && t < t1 {
+            out.push((t, map(x)));
+        }
+        Control::Continue
+    })?
+    .anchored_at(0.0);
+    integrate(
+        system,
+        STRIDE_METHOD,
+        t0,
+        x0,
+        t1,
+        &Options::default(),
+        sampler,
+    )?;
+    Ok(())
+}
+
 /// After a strike of a straight-legged walker theta2 = -theta1, so the section
 /// coordinates are z = (theta1, omega1, omega2) and x0 = (z0, -z0, z1, z2).
 fn embed3(z: &[f64]) -> [f64; 4] {
@@ -183,6 +216,32 @@ fn embed3(z: &[f64]) -> [f64; 4] {
 }
 
 impl<W: StraightWalker> Walking for W {
+    fn stride_samples(&self, z: &[f64], dt: f64) -> Result<Vec<(f64, Vec<f64>)>, StrideError> {
+        let x0 = embed3(z);
+        let step = stride_with(self, &x0, false)?;
+        let mut out = Vec::new();
+        sample_flow(
+            &FirstOrder(self),
+            (0.0, &x0),
+            step.time,
+            dt,
+            &mut out,
+            <[f64]>::to_vec,
+        )?;
+        out.push((step.time, step.before.to_vec()));
+        Ok(out)
+    }
+    fn points(&self, x: &[f64]) -> Vec<[f64; 2]> {
+        // Stance leg foot to hip (-sin, cos), swing leg hip to foot (sin, -cos)
+        // (`model_symbolic::walker`).
+        let l = StraightWalker::leg_length(self);
+        let hip = [-l * x[0].sin(), l * x[0].cos()];
+        vec![
+            [0.0, 0.0],
+            hip,
+            [hip[0] + l * x[1].sin(), hip[1] - l * x[1].cos()],
+        ]
+    }
     fn name(&self) -> &str {
         StraightWalker::name(self)
     }
