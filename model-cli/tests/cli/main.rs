@@ -4,6 +4,7 @@
 
 mod common;
 
+mod cli_animate;
 mod cli_asymmetry;
 mod cli_chaos;
 mod cli_check;
