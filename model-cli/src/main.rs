@@ -7,9 +7,11 @@ mod data;
 mod error;
 mod given;
 mod interrupt;
+mod meta;
 mod model_source;
 mod output;
 mod plot;
+mod progress;
 mod render;
 mod walker_source;
 
@@ -24,6 +26,10 @@ use error::{CliError, EXIT_OK};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// No progress bars on stderr (they are shown only on a terminal, or with
+    /// LIMB_PROGRESS=1).
+    #[arg(long, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -72,9 +78,16 @@ fn run(cli: Cli) -> Result<i32, CliError> {
 }
 
 fn main() {
-    let matches = Cli::command().get_matches();
+    // `--from-meta FILE.json` becomes the command line the file records.
+    let argv = meta::expand_from_meta(std::env::args_os().collect()).unwrap_or_else(|e| {
+        eprintln!("limb: error: {e}");
+        std::process::exit(e.code)
+    });
+    meta::record_argv(&argv);
+    let matches = Cli::command().get_matches_from(&argv);
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     given::record(&matches);
+    progress::set_quiet(cli.quiet);
     let code = match run(cli) {
         Ok(code) => code,
         Err(e) => {

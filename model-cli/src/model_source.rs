@@ -159,7 +159,12 @@ impl ModelDescription {
 /// name of a shipped model. Every mistake of the file is bad input (exit 2), listed as
 /// `FILE:LINE:COL: message`.
 pub fn load_description(arg: &str) -> CliResult<ModelDescription> {
-    let file = ModelFile::load(arg).map_err(|e| CliError::input(e.to_string()))?;
+    // A rerun (`--from-meta`) rebuilds the model from the text its meta recorded.
+    let file = match crate::meta::recorded_file(arg) {
+        Some(text) => ModelFile::from_toml_str(&text, arg),
+        None => ModelFile::load(arg),
+    }
+    .map_err(|e| CliError::input(e.to_string()))?;
     let is_path = arg.ends_with(".toml") || arg.contains(['/', '\\']);
     Ok(ModelDescription {
         origin: if is_path {

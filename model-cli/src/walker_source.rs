@@ -73,7 +73,12 @@ impl WalkerSource {
                 BUILTIN_NAMES.join(", ")
             )));
         }
-        let file = WalkerFile::from_path(model).map_err(file_error)?;
+        // A rerun (`--from-meta`) rebuilds the walker from the text its meta recorded.
+        let file = match crate::meta::recorded_file(model) {
+            Some(text) => WalkerFile::from_toml_str(&text, model),
+            None => WalkerFile::from_path(model),
+        }
+        .map_err(file_error)?;
         let kneed = file.is_kneed();
         let walker = Box::new(FileWalker {
             folded: file.folded_spec(),

@@ -28,7 +28,6 @@ use model_core::model::leg::PaperLeg;
 use model_core::Dynamics;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -634,21 +633,17 @@ pub fn poincare_plot(prefix: &str, section: &PoincareSection) -> CliResult<Strin
     )
 }
 
-/// A progress bar on stderr, only when stderr is a terminal.
-fn sweep_progress() -> Option<impl Fn(usize, usize) + Sync> {
-    if !std::io::stderr().is_terminal() {
+/// A progress bar of the sweep's angles on stderr (see [`crate::progress`]).
+fn sweep_progress(steps: usize) -> Option<impl Fn(usize, usize) + Sync> {
+    if !crate::progress::enabled() {
         return None;
     }
-    let started = Instant::now();
+    let bar = crate::progress::Bar::new(steps as u64, "chaos sweep", "angles");
     Some(move |done: usize, total: usize| {
-        const WIDTH: usize = 30;
-        let filled = WIDTH * done / total.max(1);
-        let bar = format!("{}{}", "#".repeat(filled), ".".repeat(WIDTH - filled));
-        let end = if done == total { "\n" } else { "" };
-        eprint!(
-            "\rsweep [{bar}] {done}/{total} angles, {:.1} s{end}",
-            started.elapsed().as_secs_f64()
-        );
+        bar.set(done as u64);
+        if done == total {
+            bar.finish();
+        }
     })
 }
 
@@ -698,7 +693,7 @@ fn sweep_options<M>(args: &ChaosArgs, inputs: &Inputs<M>, spec: &str) -> CliResu
 
 /// Runs the sweep, with a progress bar when stderr is a terminal.
 fn compute_sweep<M: Dynamics + Sync>(leg: &M, sweep: &SweepOptions) -> CliResult<SweepReport> {
-    match sweep_progress() {
+    match sweep_progress(sweep.steps) {
         Some(p) => lyapunov_sweep(leg, sweep, p),
         None => lyapunov_sweep(leg, sweep, |_, _| {}),
     }

@@ -11,11 +11,13 @@ use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE}
 use crate::model_source::{
     load_description, refuse_population_flags, ModelArgs, RuntimeModel, MODEL_FILE_INERTIA,
 };
-use crate::output::{check_writable, json_text, print_stdout, write_atomic, write_atomic_with};
-use crate::plot::{line_plot, side_by_side, Series};
+use crate::meta::{self, chain_model, json_with_meta, Meta};
+use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
+use crate::plot::{side_by_side, stacked, Series};
+use serde_json::json;
 use clap::{Args, ValueEnum};
 use model_core::control::sweep::{
-    sweep_swing, SweepPoint, SweepResult, SweepSpec, SweepVariable, FIT_ABOVE_PASSIVE,
+    sweep_swing_with_progress, SweepPoint, SweepResult, SweepSpec, SweepVariable, FIT_ABOVE_PASSIVE,
 };
 use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlError, ControlOptions, ControlStatus,
@@ -26,6 +28,10 @@ use model_core::model::leg::DrivenLeg;
 use model_core::ChainParameters;
 use model_core::Driven;
 use serde::Serialize;
+
+/// The unit of the largest collocation residual: the defects of the angles and of the
+/// rates together.
+const COLLOCATION_RESIDUAL_UNIT: &str = "rad, rad/s (of each state component)";
 
 /// The knee's allowed flexion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -87,9 +93,22 @@ pub struct ControlArgs {
     /// Write the stride's samples (nodes and midpoints) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
-    /// Draw the torques against time as SVG.
+    /// Draw the stride as SVG: the angles over the torques, on a shared time axis (with
+    /// --sweep, the effort and peak torques against the swept target).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Angles in degrees (rates in deg/s) in the CSV and the plot: the CSV columns end
+    /// in `_deg` and `_deg_s` instead of `_rad` and `_rad_s`. JSON stays in SI.
+    #[arg(long)]
+    pub degrees: bool,
+    /// No `#` metadata lines above the header of the CSV file (for tools that cannot
+    /// skip comments).
+    #[arg(long)]
+    pub no_csv_meta: bool,
+    /// Rerun the solve a JSON file of limb records (its meta); only output options
+    /// (--out, --plot, --json, --degrees, ...) may be added.
+    #[arg(long, value_name = "FILE.json")]
+    pub from_meta: Option<PathBuf>,
 }
 
 /// The actuation named by `--actuate`.
@@ -288,11 +307,58 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
             ))
         })?;
         let labels = (description.name.as_str(), MODEL_FILE_INERTIA);
-        return solve(args, &leg, labels, &target, sweep.as_ref(), &options);
+        let file = meta::file_text(model).map(|text| (model.as_str(), text));
+        let model = chain_model(
+            &description.name,
+            &description.origin,
+            &description.chain_parameters()?,
+            actuated(&options),
+            file,
+        );
+        let meta = control_meta(model, &options);
+        return solve(args, &leg, labels, &target, sweep.as_ref(), &options, &meta);
     }
-    let leg = DrivenLeg::from_chain(&chain(args)?)?;
+    let chain = chain(args)?;
+    let leg = DrivenLeg::from_chain(&chain)?;
     let labels = (population_label(args), args.data.inertia.as_str());
-    solve(args, &leg, labels, &target, sweep.as_ref(), &options)
+    let source = match (&args.data.data, args.data.height.is_some()) {
+        (_, true) => format!("an individual by body-segment tables (--bsp {})", args.data.bsp),
+        (Some(path), false) => format!("population {} of the file {}", args.population, path.display()),
+        (None, false) => format!("population {} of Table 1 of the paper", args.population),
+    };
+    let model = chain_model(
+        labels.0,
+        &format!("{source}, inertia {}", labels.1),
+        &chain,
+        actuated(&options),
+        None,
+    );
+    let meta = control_meta(model, &options);
+    solve(args, &leg, labels, &target, sweep.as_ref(), &options, &meta)
+}
+
+/// The joints with their torque inputs, for the meta.
+fn actuated(options: &ControlOptions) -> serde_json::Value {
+    let driven = options.actuation.joints();
+    json!(["hip", "knee"]
+        .iter()
+        .enumerate()
+        .map(|(k, j)| json!({"name": j, "torque_input": driven.contains(&k)}))
+        .collect::<Vec<_>>())
+}
+
+/// The meta of a solve: the model and the method (collocation nodes, knee range).
+fn control_meta(model: serde_json::Value, options: &ControlOptions) -> Meta {
+    Meta::new().with("model", model).with(
+        "integrator",
+        json!({
+            "method": model_core::control::DISCRETISATION,
+            "nodes": options.nodes,
+            "actuate": options.actuation.name(),
+            "knee_flexion_range_rad": [options.knee.lower_rad, options.knee.upper_rad],
+            "defect_check": "DOP853 re-simulation from the initial state",
+        }),
+    )
 }
 
 /// Solves for `leg` (the stride, or the sweep when `sweep` is given) and reports it
@@ -304,12 +370,14 @@ fn solve<M: Driven>(
     target: &ControlTarget,
     sweep: Option<&SweepSpec>,
     options: &ControlOptions,
+    meta: &Meta,
 ) -> CliResult<i32> {
     let (population, inertia) = labels;
     if let Some(spec) = sweep {
-        return run_sweep(args, leg, labels, target, spec, options);
+        return run_sweep(args, leg, labels, target, spec, options, meta);
     }
     let solution = solve_swing(leg, target, options).map_err(control_error)?;
+    let meta = &meta.clone().initial_state(&solution.initial_state);
     let context = Context {
         population,
         inertia,
@@ -319,10 +387,11 @@ fn solve<M: Driven>(
     let optimal = solution.status == ControlStatus::Optimal;
     if optimal {
         if let Some(out) = &args.out {
-            write_atomic_with(out, |w| write_csv(w, &solution))?;
+            let comments = (!args.no_csv_meta).then(|| meta.csv_comments());
+            write_atomic_with(out, |w| write_csv(w, &solution, comments.as_deref(), args.degrees))?;
         }
         if let Some(plot) = &args.plot {
-            write_plot(plot, &context, &solution)?;
+            write_plot(plot, &context, &solution, args.degrees)?;
         }
     } else if args.out.is_some() || args.plot.is_some() {
         eprintln!(
@@ -337,7 +406,11 @@ fn solve<M: Driven>(
         );
     }
     if args.json {
-        print_stdout(&json_text(&ControlJson::new(&solution, &context))?)?;
+        print_stdout(&json_with_meta(
+            &ControlJson::new(&solution, &context),
+            meta,
+            &[("max_collocation_residual", COLLOCATION_RESIDUAL_UNIT)],
+        )?)?;
     } else {
         print_stdout(&render(&context, &solution))?;
     }
@@ -383,23 +456,60 @@ impl Columns {
     }
 }
 
-fn write_csv(w: &mut dyn Write, s: &SwingSolution) -> std::io::Result<()> {
+/// The stride's samples as CSV, after the meta's `#` lines when given; angles in
+/// degrees (columns `_deg`, `_deg_s`) when `degrees`.
+fn write_csv(
+    w: &mut dyn Write,
+    s: &SwingSolution,
+    comments: Option<&str>,
+    degrees: bool,
+) -> std::io::Result<()> {
+    if let Some(c) = comments {
+        w.write_all(c.as_bytes())?;
+    }
+    let (a, r) = if degrees { ("deg", "deg_s") } else { ("rad", "rad_s") };
     writeln!(
         w,
-        "t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,hip_nm,knee_nm"
+        "t_s,theta1_{a},theta2_{a},omega1_{r},omega2_{r},hip_nm,knee_nm"
     )?;
+    let angle = |x: f64| if degrees { x.to_degrees() } else { x };
     for x in &s.samples {
         writeln!(
             w,
             "{},{},{},{},{},{},{}",
-            x.t_s, x.state[0], x.state[1], x.state[2], x.state[3], x.torques_nm[0], x.torques_nm[1]
+            x.t_s,
+            angle(x.state[0]),
+            angle(x.state[1]),
+            angle(x.state[2]),
+            angle(x.state[3]),
+            x.torques_nm[0],
+            x.torques_nm[1]
         )?;
     }
     Ok(())
 }
 
-fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution) -> CliResult {
+/// The stride: (a) the angles over (b) the torques that produce them, one time axis.
+fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution, degrees: bool) -> CliResult {
     let cols = Columns::of(s);
+    let scale = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .map(|x| if degrees { x.to_degrees() } else { *x })
+            .collect()
+    };
+    let (theta1, theta2) = (scale(&cols.theta1), scale(&cols.theta2));
+    let angles = [
+        Series {
+            label: "theta1 (thigh)",
+            x: &cols.t,
+            y: &theta1,
+        },
+        Series {
+            label: "theta2 (shank)",
+            x: &cols.t,
+            y: &theta2,
+        },
+    ];
     let mut series = vec![Series {
         label: "hip torque",
         x: &cols.t,
@@ -419,7 +529,13 @@ fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution) -> CliResult {
         c.target.cadence_steps_per_min,
         s.status.name()
     );
-    let svg = line_plot(&title, "t [s]", "torque [N m]", &series, false)?;
+    let angle_desc = if degrees { "angle [deg]" } else { "angle [rad]" };
+    let svg = stacked(
+        &title,
+        "t [s]",
+        ("(a) angles", angle_desc, &angles),
+        ("(b) joint torques", "torque [N m]", &series),
+    )?;
     write_atomic(plot, svg.as_bytes())
 }
 
@@ -622,21 +738,42 @@ fn run_sweep<M: Driven>(
     base: &ControlTarget,
     spec: &SweepSpec,
     options: &ControlOptions,
+    meta: &Meta,
 ) -> CliResult<i32> {
-    let result = sweep_swing(leg, base, spec, options).map_err(control_error)?;
+    let bar = crate::progress::Bar::new(spec.steps as u64, "control sweep", "targets");
+    let result = sweep_swing_with_progress(leg, base, spec, options, &mut |done, _| {
+        bar.set(done as u64)
+    })
+    .map_err(control_error)?;
+    bar.finish();
     let context = Context {
         population,
         inertia,
         target: base,
     };
     if let Some(out) = &args.out {
-        write_atomic_with(out, |w| write_sweep_csv(w, &result))?;
+        let comments = (!args.no_csv_meta).then(|| meta.csv_comments());
+        write_atomic_with(out, |w| {
+            if let Some(c) = &comments {
+                w.write_all(c.as_bytes())?;
+            }
+            write_sweep_csv(w, &result)
+        })?;
     }
     if let Some(plot) = &args.plot {
         write_sweep_plot(plot, &context, &result)?;
     }
     if args.json {
-        print_stdout(&json_text(&SweepJson::new(&result, &context, options))?)?;
+        let unit = spec.variable.unit();
+        print_stdout(&json_with_meta(
+            &SweepJson::new(&result, &context, options),
+            meta,
+            &[
+                ("value", unit),
+                ("fit_above_passive_frequency", "1"),
+                ("sweep_minimum_n2m2s", "N^2 m^2 s"),
+            ],
+        )?)?;
     } else {
         print_stdout(&render_sweep(&context, options, &result))?;
     }

@@ -14,7 +14,6 @@ use model_core::simulate::{
     Simulation, SimulationOptions,
 };
 use model_core::{Driven, Dynamics};
-use std::io::IsTerminal;
 
 /// Integration method names on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -293,25 +292,20 @@ impl RunArgs {
     }
 }
 
-/// A progress display on stderr, only when stderr is a terminal.
+/// A progress bar of a long run on stderr (see [`crate::progress`] for when one is
+/// shown), drawn from the run's first report, after its `progress_delay` of wall time.
 pub fn terminal_progress() -> Option<impl FnMut(&Progress)> {
-    if !std::io::stderr().is_terminal() {
+    if !crate::progress::enabled() {
         return None;
     }
-    Some(|p: &Progress| {
+    let mut bar: Option<crate::progress::Bar> = None;
+    Some(move |p: &Progress| {
+        let bar = bar.get_or_insert_with(|| {
+            crate::progress::Bar::fraction(&format!("simulating {} s", p.t_end_s))
+        });
+        bar.set_fraction(p.fraction);
         if p.finished {
-            eprintln!(
-                "\rsimulated {:.1} s of {:.1} s in {:.1} s wall time, done.        ",
-                p.t_s, p.t_end_s, p.elapsed_s
-            );
-        } else {
-            eprint!(
-                "\rsimulated {:.1} s of {:.1} s ({:.0} %), {:.1} s wall time",
-                p.t_s,
-                p.t_end_s,
-                100.0 * p.fraction,
-                p.elapsed_s
-            );
+            bar.finish();
         }
     })
 }

@@ -7,18 +7,23 @@ use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::csv_pipe::stream_csv;
 use crate::error::{CliError, CliResult};
-use crate::model_source::{load, refuse_population_flags, LoadedModel};
+use crate::meta::{self, chain_model, write_json_with_meta, Meta};
+use crate::model_source::{load, refuse_population_flags, LoadedModel, ModelDescription};
 use crate::output::{check_writable, write_atomic_with};
-use crate::plot::trajectory_figure;
+use crate::plot::{chain_figure, SegmentCurves};
 use clap::{Args, ValueEnum};
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
 use model_core::simulate::{
-    csv_header_with_joints, RunEnd, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
+    column_names, csv_header_with_joints, joint_column_names, RunEnd, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
 };
 use model_core::{Driven, Dynamics};
+use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The paper's leg's segments, proximal first.
+const LEG_SEGMENTS: [&str; 2] = ["thigh", "shank"];
 
 /// Trajectory file formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -49,6 +54,18 @@ pub struct SimulateArgs {
     /// Also draw theta(t) and the phase portrait to this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Angles in degrees (and rates in deg/s) in the CSV and the plot: the CSV columns
+    /// end in `_deg` and `_deg_s` instead of `_rad` and `_rad_s`. JSON stays in SI.
+    #[arg(long)]
+    pub degrees: bool,
+    /// No `#` metadata lines above the header of a CSV file (for tools that cannot
+    /// skip comments).
+    #[arg(long)]
+    pub no_csv_meta: bool,
+    /// Rerun the run a JSON file of limb records (its meta), writing the same results;
+    /// only output options (--out, --format, --plot, --degrees, ...) may be added.
+    #[arg(long, value_name = "FILE.json")]
+    pub from_meta: Option<PathBuf>,
 }
 
 fn format_of(args: &SimulateArgs) -> CliResult<TrajectoryFormat> {
@@ -65,9 +82,28 @@ fn format_of(args: &SimulateArgs) -> CliResult<TrajectoryFormat> {
     }
 }
 
-fn write_json(w: &mut dyn Write, s: &SampledTrajectory) -> std::io::Result<()> {
-    serde_json::to_writer(&mut *w, s).map_err(std::io::Error::other)?;
-    w.write_all(b"\n")
+fn write_json(w: &mut dyn Write, s: &SampledTrajectory, meta: &Meta) -> std::io::Result<()> {
+    let mut keys = column_names(s.dof());
+    keys.extend(joint_column_names(&s.joints));
+    write_json_with_meta(w, s, &keys, meta)
+}
+
+/// The CSV header of `chain`'s trajectory, in degrees (`_deg`, `_deg_s`) if asked.
+fn csv_header(dof: usize, joints: &[String], degrees: bool) -> String {
+    let header = csv_header_with_joints(dof, joints);
+    if !degrees {
+        return header;
+    }
+    let columns: Vec<String> = header
+        .trim_end()
+        .split(',')
+        .map(|c| match (c.strip_suffix("_rad_s"), c.strip_suffix("_rad")) {
+            (Some(base), _) => format!("{base}_deg_s"),
+            (None, Some(base)) => format!("{base}_deg"),
+            _ => c.to_string(),
+        })
+        .collect();
+    columns.join(",") + "\n"
 }
 
 /// Runs the simulation of `chain` with the CSV rows streamed to `w` (bounded memory;
@@ -80,6 +116,7 @@ fn run_streaming<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
     dt: f64,
     w: &mut (dyn Write + Send),
     format: TrajectoryFormat,
+    meta: &Meta,
 ) -> CliResult<Outcome> {
     let options = setup.options.clone().sample_every(dt);
     let keep = format == TrajectoryFormat::Json || args.plot.is_some();
@@ -96,14 +133,31 @@ fn run_streaming<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
         )?;
         return Ok((run, Some(kept)));
     }
-    w.write_all(csv_header_with_joints(chain.dof(), &joints).as_bytes())
+    let mut head = String::new();
+    if args.out != "-" && !args.no_csv_meta {
+        head.push_str(&meta.csv_comments());
+    }
+    head.push_str(&csv_header(chain.dof(), &joints, args.degrees));
+    w.write_all(head.as_bytes())
         .map_err(|e| CliError::failure(format!("cannot write the trajectory: {e}")))?;
+    let (mut q_deg, mut w_deg) = (Vec::new(), Vec::new());
     let (run, written) = stream_csv(w, |rows| {
         let mut sink = |row: &SampleRow<'_>| -> Result<(), SinkError> {
             if keep {
                 kept.sample(row)?;
             }
-            rows.sample(row)
+            if !args.degrees {
+                return rows.sample(row);
+            }
+            q_deg.clear();
+            q_deg.extend(row.q.iter().map(|x| x.to_degrees()));
+            w_deg.clear();
+            w_deg.extend(row.w.iter().map(|x| x.to_degrees()));
+            rows.sample(&SampleRow {
+                q: &q_deg,
+                w: &w_deg,
+                ..*row
+            })
         };
         chain.simulate(
             &setup.x0,
@@ -132,7 +186,10 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let setup = args.run.setup()?;
     let dt = sample_interval(args)?;
     let elements = args.elements.parse(setup.t_end)?;
-    let driven = elements.map(|e| driven_setup(&args.run, &e)).transpose()?;
+    let driven = elements
+        .as_ref()
+        .map(|e| driven_setup(&args.run, e))
+        .transpose()?;
     let chain: Chain<'_, _, DrivenLeg> = match &driven {
         None => Chain::Passive(&setup.leg),
         Some(d) => Chain::Driven {
@@ -140,9 +197,22 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             schedule: &d.schedule,
         },
     };
-    let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
+    let chain_parameters = args.run.data.chain_for(&args.run.population)?;
+    let joints = match &elements {
+        None => json!([]),
+        Some(e) => json!({"elements": e.joints, "torques": args.elements.torque}),
+    };
+    let model = chain_model(
+        population_name(&args.run),
+        &population_source(&args.run),
+        &chain_parameters,
+        joints,
+        None,
+    );
+    let meta = run_meta(&setup, dt, model);
+    let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format, &meta)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
-        write_plot(plot, &args.run.population, &run, samples)?;
+        write_plot(plot, &args.run.population, &run, samples, &LEG_SEGMENTS.map(String::from), args.degrees)?;
     }
     eprintln!("{}", summary(&run));
     warn_on_drift(&run);
@@ -167,9 +237,20 @@ pub fn run_model<M: Driven>(
             schedule,
         },
     };
-    let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
+    let d = &loaded.description;
+    let model_arg = args.run.model.model.as_deref().unwrap_or_default();
+    let file = meta::file_text(model_arg).map(|text| (model_arg, text));
+    let model = chain_model(
+        &d.name,
+        &d.origin,
+        &d.chain_parameters()?,
+        model_joints(d)?,
+        file,
+    );
+    let meta = run_meta(&setup, dt, model);
+    let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format, &meta)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
-        write_plot(plot, &loaded.description.name, &run, samples)?;
+        write_plot(plot, &d.name, &run, samples, &d.segment_names, args.degrees)?;
     }
     eprintln!("{}", summary(&run));
     warn_on_drift(&run);
@@ -215,13 +296,16 @@ fn simulate_into_out<M, P: Dynamics + ?Sized, D: Driven + ?Sized>(
     chain: &Chain<'_, P, D>,
     dt: f64,
     format: TrajectoryFormat,
+    meta: &Meta,
 ) -> CliResult<Outcome> {
     // None until the run has happened inside the writer.
     let mut outcome: Option<CliResult<Outcome>> = None;
     let mut write = |w: &mut (dyn Write + Send)| -> std::io::Result<()> {
-        let result = run_streaming(args, setup, chain, dt, w, format);
+        let result = run_streaming(args, setup, chain, dt, w, format, meta);
         let io = match &result {
-            Ok((_, Some(samples))) if format == TrajectoryFormat::Json => write_json(w, samples),
+            Ok((_, Some(samples))) if format == TrajectoryFormat::Json => {
+                write_json(w, samples, meta)
+            }
             Ok(_) => Ok(()),
             Err(e) => Err(std::io::Error::other(e.message.clone())),
         };
@@ -262,8 +346,68 @@ fn stdout_writer() -> Box<dyn Write + Send> {
     Box::new(std::io::BufWriter::new(std::io::stdout()))
 }
 
+/// The meta of a run: the model, the initial state, the integrator, the duration and
+/// the sampling interval.
+fn run_meta<M>(setup: &RunSetup<M>, dt: f64, model: serde_json::Value) -> Meta {
+    Meta::new()
+        .with("model", model)
+        .initial_state(&setup.x0)
+        .integrator(&setup.options.method, setup.options.knee.as_str())
+        .with("t_end_s", json!(setup.t_end))
+        .with("sample_interval_s", json!(dt))
+}
+
+/// The leg's name in the meta: the population, or `individual` for --height.
+fn population_name(run: &RunArgs) -> &str {
+    if run.data.height.is_some() {
+        "individual"
+    } else {
+        &run.population
+    }
+}
+
+/// Where the leg's numbers come from, in words, for the meta.
+fn population_source(run: &RunArgs) -> String {
+    let table = match &run.data.data {
+        Some(path) => format!("the population file {}", path.display()),
+        None => "Table 1 of the paper".to_string(),
+    };
+    if run.data.height.is_some() {
+        format!("an individual by body-segment tables (--bsp {}), inertia {}", run.data.bsp, run.data.inertia.as_str())
+    } else {
+        format!("population {} of {table}, inertia {}", run.population, run.data.inertia.as_str())
+    }
+}
+
+/// A model file's joints and their elements (SI values) for the meta.
+fn model_joints(d: &ModelDescription) -> CliResult<serde_json::Value> {
+    let value = |e: &Option<model_symbolic::Expr>| e.as_ref().map(|e| d.value_of(e)).transpose();
+    d.spec
+        .joints
+        .iter()
+        .map(|j| {
+            Ok(json!({
+                "name": j.name,
+                "segment": d.segment_names.get(j.segment),
+                "torque_input": j.torque,
+                "damping_nm_s_per_rad": value(&j.damping)?,
+                "stiffness_nm_per_rad": value(&j.stiffness)?,
+                "rest_rad": value(&j.rest)?,
+            }))
+        })
+        .collect::<CliResult<Vec<_>>>()
+        .map(serde_json::Value::from)
+}
+
 /// Draws theta(t) and the phase portrait of the samples to `plot`.
-fn write_plot(plot: &Path, population: &str, run: &Simulation, s: &SampledTrajectory) -> CliResult {
+fn write_plot(
+    plot: &Path,
+    population: &str,
+    run: &Simulation,
+    s: &SampledTrajectory,
+    names: &[String],
+    degrees: bool,
+) -> CliResult {
     let n = run.initial_state.len() / 2;
     let x = &run.initial_state;
     let title = if n == 2 {
@@ -291,16 +435,25 @@ fn write_plot(plot: &Path, population: &str, run: &Simulation, s: &SampledTrajec
             run.method.name()
         )
     };
-    // Segment 1 and the last segment (the thigh and the shank of the leg).
-    let last = s.dof() - 1;
-    let svg = trajectory_figure(
-        &title,
-        &s.t,
-        &s.theta[0],
-        &s.theta[last],
-        &s.omega[0],
-        &s.omega[last],
-    )?;
+    // Every segment, in degrees if asked.
+    let scale = |v: &[f64]| -> Vec<f64> {
+        if degrees {
+            v.iter().map(|x| x.to_degrees()).collect()
+        } else {
+            v.to_vec()
+        }
+    };
+    let theta: Vec<Vec<f64>> = s.theta.iter().map(|c| scale(c)).collect();
+    let omega: Vec<Vec<f64>> = s.omega.iter().map(|c| scale(c)).collect();
+    let fallback: Vec<String> = (1..=s.dof()).map(|i| format!("segment {i}")).collect();
+    let segments: Vec<SegmentCurves> = (0..s.dof())
+        .map(|i| SegmentCurves {
+            name: names.get(i).map_or(fallback[i].as_str(), String::as_str),
+            theta: &theta[i],
+            omega: &omega[i],
+        })
+        .collect();
+    let svg = chain_figure(&title, &s.t, &segments, degrees)?;
     crate::output::write_atomic(plot, svg.as_bytes())
 }
 

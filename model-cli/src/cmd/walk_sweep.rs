@@ -13,7 +13,6 @@ use model_core::walk::sweep::{MAX_SLOPES, MAX_STRIDES};
 use model_core::walk::{sweep, SweepOptions, SweepReport};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
@@ -157,20 +156,13 @@ fn json<'a>(model: &'a str, report: &SweepReport, options: &SweepOptions) -> Jso
     }
 }
 
-/// Progress on stderr: a bar on a terminal, a line every tenth of the sweep otherwise.
-fn progress() -> impl Fn(usize, usize) + Sync {
-    let started = Instant::now();
-    let terminal = std::io::stderr().is_terminal();
+/// A progress bar of the sweep's slopes on stderr (see [`crate::progress`]).
+fn progress(steps: usize) -> impl Fn(usize, usize) + Sync {
+    let bar = crate::progress::Bar::new(steps as u64, "walk sweep", "slopes");
     move |done: usize, total: usize| {
-        let elapsed = started.elapsed().as_secs_f64();
-        if terminal {
-            const WIDTH: usize = 30;
-            let filled = WIDTH * done / total.max(1);
-            let bar = format!("{}{}", "#".repeat(filled), ".".repeat(WIDTH - filled));
-            let end = if done == total { "\n" } else { "" };
-            eprint!("\rsweep [{bar}] {done}/{total} slopes, {elapsed:.1} s{end}");
-        } else if done == total || (10 * done / total.max(1)) != (10 * (done - 1) / total.max(1)) {
-            eprintln!("sweep: {done}/{total} slopes, {elapsed:.1} s");
+        bar.set(done as u64);
+        if done == total {
+            bar.finish();
         }
     }
 }
@@ -196,7 +188,7 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
     let report = sweep(
         |slope| source.at_slope(slope).map_err(|e| e.to_string()),
         &options,
-        progress(),
+        progress(request.steps),
     )
     .map_err(|e| CliError::input(e.to_string()))?;
     let wall_s = started.elapsed().as_secs_f64();

@@ -120,7 +120,8 @@ fn json_out_and_plot_hold_the_contract_and_agree() {
         .all(|u| u.abs() <= peak * (1.0 + 1e-12)));
     // The CSV holds the same samples.
     let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
+    // The file's metadata comes first, as `#` lines (docs/outputs.md).
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     assert_eq!(
         lines.next(),
         Some("t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,hip_nm,knee_nm")
@@ -227,9 +228,10 @@ fn a_cadence_sweep_writes_table_json_csv_and_svg_and_finds_the_passive_swing() {
         .map(|p| p["effort_n2m2s"].as_f64().unwrap())
         .fold(f64::INFINITY, f64::min);
     assert!(passive["effort_n2m2s"].as_f64().unwrap() < least);
-    let table = std::fs::read_to_string(&csv).unwrap();
-    assert!(table.starts_with("cadence_steps_per_min,status,effort_n2m2s,"));
-    assert_eq!(table.lines().count(), 6);
+    let file = std::fs::read_to_string(&csv).unwrap();
+    let table: Vec<&str> = file.lines().filter(|l| !l.starts_with('#')).collect();
+    assert!(table[0].starts_with("cadence_steps_per_min,status,effort_n2m2s,"));
+    assert_eq!(table.len(), 6);
     assert!(std::fs::read_to_string(&svg)
         .unwrap()
         .contains("effort [N^2 m^2 s]"));

@@ -382,9 +382,12 @@ fn a_link_or_a_pipe_named_by_out_stays_what_it_is() {
         .expect("link")
         .file_type()
         .is_symlink());
+    // The rows follow the file's `#` metadata lines.
     assert!(std::fs::read_to_string(&real)
         .expect("read")
-        .starts_with("t_s,"));
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .is_some_and(|l| l.starts_with("t_s,")));
     // A FIFO (as /dev/null is a device): written in place, never renamed over.
     let fifo = dir.join("pipe.csv");
     let c = std::ffi::CString::new(fifo.to_str().expect("UTF-8")).expect("a C path");
@@ -408,8 +411,6 @@ fn a_link_or_a_pipe_named_by_out_stays_what_it_is() {
         .file_type()
         .is_fifo());
     let text = reader.join().expect("the reader ends");
-    assert!(
-        text.starts_with("t_s,") && text.lines().count() == 12,
-        "{text}"
-    );
+    let rows: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert!(rows[0].starts_with("t_s,") && rows.len() == 12, "{text}");
 }

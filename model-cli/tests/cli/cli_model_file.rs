@@ -190,7 +190,14 @@ fn simulate_with_a_model_writes_the_contract_and_conserves_energy() {
         "--omega",
         "0rad/s,0rad/s",
     ]);
-    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    // The trajectory's columns, beside the `meta` and `units` every JSON output has.
+    let keys: Vec<&str> = v
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .filter(|k| !["meta", "units"].contains(k))
+        .collect();
     let mut expected = vec!["t", "theta1", "theta2", "omega1", "omega2", "energy"];
     let mut sorted = keys.clone();
     sorted.sort_unstable();
@@ -292,7 +299,13 @@ fn a_three_segment_file_simulates_with_state_lists() {
         "--omega",
         "0rad/s,0rad/s,0rad/s",
     ]);
-    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut keys: Vec<&str> = v
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .filter(|k| !["meta", "units"].contains(k))
+        .collect();
     keys.sort_unstable();
     let mut expected = vec![
         "t", "theta1", "theta2", "theta3", "omega1", "omega2", "omega3", "energy",

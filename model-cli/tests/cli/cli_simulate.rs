@@ -50,7 +50,13 @@ fn simulate_writes_csv_and_svg_files() {
         svg.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let text = std::fs::read_to_string(&csv).unwrap();
+    let file = std::fs::read_to_string(&csv).unwrap();
+    // The file's metadata comes first, as `#` lines (docs/outputs.md).
+    let text: String = file
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
     assert!(text.starts_with("t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,energy_j\n"));
     assert_eq!(text.lines().count(), 1 + 101);
     assert!(std::fs::read_to_string(&svg).unwrap().contains("t [s]"));

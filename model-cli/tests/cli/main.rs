@@ -13,6 +13,7 @@ mod cli_fit;
 mod cli_limits;
 mod cli_model_file;
 mod cli_modes;
+mod cli_outputs;
 mod cli_reproduce;
 mod cli_simulate;
 mod cli_walk;

@@ -129,6 +129,18 @@ pub fn sweep_swing<D: Driven + ?Sized>(
     spec: &SweepSpec,
     options: &ControlOptions,
 ) -> Result<SweepResult, ControlError> {
+    sweep_swing_with_progress(model, base, spec, options, &mut |_, _| {})
+}
+
+/// [`sweep_swing`], calling `progress(done, total)` after each point is solved (for a
+/// progress display; the result does not depend on it).
+pub fn sweep_swing_with_progress<D: Driven + ?Sized>(
+    model: &D,
+    base: &ControlTarget,
+    spec: &SweepSpec,
+    options: &ControlOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<SweepResult, ControlError> {
     if spec.steps < 2 || spec.steps > 1000 {
         return Err(ControlError::Option {
             field: "steps",
@@ -180,6 +192,7 @@ pub fn sweep_swing<D: Driven + ?Sized>(
             options.warm_start = Some(s.warm_start.clone());
         }
         starts.push(s.warm_start);
+        progress(i + 1, spec.steps);
     }
     let passive = passive_point(model, &points, &starts, &target_at, &options, &mut solve_ms)?;
     let (torque_law, work_rate_law) = match (spec.variable, &passive) {

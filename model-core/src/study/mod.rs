@@ -19,4 +19,4 @@ pub mod section8;
 pub mod verdict;
 pub mod walking;
 
-pub use reproduction::{reproduce, Reproduction, StudyError};
+pub use reproduction::{reproduce, reproduce_with_progress, Reproduction, StudyError, SECTIONS};

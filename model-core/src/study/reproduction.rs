@@ -278,17 +278,49 @@ impl Reproduction {
 
 /// Runs the whole study on the embedded Table 1 and printed results.
 pub fn reproduce() -> Result<Reproduction, StudyError> {
+    reproduce_with_progress(&mut |_, _, _| {})
+}
+
+/// The sections of the study in the order [`reproduce_with_progress`] runs them.
+pub const SECTIONS: [&str; 8] = [
+    "modes (Section 5.1)",
+    "figure runs (Figures 3-5)",
+    "small-angle study",
+    "gait tables (Section 6)",
+    "maximum speed",
+    "chaos test (Section 5.2)",
+    "least torque (Section 8)",
+    "walkers (Section 8)",
+];
+
+/// [`reproduce`], calling `progress(section, done, total)` before each section of
+/// [`SECTIONS`] starts (`done` sections finished of `total`), and once at the end with
+/// `done == total` (for a progress display; the result does not depend on it).
+pub fn reproduce_with_progress(
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Reproduction, StudyError> {
+    let total = SECTIONS.len();
+    let mut step = |k: usize| progress(SECTIONS.get(k).copied().unwrap_or("done"), k, total);
     let table = PopulationTable::embedded()?;
     let printed = PaperResults::embedded()?;
+    step(0);
     let modes = modes_study(&table, &printed)?;
+    step(1);
     let figures = figure_runs(&table, &printed, &modes)?;
+    step(2);
     let small_angle = small_angle_study(&modes, &printed);
     let mut runs: Vec<FigureRun> = figures.iter().map(|f| f.run.clone()).collect();
+    step(3);
     let gait_tables = gait_tables(&table, &printed, &figures, &mut runs)?;
+    step(4);
     let max_speed = max_speed(&figures, &printed);
+    step(5);
     let chaos = chaos_test(&table, &printed)?;
+    step(6);
     let section8 = section8(&table)?;
+    step(7);
     let walking = walking_study()?;
+    step(total);
     Ok(Reproduction {
         table,
         printed,

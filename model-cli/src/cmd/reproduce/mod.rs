@@ -9,7 +9,7 @@ mod markdown;
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, write_atomic};
 use clap::Args;
-use model_core::study::{reproduce, Reproduction, StudyError};
+use model_core::study::{reproduce_with_progress, Reproduction, StudyError, SECTIONS};
 use std::path::PathBuf;
 
 /// Arguments of `limb reproduce`.
@@ -50,7 +50,14 @@ pub fn render(study: &Reproduction) -> CliResult<Report> {
 /// Runs the command.
 pub fn run(args: &ReproduceArgs) -> CliResult {
     let started = std::time::Instant::now();
-    let report = render(&reproduce()?)?;
+    // The study's sections, then the rendering and writing as the last step.
+    let bar = crate::progress::Bar::new(SECTIONS.len() as u64 + 1, "reproduce", "sections");
+    let study = reproduce_with_progress(&mut |section, done, _| {
+        bar.say(&format!("reproduce: {section}"));
+        bar.set(done as u64);
+    })?;
+    bar.say("reproduce: figures and report");
+    let report = render(&study)?;
     let dir = &args.out_dir;
     std::fs::create_dir_all(dir.join("figures")).map_err(|e| {
         CliError::input(format!(
@@ -67,6 +74,8 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     )?;
     let path = dir.join("report.md");
     write_atomic(&path, report.markdown.as_bytes())?;
+    bar.set(SECTIONS.len() as u64 + 1);
+    bar.finish();
     println!(
         "limb: wrote {} ({} figures, report.json) in {:.2} s",
         path.display(),

@@ -1,0 +1,324 @@
+//! Outputs that say what they are (issue 23): progress on stderr only, `--degrees`,
+//! the `meta` and `units` objects, CSV comment lines and `--from-meta` reruns.
+
+use crate::common::{limb, scratch};
+use std::process::Command;
+
+/// Runs `limb` with `args` and the environment `env`: (exit code, stdout, stderr).
+fn limb_env(args: &[&str], env: &[(&str, &str)]) -> (i32, Vec<u8>, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_limb"));
+    cmd.args(args).env_remove("LIMB_PROGRESS");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().expect("limb runs");
+    (
+        out.status.code().unwrap_or(-1),
+        out.stdout,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const SWEEP: [&str; 8] = [
+    "chaos",
+    "--sweep",
+    "theta=5deg..25deg",
+    "--steps",
+    "3",
+    "--t-end",
+    "5s",
+    "--json",
+];
+
+#[test]
+fn forced_progress_goes_to_stderr_and_leaves_stdout_byte_identical() {
+    let (code, plain, quiet_err) = limb_env(&SWEEP, &[]);
+    assert_eq!(code, 0, "{quiet_err}");
+    let (code, shown, err) = limb_env(&SWEEP, &[("LIMB_PROGRESS", "1")]);
+    assert_eq!(code, 0, "{err}");
+    let progress: Vec<&str> = err.lines().filter(|l| l.contains("chaos sweep")).collect();
+    assert!(!progress.is_empty(), "no progress lines: {err}");
+    assert!(
+        progress.last().unwrap().contains("3/3 angles"),
+        "the last line counts every angle: {progress:?}"
+    );
+    // The JSON's date is the only difference between two runs.
+    let strip = |b: &[u8]| {
+        let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
+        v["meta"]["date_utc"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(strip(&plain), strip(&shown));
+    let text = |b: &[u8]| String::from_utf8(b.to_vec()).unwrap();
+    let date = |b: &[u8]| strip_date(&text(b));
+    assert_eq!(date(&plain), date(&shown), "stdout differs beyond the date");
+}
+
+/// The text with the value of `"date_utc"` blanked.
+fn strip_date(text: &str) -> String {
+    let v: serde_json::Value = serde_json::from_str(text).expect("JSON");
+    match v["meta"]["date_utc"].as_str() {
+        Some(d) => text.replace(d, "DATE"),
+        None => text.to_string(),
+    }
+}
+
+#[test]
+fn without_a_terminal_or_the_variable_and_with_quiet_no_progress_is_printed() {
+    let (code, _, err) = limb_env(&SWEEP, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("sweep"), "stderr is not a terminal: {err}");
+    let mut quiet = SWEEP.to_vec();
+    quiet.push("--quiet");
+    let (code, _, err) = limb_env(&quiet, &[("LIMB_PROGRESS", "1")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("sweep"), "--quiet silences it: {err}");
+}
+
+/// The rows of a CSV text without its `#` lines: (header, rows of numbers).
+fn csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn degrees_are_the_radians_times_180_over_pi_to_the_last_digit() {
+    let dir = scratch("degrees");
+    let (rad, deg) = (dir.join("rad.csv"), dir.join("deg.csv"));
+    for (path, extra) in [(&rad, None), (&deg, Some("--degrees"))] {
+        let mut args = vec!["simulate", "--t-end", "2s", "--out", path.to_str().unwrap()];
+        args.extend(extra);
+        let (code, _, err) = limb(&args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (h_rad, r_rad) = csv(&std::fs::read_to_string(&rad).unwrap());
+    let (h_deg, r_deg) = csv(&std::fs::read_to_string(&deg).unwrap());
+    assert_eq!(
+        h_deg,
+        ["t_s", "theta1_deg", "theta2_deg", "omega1_deg_s", "omega2_deg_s", "energy_j"]
+    );
+    assert_eq!(r_rad.len(), 201);
+    assert_eq!(r_rad.len(), r_deg.len());
+    for (a, b) in r_rad.iter().zip(&r_deg) {
+        for (k, name) in h_rad.iter().enumerate() {
+            let (x, y): (f64, f64) = (a[k].parse().unwrap(), b[k].parse().unwrap());
+            if name.ends_with("_rad") || name.ends_with("_rad_s") {
+                // Both are printed as shortest round-trip decimals: the degree value
+                // read back is the radian value read back times 180/pi, to the bit.
+                assert_eq!(y, x * (180.0 / std::f64::consts::PI), "{name}: {x} rad, {y} deg");
+            } else {
+                assert_eq!(a[k], b[k], "{name} is not an angle and stays as it is");
+            }
+        }
+    }
+}
+
+#[test]
+fn csv_files_carry_their_meta_as_comments_unless_told_not_to() {
+    let dir = scratch("csv-meta");
+    let (with, without) = (dir.join("with.csv"), dir.join("without.csv"));
+    let (code, _, err) = limb(&["simulate", "--t-end", "0.1s", "--out", with.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--t-end",
+        "0.1s",
+        "--no-csv-meta",
+        "--out",
+        without.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let with = std::fs::read_to_string(&with).unwrap();
+    let without = std::fs::read_to_string(&without).unwrap();
+    for key in ["limb_version", "command_line", "model", "initial_state", "integrator", "date_utc"] {
+        assert!(with.contains(&format!("# {key}: ")), "no {key} line: {with}");
+    }
+    assert!(without.starts_with("t_s,theta1_rad"), "{without}");
+    let body = |t: &str| -> String {
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(body(&with), body(&without));
+    // Stdout is a stream for another program: no comments there.
+    let (code, out, err) = limb(&["simulate", "--t-end", "0.1s"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("t_s,"), "{out}");
+}
+
+/// Every numeric key of `v` (walked through objects and arrays), for the units check.
+fn numeric_keys(v: &serde_json::Value, out: &mut Vec<String>) {
+    fn numeric(v: &serde_json::Value) -> bool {
+        v.is_number() || v.as_array().is_some_and(|a| !a.is_empty() && a.iter().all(numeric))
+    }
+    match v {
+        serde_json::Value::Object(map) => {
+            for (k, x) in map {
+                if k == "units" {
+                    continue;
+                }
+                if numeric(x) {
+                    out.push(k.clone());
+                }
+                numeric_keys(x, out);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter().for_each(|x| numeric_keys(x, out)),
+        _ => {}
+    }
+}
+
+/// Checks the meta's parts and that `units` names every numeric key of `text`.
+fn check_meta_and_units(text: &str, command: &str) -> serde_json::Value {
+    let v: serde_json::Value = serde_json::from_str(text).expect("JSON");
+    let meta = &v["meta"];
+    assert_eq!(meta["limb_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(meta["command_line"][0], "limb");
+    assert_eq!(meta["command_line"][1], command);
+    assert!(meta["date_utc"].as_str().is_some_and(|d| d.ends_with('Z')));
+    assert!(meta["model"]["name"].is_string(), "{meta}");
+    let mut keys = Vec::new();
+    numeric_keys(&v, &mut keys);
+    for k in keys {
+        assert!(
+            v["units"][&k].is_string(),
+            "`units` does not name the unit of `{k}`: {}",
+            v["units"]
+        );
+    }
+    v
+}
+
+#[test]
+fn simulate_json_names_the_unit_of_every_number_and_records_the_run() {
+    let (code, out, err) = limb(&["simulate", "--t-end", "0.5s", "--theta1", "20deg", "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v = check_meta_and_units(&out, "simulate");
+    assert_eq!(v["units"]["theta1"], "rad");
+    assert_eq!(v["units"]["omega2"], "rad/s");
+    assert_eq!(v["units"]["energy"], "J");
+    let meta = &v["meta"];
+    assert_eq!(meta["initial_state"]["theta_rad"][0], 20f64.to_radians());
+    assert_eq!(meta["integrator"]["method"], "DOP853");
+    assert_eq!(meta["integrator"]["rtol"], 1e-10);
+    // Table 1's Bulgarian thigh: 51 cm and 11 kg.
+    assert_eq!(meta["model"]["segments"][0]["length_m"], 0.51);
+    assert_eq!(meta["model"]["segments"][0]["mass_kg"], 11.0);
+}
+
+/// Runs `first` (which prints JSON), then `limb CMD --from-meta` on its output after
+/// `between` ran, and checks the two are the same bytes but for the date.
+fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
+    let dir = scratch(&format!("from-meta-{}", first[0]));
+    let (code, out, err) = limb(first);
+    assert!(code == 0 || code == 3, "{err}");
+    check_meta_and_units(&out, first[0]);
+    let recorded = dir.join("run.json");
+    std::fs::write(&recorded, &out).unwrap();
+    between();
+    let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
+    assert_eq!(code2, code, "{err}");
+    assert_eq!(strip_date(&again), strip_date(&out), "the rerun differs");
+}
+
+#[test]
+fn simulate_from_meta_reruns_the_paper_leg_byte_for_byte() {
+    rerun_is_identical(
+        &["simulate", "--t-end", "1s", "--theta1", "15deg", "--method", "rk4", "--step", "2ms", "--format", "json"],
+        || {},
+    );
+}
+
+#[test]
+fn simulate_from_meta_rebuilds_a_model_file_that_is_gone() {
+    let dir = scratch("from-meta-model");
+    let model = dir.join("three.toml");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/arm.toml");
+    std::fs::copy(shipped, &model).unwrap();
+    let m = model.to_str().unwrap().to_string();
+    rerun_is_identical(
+        &["simulate", "--model", &m, "--t-end", "1s", "--theta", "20deg,10deg,0deg", "--omega", "0rad/s,0rad/s,0rad/s", "--format", "json"],
+        || std::fs::remove_file(&model).unwrap(),
+    );
+}
+
+#[test]
+fn from_meta_refuses_a_change_to_the_run_and_another_command() {
+    let dir = scratch("from-meta-refuse");
+    let (code, out, err) = limb(&["simulate", "--t-end", "0.1s", "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let file = dir.join("run.json");
+    std::fs::write(&file, out).unwrap();
+    let f = file.to_str().unwrap();
+    let (code, _, err) = limb(&["simulate", "--from-meta", f, "--t-end", "2s"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--t-end"), "{err}");
+    let (code, _, err) = limb(&["walk", "--from-meta", f]);
+    assert_eq!(code, 2);
+    assert!(err.contains("limb simulate"), "{err}");
+    // Output options may change: CSV to a file instead of the recorded JSON.
+    let csv_out = dir.join("again.csv");
+    let (code, _, err) = limb(&["simulate", "--from-meta", f, "--format", "csv", "--out", csv_out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&csv_out).unwrap().contains("\nt_s,theta1_rad"));
+}
+
+/// The text with the wall-clock numbers of a solve (`solve_ms`) blanked, which differ
+/// between two runs of the same solve like the date.
+fn strip_wall_time(text: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if l.trim_start().starts_with("\"solve_ms\"") {
+                "    \"solve_ms\": WALL,"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// [`rerun_is_identical`] for outputs with wall times in them.
+fn rerun_is_identical_but_for_wall_time(first: &[&str], between: impl FnOnce()) {
+    let dir = scratch(&format!("from-meta-wall-{}", first[0]));
+    let (code, out, err) = limb(first);
+    assert!(code == 0 || code == 3, "{err}");
+    check_meta_and_units(&out, first[0]);
+    let recorded = dir.join("run.json");
+    std::fs::write(&recorded, &out).unwrap();
+    between();
+    let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
+    assert_eq!(code2, code, "{err}");
+    assert_eq!(
+        strip_wall_time(&strip_date(&again)),
+        strip_wall_time(&strip_date(&out)),
+        "the rerun differs"
+    );
+}
+
+#[test]
+fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
+    rerun_is_identical_but_for_wall_time(
+        &["control", "--step-length", "0.7m", "--cadence", "110/min", "--nodes", "20", "--json"],
+        || {},
+    );
+    let dir = scratch("from-meta-control-model");
+    let model = dir.join("leg.toml");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/paper-leg.toml");
+    std::fs::copy(shipped, &model).unwrap();
+    let m = model.to_str().unwrap().to_string();
+    rerun_is_identical_but_for_wall_time(
+        &["control", "--model", &m, "--step-length", "0.6m", "--cadence", "100/min", "--nodes", "20", "--json"],
+        || std::fs::remove_file(&model).unwrap(),
+    );
+}
