@@ -189,7 +189,7 @@ pub fn unit_of_key(key: &str) -> Option<&'static str> {
     if numbered("omega") {
         return Some("rad/s");
     }
-    const SUFFIXES: [(&str, &str); 32] = [
+    const SUFFIXES: [(&str, &str); 33] = [
         ("_steps_per_min", "steps/min"),
         ("_steps_per_s", "steps/s"),
         ("_steps_per_h", "steps/h"),
@@ -214,6 +214,7 @@ pub fn unit_of_key(key: &str) -> Option<&'static str> {
         ("_m", "m"),
         ("_s", "s"),
         ("_percent", "%"),
+        ("_iterations", "1"),
         ("_fraction", "1"),
         ("_count", "1"),
         ("_ratio", "1"),
@@ -332,7 +333,7 @@ pub fn json_with_meta<T: Serialize>(
     let encode = |e: serde_json::Error| CliError::failure(format!("cannot encode JSON: {e}"));
     let value = serde_json::to_value(body).map_err(encode)?;
     let meta = meta.value();
-    let units = Units::of_value(&value, overrides).merge(Units::of_value(&meta, &[]));
+    let units = Units::of_value(&value, overrides).merge(Units::of_value(&meta, overrides));
     serde_json::to_string_pretty(&WithMeta {
         body,
         meta,

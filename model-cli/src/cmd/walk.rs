@@ -4,11 +4,14 @@
 
 use super::walk_sweep;
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
-use crate::output::{json_text, print_stdout};
+use crate::meta::{self, json_with_meta, Meta};
+use crate::output::print_stdout;
 use crate::walker_source::WalkerSource;
 use clap::Args;
 use model_core::data::units;
-use model_core::walk::{find_gaits, Gait, GaitSearch};
+use model_core::walk::stride::STRIDE_METHOD;
+use model_core::walk::{find_gaits, Gait, GaitSearch, Walking};
+use serde_json::json;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -46,6 +49,55 @@ pub struct WalkArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Rerun the walk a JSON file of limb records (its meta); only output options
+    /// (--json, --plot, ...) may be added.
+    #[arg(long, value_name = "FILE.json")]
+    pub from_meta: Option<std::path::PathBuf>,
+}
+
+/// The meta of a walk: the walker (shipped or a file, whose text is kept so a rerun
+/// can rebuild it), its leg length and gravity, and the stride's integrator.
+pub(crate) fn walk_meta(model: &str, walker: &dyn Walking) -> Meta {
+    let mut m = json!({
+        "name": walker.name(),
+        "source": if meta::file_text(model).is_some() { format!("the walker file {model}") } else { format!("shipped walker {model}") },
+        "leg_length_m": walker.leg_length(),
+        "gravity_m_s2": walker.gravity(),
+        "dimensionless": walker.dimensionless(),
+        "state": walker.state_names(),
+    });
+    if let Some(text) = meta::file_text(model) {
+        m["file"] = json!({"path": model, "text": text});
+    }
+    let search = GaitSearch::default();
+    Meta::new()
+        .with("model", m)
+        .with(
+            "initial_state",
+            json!({
+                "newton_starts": walker.starts(),
+                "newton_tolerance": search.tolerance,
+                "newton_max_iterations": search.max_iterations,
+            }),
+        )
+        .integrator(&STRIDE_METHOD, "the walker's own (heel strike; a kneed walker's knee locks)")
+}
+
+/// The units of a walk's keys that depend on whether the walker is dimensionless.
+pub(crate) fn walk_units(dimensionless: bool) -> Vec<(&'static str, &'static str)> {
+    let starts = ("newton_starts", "rad, rad/s (section coordinates)");
+    if dimensionless {
+        vec![
+            starts,
+            ("step_period", "sqrt(L/g)"),
+            ("step_length", "L"),
+            ("speed", "sqrt(g L)"),
+            ("leg_length_m", "L (1)"),
+            ("gravity_m_s2", "g (1)"),
+        ]
+    } else {
+        vec![starts, ("step_period", "s"), ("step_length", "m"), ("speed", "m/s")]
+    }
 }
 
 /// An eigenvalue of a linearised stride map in the JSON contract.
@@ -159,7 +211,17 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
             .collect(),
     };
     let text = if args.json {
-        json_text(&out)?
+        let mut units: Vec<(&str, &str)> = walk_units(walker.dimensionless());
+        if walker.dimensionless() {
+            // The rates of a dimensionless walker are per sqrt(L/g).
+            units.extend(
+                names
+                    .iter()
+                    .filter(|n| n.starts_with("omega"))
+                    .map(|n| (n.as_str(), "rad/sqrt(L/g)")),
+            );
+        }
+        json_with_meta(&out, &walk_meta(&args.model, walker.as_ref()), &units)?
     } else {
         render(&args.model, &out)
     };

@@ -322,3 +322,17 @@ fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
         || std::fs::remove_file(&model).unwrap(),
     );
 }
+
+#[test]
+fn walk_from_meta_reruns_the_paper_walker_and_a_walker_file() {
+    rerun_is_identical(&["walk", "--model", "paper", "--slope", "0.05rad", "--json"], || {});
+    let dir = scratch("from-meta-walker-file");
+    let model = dir.join("compass.toml");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/compass-walker.toml");
+    std::fs::copy(shipped, &model).unwrap();
+    let m = model.to_str().unwrap().to_string();
+    rerun_is_identical(
+        &["walk", "--model", &m, "--slope", "3deg", "--json"],
+        || std::fs::remove_file(&model).unwrap(),
+    );
+}
