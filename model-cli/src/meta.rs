@@ -180,7 +180,10 @@ pub fn unit_of_key(key: &str) -> Option<&'static str> {
         "iterations" | "qp_iterations" | "nodes" | "steps" | "starts" | "starts_reached"
         | "swings" | "count" | "n" | "period" | "from_period" | "strides_per_slope"
         | "transient_strides" | "integrations" | "accepted_steps" | "rejected_steps"
-        | "rhs_evaluations" | "points" => return Some("1"),
+        | "rhs_evaluations" | "points" | "raw_turning_points" | "max_swings"
+        | "swings_available" | "jacobian_evaluations" | "lu_decompositions" | "factor"
+        | "log_growth" | "relative_spread" | "initial_tangent" | "residual" => return Some("1"),
+        "initial_state" | "final_state" => return Some("rad, rad/s (angles, then rates)"),
         _ => {}
     }
     if numbered("theta") {
@@ -244,40 +247,59 @@ impl Units {
         u
     }
 
-    /// The units of every numeric key in `value` (objects and arrays walked).
+    /// The units of every numeric key in `value` (objects and arrays walked). A key
+    /// whose name does not say its unit, inside an object whose key does (the `mean`,
+    /// `sd`, `min`, `max` of `step_length_spread_m`), takes that unit, named as
+    /// `parent.key` (`step_length_spread_m.max`).
     pub fn of_value(value: &Value, overrides: &[(&str, &str)]) -> Units {
         let mut u = Units::default();
-        u.walk(value, overrides);
+        u.walk(value, overrides, None);
         u
+    }
+
+    /// The unit of `key` by the overrides, then by its name.
+    fn unit(key: &str, overrides: &[(&str, &str)]) -> Option<String> {
+        overrides
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, u)| *u)
+            .or_else(|| unit_of_key(key))
+            .map(str::to_string)
     }
 
     fn add(&mut self, key: &str, overrides: &[(&str, &str)]) {
         if self.0.iter().any(|(k, _)| k == key) {
             return;
         }
-        let unit = overrides
-            .iter()
-            .find(|(k, _)| *k == key)
-            .map(|(_, u)| *u)
-            .or_else(|| unit_of_key(key));
-        if let Some(unit) = unit {
-            self.0.push((key.to_string(), unit.to_string()));
+        if let Some(unit) = Self::unit(key, overrides) {
+            self.0.push((key.to_string(), unit));
         }
     }
 
-    fn walk(&mut self, value: &Value, overrides: &[(&str, &str)]) {
+    /// Walks `value`; `parent` is the key of the object it is in and that key's unit.
+    fn walk(&mut self, value: &Value, overrides: &[(&str, &str)], parent: Option<(&str, &str)>) {
         match value {
             Value::Object(map) => {
                 for (k, v) in map {
+                    let own = Self::unit(k, overrides);
                     if numeric(v) {
-                        self.add(k, overrides);
+                        match (&own, parent) {
+                            (Some(_), _) => self.add(k, overrides),
+                            (None, Some((p, unit))) => {
+                                let path = format!("{p}.{k}");
+                                if !self.0.iter().any(|(x, _)| *x == path) {
+                                    self.0.push((path, unit.to_string()));
+                                }
+                            }
+                            (None, None) => {}
+                        }
                     }
-                    self.walk(v, overrides);
+                    self.walk(v, overrides, own.as_deref().map(|u| (k.as_str(), u)));
                 }
             }
             Value::Array(items) => {
                 for v in items {
-                    self.walk(v, overrides);
+                    self.walk(v, overrides, parent);
                 }
             }
             _ => {}
@@ -544,9 +566,13 @@ mod tests {
 
     #[test]
     fn units_walk_nested_numbers_and_skip_text() {
-        let v = json!({"a_m": 1.0, "status": "ok", "inner": [{"b_s": [1, 2]}], "c_rad": [[1.0]]});
+        let v = json!({"a_m": 1.0, "status": "ok", "inner": [{"b_s": [1, 2]}], "c_rad": [[1.0]],
+            "spread_m": {"mean": 1.0, "count": 3}});
         let u = serde_json::to_value(Units::of_value(&v, &[])).unwrap();
-        assert_eq!(u, json!({"a_m": "m", "b_s": "s", "c_rad": "rad"}));
+        assert_eq!(
+            u,
+            json!({"a_m": "m", "b_s": "s", "c_rad": "rad", "spread_m.mean": "m", "count": "1"})
+        );
     }
 
     fn os(v: &[&str]) -> Vec<OsString> {

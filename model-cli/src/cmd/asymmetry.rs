@@ -4,7 +4,7 @@
 
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::{json_text, print_stdout};
+use crate::output::print_stdout;
 use crate::render;
 use clap::{Args, ValueEnum};
 use model_core::analysis::asymmetry::{
@@ -360,5 +360,5 @@ fn report_json(
         None => serde_json::json!({"left": null, "right": null}),
     };
     v["source"] = serde_json::Value::String(source);
-    json_text(&v)
+    crate::meta::json_with_meta(&v, &crate::meta::Meta::new(), &[])
 }

@@ -13,7 +13,8 @@
 use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
-use crate::output::{check_writable, json_text, print_stdout, write_atomic};
+use crate::meta::{json_with_meta, Meta};
+use crate::output::{check_writable, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::render::method_text;
 use clap::builder::ArgPredicate;
@@ -116,6 +117,28 @@ struct Inputs<M = PaperLeg> {
     tau: f64,
     label: String,
 }
+
+/// The meta of a chaos run or sweep: the leg, the initial state, the integrator.
+fn chaos_meta<M>(inputs: &Inputs<M>, inertia: &str) -> Meta {
+    Meta::new()
+        .with(
+            "model",
+            serde_json::json!({"name": inputs.label, "inertia": inertia}),
+        )
+        .initial_state(&inputs.setup.x0)
+        .integrator(&inputs.method, inputs.setup.options.knee.as_str())
+        .with("t_end_s", serde_json::json!(inputs.setup.t_end))
+        .with("renormalisation_interval_s", serde_json::json!(inputs.tau))
+}
+
+/// Units of the chaos JSON's keys whose names do not carry them.
+const CHAOS_UNITS: &[(&str, &str)] = &[
+    ("lyapunov_max", "1/s"),
+    ("exponents", "1/s"),
+    ("energy_drift", "1"),
+    ("theta", "rad"),
+    ("omega", "rad/s"),
+];
 
 /// Validates the arguments of either mode, the cheap checks before the long computation.
 fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
@@ -291,13 +314,17 @@ fn run_single<M: Dynamics + Sync>(
     let run = analyse_single(args, inputs)?;
     write_single_plots(args, inputs, &run)?;
     if args.json {
-        return print_stdout(&json_text(&RunJson {
-            report: &run.report,
-            leg: &inputs.label,
-            inertia,
-            spectrum: run.spectrum.as_ref(),
-            poincare: run.section.as_ref(),
-        })?);
+        return print_stdout(&json_with_meta(
+            &RunJson {
+                report: &run.report,
+                leg: &inputs.label,
+                inertia,
+                spectrum: run.spectrum.as_ref(),
+                poincare: run.section.as_ref(),
+            },
+            &chaos_meta(inputs, inertia),
+            CHAOS_UNITS,
+        )?);
     }
     print_stdout(&render_single(args, inputs, &run, inertia))
 }
@@ -662,11 +689,15 @@ fn run_sweep<M: Dynamics + Sync>(
         write_atomic(path, sweep_plot(&inputs.label, &report)?.as_bytes())?;
     }
     if args.json {
-        return print_stdout(&json_text(&SweepJson {
-            report: &report,
-            leg: &inputs.label,
-            inertia,
-        })?);
+        return print_stdout(&json_with_meta(
+            &SweepJson {
+                report: &report,
+                leg: &inputs.label,
+                inertia,
+            },
+            &chaos_meta(inputs, inertia),
+            CHAOS_UNITS,
+        )?);
     }
     let mut s = render_sweep_heading(&inputs.label, inertia, &report);
     s.push_str(&render_sweep_table(&report));

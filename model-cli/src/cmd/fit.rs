@@ -7,7 +7,8 @@ use crate::cmd::run::initial_state_for;
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_UNREACHABLE};
 use crate::model_source::{load, refuse_population_flags, ModelArgs, MODEL_FILE_INERTIA};
-use crate::output::{json_text, print_stdout};
+use crate::meta::{json_with_meta, Meta};
+use crate::output::print_stdout;
 use crate::render::stop_reason;
 use clap::Args;
 use model_core::data::units;
@@ -208,7 +209,21 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
     let population = population.as_str();
     if args.json {
         let json = FitJson::new(&outcome, &target, population, inertia, args.swings);
-        print_stdout(&json_text(&json)?)?;
+        let meta = Meta::new()
+            .with("model", serde_json::json!({"name": population, "inertia": inertia}))
+            .with("start", serde_json::json!({"theta_rad": &start[..2], "omega_rad_s": &start[2..]}))
+            .with(
+                "solver",
+                serde_json::json!({
+                    "method": "trust region",
+                    "tolerance": options.tolerance,
+                    "starts": options.starts,
+                    "max_iterations": options.max_iterations,
+                    "swings": options.swings,
+                    "knee": options.knee.as_str(),
+                }),
+            );
+        print_stdout(&json_with_meta(&json, &meta, &[])?)?;
     } else {
         print_stdout(&render(population, inertia, &target, &options, &outcome))?;
     }

@@ -7,7 +7,8 @@ use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
-use crate::output::{json_text, print_stdout};
+use crate::meta::{json_with_meta, Meta};
+use crate::output::print_stdout;
 use clap::{Args, ValueEnum};
 use model_core::gait::{GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition};
 use model_core::model::leg::DrivenLeg;
@@ -195,7 +196,12 @@ pub fn run(args: &GaitArgs) -> CliResult {
             rhs_evaluations: run.stats.rhs_evaluations,
             report: &report,
         };
-        return print_stdout(&json_text(&json)?);
+        let meta = Meta::new()
+            .with("model", serde_json::json!({"name": population, "inertia": inertia}))
+            .initial_state(&run.initial_state)
+            .integrator(&run.method, run.knee.as_str())
+            .with("t_end_s", serde_json::json!(run.t_end_requested_s));
+        return print_stdout(&json_with_meta(&json, &meta, &[("max_energy_drift", "1")])?);
     }
     print_stdout(&render(population, inertia, &run, &report))
 }

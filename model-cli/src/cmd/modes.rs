@@ -7,7 +7,8 @@ use crate::error::{CliError, CliResult};
 use crate::model_source::{
     load, refuse_population_flags, LoadedModel, ModelArgs, ModelDescription, MODEL_FILE_INERTIA,
 };
-use crate::output::{json_text, print_stdout};
+use crate::meta::{json_with_meta, Meta};
+use crate::output::print_stdout;
 use crate::render::{percent, quantity};
 use clap::Args;
 use model_core::analysis::modes::{normal_modes, residual, NormalMode, PaperComparison};
@@ -153,10 +154,14 @@ pub fn run(args: &ModesArgs) -> CliResult {
         let individual = individual
             .map(|(ind, t)| json_individual(&ind, t))
             .transpose()?;
-        return print_stdout(&json_text(&JsonModes {
+        return print_stdout(&json_with_meta(
+            &JsonModes {
             populations,
             individual,
-        })?);
+            },
+            &Meta::new(),
+            &[],
+        )?);
     }
     let mut text = table(&cmps, &gravity, args.data.inertia);
     if let Some((ind, t)) = individual {
@@ -233,10 +238,14 @@ fn run_model<M: Dynamics>(args: &ModesArgs, loaded: &LoadedModel<M>) -> CliResul
                 shape: Some(mode.shape.clone()),
             })
             .collect();
-        return print_stdout(&json_text(&JsonModes {
+        return print_stdout(&json_with_meta(
+            &JsonModes {
             populations: vec![entry],
             individual: None,
-        })?);
+            },
+            &Meta::new(),
+            &[],
+        )?);
     }
     print_stdout(&model_table(&loaded.description, &m))
 }

@@ -156,8 +156,9 @@ fn csv_files_carry_their_meta_as_comments_unless_told_not_to() {
     assert!(out.starts_with("t_s,"), "{out}");
 }
 
-/// Every numeric key of `v` (walked through objects and arrays), for the units check.
-fn numeric_keys(v: &serde_json::Value, out: &mut Vec<String>) {
+/// Every numeric key of `v` (walked through objects and arrays), for the units check:
+/// (key, key of the object it is in).
+fn numeric_keys(v: &serde_json::Value, parent: &str, out: &mut Vec<(String, String)>) {
     fn numeric(v: &serde_json::Value) -> bool {
         v.is_number() || v.as_array().is_some_and(|a| !a.is_empty() && a.iter().all(numeric))
     }
@@ -168,12 +169,12 @@ fn numeric_keys(v: &serde_json::Value, out: &mut Vec<String>) {
                     continue;
                 }
                 if numeric(x) {
-                    out.push(k.clone());
+                    out.push((k.clone(), parent.to_string()));
                 }
-                numeric_keys(x, out);
+                numeric_keys(x, k, out);
             }
         }
-        serde_json::Value::Array(items) => items.iter().for_each(|x| numeric_keys(x, out)),
+        serde_json::Value::Array(items) => items.iter().for_each(|x| numeric_keys(x, parent, out)),
         _ => {}
     }
 }
@@ -188,10 +189,10 @@ fn check_meta_and_units(text: &str, command: &str) -> serde_json::Value {
     assert!(meta["date_utc"].as_str().is_some_and(|d| d.ends_with('Z')));
     assert!(meta["model"]["name"].is_string(), "{meta}");
     let mut keys = Vec::new();
-    numeric_keys(&v, &mut keys);
-    for k in keys {
+    numeric_keys(&v, "", &mut keys);
+    for (k, parent) in keys {
         assert!(
-            v["units"][&k].is_string(),
+            v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(),
             "`units` does not name the unit of `{k}`: {}",
             v["units"]
         );
@@ -335,4 +336,27 @@ fn walk_from_meta_reruns_the_paper_walker_and_a_walker_file() {
         &["walk", "--model", &m, "--slope", "3deg", "--json"],
         || std::fs::remove_file(&model).unwrap(),
     );
+}
+
+#[test]
+fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
+    for (args, command) in [
+        (&["chaos", "--t-end", "5s", "--json"][..], "chaos"),
+        (&["chaos", "--sweep", "theta=5deg..10deg", "--steps", "2", "--t-end", "5s", "--json"][..], "chaos"),
+        (&["gait", "--swings", "2", "--json"][..], "gait"),
+    ] {
+        let (code, out, err) = limb(args);
+        assert_eq!(code, 0, "{err}");
+        let v = check_meta_and_units(&out, command);
+        assert_eq!(v["meta"]["integrator"]["method"], "DOP853", "{args:?}");
+    }
+    let (code, out, err) = limb(&["modes", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["meta"]["command_line"][1], "modes");
+    let mut keys = Vec::new();
+    numeric_keys(&v, "", &mut keys);
+    for (k, parent) in keys {
+        assert!(v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(), "{k}");
+    }
 }
