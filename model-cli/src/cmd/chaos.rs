@@ -13,7 +13,8 @@
 use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
-use crate::output::{check_writable, json_text, print_stdout, write_atomic};
+use crate::meta::{json_with_meta, Meta};
+use crate::output::{check_writable, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::render::method_text;
 use clap::builder::ArgPredicate;
@@ -28,7 +29,6 @@ use model_core::model::leg::PaperLeg;
 use model_core::Dynamics;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -117,6 +117,28 @@ struct Inputs<M = PaperLeg> {
     tau: f64,
     label: String,
 }
+
+/// The meta of a chaos run or sweep: the leg, the initial state, the integrator.
+fn chaos_meta<M>(inputs: &Inputs<M>, inertia: &str) -> Meta {
+    Meta::new()
+        .with(
+            "model",
+            serde_json::json!({"name": inputs.label, "inertia": inertia}),
+        )
+        .initial_state(&inputs.setup.x0)
+        .integrator(&inputs.method, inputs.setup.options.knee.as_str())
+        .with("t_end_s", serde_json::json!(inputs.setup.t_end))
+        .with("renormalisation_interval_s", serde_json::json!(inputs.tau))
+}
+
+/// Units of the chaos JSON's keys whose names do not carry them.
+const CHAOS_UNITS: &[(&str, &str)] = &[
+    ("lyapunov_max", "1/s"),
+    ("exponents", "1/s"),
+    ("energy_drift", "1"),
+    ("theta", "rad"),
+    ("omega", "rad/s"),
+];
 
 /// Validates the arguments of either mode, the cheap checks before the long computation.
 fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
@@ -297,13 +319,17 @@ fn run_single<M: Dynamics + Sync>(
     let run = analyse_single(args, inputs)?;
     write_single_plots(args, inputs, &run)?;
     if args.json {
-        return print_stdout(&json_text(&RunJson {
-            report: &run.report,
-            leg: &inputs.label,
-            inertia,
-            spectrum: run.spectrum.as_ref(),
-            poincare: run.section.as_ref(),
-        })?);
+        return print_stdout(&json_with_meta(
+            &RunJson {
+                report: &run.report,
+                leg: &inputs.label,
+                inertia,
+                spectrum: run.spectrum.as_ref(),
+                poincare: run.section.as_ref(),
+            },
+            &chaos_meta(inputs, inertia),
+            CHAOS_UNITS,
+        )?);
     }
     print_stdout(&render_single(args, inputs, &run, inertia))
 }
@@ -639,21 +665,17 @@ pub fn poincare_plot(prefix: &str, section: &PoincareSection) -> CliResult<Strin
     )
 }
 
-/// A progress bar on stderr, only when stderr is a terminal.
-fn sweep_progress() -> Option<impl Fn(usize, usize) + Sync> {
-    if !std::io::stderr().is_terminal() {
+/// A progress bar of the sweep's angles on stderr (see [`crate::progress`]).
+fn sweep_progress(steps: usize) -> Option<impl Fn(usize, usize) + Sync> {
+    if !crate::progress::enabled() {
         return None;
     }
-    let started = Instant::now();
+    let bar = crate::progress::Bar::new(steps as u64, "chaos sweep", "angles");
     Some(move |done: usize, total: usize| {
-        const WIDTH: usize = 30;
-        let filled = WIDTH * done / total.max(1);
-        let bar = format!("{}{}", "#".repeat(filled), ".".repeat(WIDTH - filled));
-        let end = if done == total { "\n" } else { "" };
-        eprint!(
-            "\rsweep [{bar}] {done}/{total} angles, {:.1} s{end}",
-            started.elapsed().as_secs_f64()
-        );
+        bar.set(done as u64);
+        if done == total {
+            bar.finish();
+        }
     })
 }
 
@@ -672,11 +694,15 @@ fn run_sweep<M: Dynamics + Sync>(
         write_atomic(path, sweep_plot(&inputs.label, &report)?.as_bytes())?;
     }
     if args.json {
-        return print_stdout(&json_text(&SweepJson {
-            report: &report,
-            leg: &inputs.label,
-            inertia,
-        })?);
+        return print_stdout(&json_with_meta(
+            &SweepJson {
+                report: &report,
+                leg: &inputs.label,
+                inertia,
+            },
+            &chaos_meta(inputs, inertia),
+            CHAOS_UNITS,
+        )?);
     }
     let mut s = render_sweep_heading(&inputs.label, inertia, &report);
     s.push_str(&render_sweep_table(&report));
@@ -703,7 +729,7 @@ fn sweep_options<M>(args: &ChaosArgs, inputs: &Inputs<M>, spec: &str) -> CliResu
 
 /// Runs the sweep, with a progress bar when stderr is a terminal.
 fn compute_sweep<M: Dynamics + Sync>(leg: &M, sweep: &SweepOptions) -> CliResult<SweepReport> {
-    match sweep_progress() {
+    match sweep_progress(sweep.steps) {
         Some(p) => lyapunov_sweep(leg, sweep, p),
         None => lyapunov_sweep(leg, sweep, |_, _| {}),
     }
