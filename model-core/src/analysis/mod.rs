@@ -6,5 +6,6 @@
 pub mod asymmetry;
 pub mod bilateral;
 pub mod chaos;
+pub mod inverse_dynamics;
 mod measured;
 pub mod modes;

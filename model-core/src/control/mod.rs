@@ -7,6 +7,7 @@
 //! - `collocation`: the Hermite-Simpson transcription (variables, defects, Jacobians);
 //! - `sqp`: the SQP with its line search;
 //! - `solution`: effort, peaks, work, samples and the re-simulation's defect;
+//! - [`measured`]: a measured swing (inverse dynamics) against the minimum-effort one;
 //! - [`sweep`]: the swing over a range of cadences or step lengths, where the passive
 //!   leg needs no torque, and the growth of torque and work rate with frequency.
 //!
@@ -14,6 +15,7 @@
 //! inputs at the actuated joints.
 
 mod collocation;
+pub mod measured;
 pub mod problem;
 mod solution;
 mod sqp;

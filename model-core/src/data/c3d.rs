@@ -13,7 +13,7 @@
 //! 11-12 the frame rate (float). The parameter section starts with 4 bytes (byte 3 is
 //! the processor type: 84 Intel, 85 DEC, 86 MIPS), then a chain of group and parameter
 //! records. Point data: per frame, per point, X, Y, Z and a residual word (int16
-//! scaled by the scale factor, or float), then the frame's analog samples, skipped here.
+//! scaled by the scale factor, or float), then the frame's analog samples (read into [`Analog`]).
 //!
 //! Processor types decide the byte order and float format: Intel is little-endian
 //! IEEE, MIPS big-endian IEEE, DEC little-endian integers with VAX F floats (converted).
@@ -236,6 +236,47 @@ pub struct C3d {
     coords: Vec<f64>,
     /// Residual per frame and point (file units); -1 for invalid samples.
     residuals: Vec<f32>,
+    /// The analog samples stored with the frames (force plates, EMG), scaled.
+    pub analog: Analog,
+}
+
+/// The analog channels of a C3D file: `ANALOG:USED` channels at `ANALOG:RATE`, each
+/// sample scaled as the format prescribes, (raw - OFFSET) x SCALE x GEN_SCALE, in the
+/// channel's `ANALOG:UNITS`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Analog {
+    /// Sampling rate (Hz).
+    pub rate_hz: f64,
+    /// Channel labels (`ANALOG:LABELS`), trimmed.
+    pub labels: Vec<String>,
+    /// Channel units (`ANALOG:UNITS`), trimmed; empty where the file has none.
+    pub units: Vec<String>,
+    /// Number of channels.
+    pub channels: usize,
+    /// Samples, sample-major: `values[sample * channels + channel]`.
+    pub values: Vec<f64>,
+    /// Time of sample 0 (s from frame 1).
+    pub t0_s: f64,
+}
+
+impl Analog {
+    /// Number of samples per channel.
+    pub fn samples(&self) -> usize {
+        self.values.len().checked_div(self.channels).unwrap_or(0)
+    }
+
+    /// Channel `c` (0-based) over all samples; empty if out of range.
+    pub fn channel(&self, c: usize) -> Vec<f64> {
+        if c >= self.channels {
+            return Vec::new();
+        }
+        self.values
+            .iter()
+            .skip(c)
+            .step_by(self.channels)
+            .copied()
+            .collect()
+    }
 }
 
 /// A bounds-checked view of the file bytes.
@@ -308,9 +349,10 @@ impl C3d {
         let parameters = parse_parameters(&b, pstart)?;
         let layout = Layout::new(&header, &parameters)?;
         let point_labels = point_labels(&parameters, layout.points);
-        let (coords, residuals) = read_points(&b, &layout)?;
+        let (coords, residuals, raw_analog) = read_points(&b, &layout)?;
         let (rate, first_frame, frames) = (layout.rate, layout.first_frame, layout.frames);
         let events = read_events(&parameters)?;
+        let analog = analog_channels(&parameters, &layout, raw_analog);
         Ok(C3d {
             processor: proc,
             point_rate_hz: rate,
@@ -321,6 +363,7 @@ impl C3d {
             events,
             coords,
             residuals,
+            analog,
         })
     }
 
@@ -551,8 +594,12 @@ fn point_labels(parameters: &BTreeMap<(String, String), Parameter>, points: usiz
 }
 
 /// The point data: coordinates (x, y, z per point per frame; NaN where the residual
-/// marks the point invalid) and residuals (-1 for invalid).
-fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>), C3dError> {
+/// marks the point invalid), residuals (-1 for invalid), and the raw analog words of
+/// every frame (unscaled, in storage order).
+fn read_points(
+    b: &Bytes<'_>,
+    layout: &Layout,
+) -> Result<(Vec<f64>, Vec<f32>, Vec<f64>), C3dError> {
     let (data, proc) = (b.data, b.proc);
     let (frames, points, scale) = (layout.frames, layout.points, layout.scale);
     let float = scale < 0.0;
@@ -573,6 +620,7 @@ fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>), C
     let abs_scale = scale.abs();
     let mut coords = Vec::with_capacity(frames * points * 3);
     let mut residuals = Vec::with_capacity(frames * points);
+    let mut analog = Vec::with_capacity(frames * layout.analog_per_frame);
     // The size check above makes every slice below in bounds.
     let frame_bytes = frame_words * word_size;
     let point_bytes = 4 * word_size;
@@ -599,8 +647,71 @@ fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>), C
                 residuals.push(((res as i32) & 0xff) as f32 * abs_scale);
             }
         }
+        let words = &frame[points * point_bytes..];
+        if float {
+            analog.extend(
+                words
+                    .chunks_exact(4)
+                    .map(|c| proc.f32([c[0], c[1], c[2], c[3]]) as f64),
+            );
+        } else {
+            analog.extend(words.chunks_exact(2).map(|c| proc.i16([c[0], c[1]]) as f64));
+        }
     }
-    Ok((coords, residuals))
+    Ok((coords, residuals, analog))
+}
+
+/// The analog channels from the raw words: `ANALOG:USED` channels (the words per frame
+/// divided evenly among them), scaled by `ANALOG:OFFSET`, `SCALE`, `GEN_SCALE`; an
+/// unsigned 16-bit format (`ANALOG:FORMAT` = `UNSIGNED`) reads the words as u16.
+fn analog_channels(
+    parameters: &BTreeMap<(String, String), Parameter>,
+    layout: &Layout,
+    raw: Vec<f64>,
+) -> Analog {
+    let get = |n: &str| parameters.get(&key("ANALOG", n));
+    let numbers = |n: &str| get(n).and_then(|p| p.numbers()).unwrap_or_default();
+    let channels = numbers("USED")
+        .first()
+        .map(|&u| u.max(0.0) as usize)
+        .unwrap_or(0);
+    if channels == 0 || layout.analog_per_frame == 0 || layout.analog_per_frame % channels != 0
+    {
+        return Analog::default();
+    }
+    let per_frame = layout.analog_per_frame / channels;
+    let rate_hz = numbers("RATE")
+        .first()
+        .copied()
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .unwrap_or(layout.rate * per_frame as f64);
+    let gen_scale = numbers("GEN_SCALE").first().copied().unwrap_or(1.0);
+    let (scale, offset) = (numbers("SCALE"), numbers("OFFSET"));
+    let unsigned = get("FORMAT")
+        .and_then(|p| p.strings())
+        .and_then(|v| v.first().cloned())
+        .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
+    let float = layout.scale < 0.0;
+    let strings = |n: &str| get(n).and_then(|p| p.strings()).unwrap_or_default();
+    let values = raw
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let c = i % channels;
+            let v = if unsigned && !float { v as i16 as u16 as f64 } else { v };
+            let off = offset.get(c).copied().unwrap_or(0.0);
+            let off = if unsigned { off as i16 as u16 as f64 } else { off };
+            (v - off) * scale.get(c).copied().unwrap_or(1.0) * gen_scale
+        })
+        .collect();
+    Analog {
+        rate_hz,
+        labels: strings("LABELS"),
+        units: strings("UNITS"),
+        channels,
+        values,
+        t0_s: (layout.first_frame - 1) as f64 / layout.rate,
+    }
 }
 
 /// Parses the chain of group and parameter records that starts 4 bytes into the

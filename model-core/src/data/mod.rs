@@ -6,6 +6,8 @@
 
 pub mod bsp;
 pub mod c3d;
+pub mod force_plate;
+pub mod gait_csv;
 pub mod model_file;
 pub mod population;
 pub mod torque;

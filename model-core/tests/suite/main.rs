@@ -6,6 +6,7 @@
 mod asymmetry;
 mod bilateral;
 mod bsp;
+mod butterworth;
 mod chaos;
 mod control_leg;
 mod control_linear;
@@ -20,6 +21,7 @@ mod fit_error_norm;
 mod gait;
 mod gait_fit;
 mod integrators;
+mod inverse_dynamics;
 mod model_file;
 mod model_file_fuzz;
 mod modes;
