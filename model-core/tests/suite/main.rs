@@ -22,6 +22,7 @@ mod gait;
 mod gait_fit;
 mod integrators;
 mod inverse_dynamics;
+mod inverse_dynamics_trial;
 mod model_file;
 mod model_file_fuzz;
 mod modes;
