@@ -7,6 +7,8 @@
 pub mod bsp;
 pub mod c3d;
 mod keyword;
+pub mod force_plate;
+pub mod gait_csv;
 pub mod model_file;
 pub mod population;
 pub mod torque;

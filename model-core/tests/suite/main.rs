@@ -6,6 +6,7 @@
 mod asymmetry;
 mod bilateral;
 mod bsp;
+mod butterworth;
 mod chaos;
 mod control_leg;
 mod control_linear;
@@ -21,6 +22,8 @@ mod gait;
 mod gait_fit;
 mod integrators;
 mod joint_stops;
+mod inverse_dynamics;
+mod inverse_dynamics_trial;
 mod model_file;
 mod model_file_fuzz;
 mod modes;
