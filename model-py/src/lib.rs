@@ -3,6 +3,10 @@
 //! module does the work with the library calls the CLI makes, so the numbers are the
 //! CLI's. Every call catches panics (`errors`), and long ones release the GIL.
 
+// PyO3's `multiple-pymethods` registers methods through `inventory`, whose macro tests
+// `target_os = "qnx"`, a name this toolchain's cfg check does not know.
+#![allow(unexpected_cfgs)]
+
 mod control;
 mod convert;
 mod errors;

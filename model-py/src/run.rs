@@ -18,6 +18,7 @@ use model_core::{Driven, Dynamics, ZeroInputs};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
+use std::time::Instant;
 
 /// The integration method of `method` ("rk4", "dopri5", "dop853", "gauss", "gauss3")
 /// with its tolerances or step (s); the CLI's rules and default step (1 ms).
@@ -132,6 +133,23 @@ pub fn positive(arg: &str, v: f64) -> Outcome<f64> {
     } else {
         Err(argument(arg, format!("must be positive and finite (s), got {v}")))
     }
+}
+
+/// A run's options, initial state and duration from the arguments of `simulate` and
+/// `gait` (the CLI's defaults: 9 deg and 0.1 rad/s for every segment).
+fn run_setup(
+    n: usize,
+    theta: Option<Vec<f64>>,
+    omega: Option<Vec<f64>>,
+    t_end: f64,
+    (name, rtol, atol, step): (&str, f64, f64, Option<f64>),
+    knee: Option<&str>,
+) -> Outcome<(SimulationOptions, Vec<f64>, f64)> {
+    let options = SimulationOptions::default()
+        .with_method(method(name, rtol, atol, step)?)
+        .with_knee(knee_policy(knee)?);
+    let x0 = initial_state(n, theta, omega, ["9deg", "9deg"], ["0.1rad/s", "0.1rad/s"])?;
+    Ok((options, x0, positive("t_end", t_end)?))
 }
 
 /// Samples kept row-major, ready to become (n, N) arrays without another pass.
@@ -266,14 +284,11 @@ impl Core {
         knee: Option<&str>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.dof();
-        let (run, rows) = released(py, || {
-            let m = self::method(method, rtol, atol, step)?;
-            let mut options = SimulationOptions::default()
-                .with_method(m)
-                .with_knee(knee_policy(knee)?);
-            let x0 = initial_state(n, theta, omega, ["9deg", "9deg"], ["0.1rad/s", "0.1rad/s"])?;
-            let t_end = positive("t_end", t_end)?;
+        let (run, rows, wall_s) = released(py, || {
+            let (mut options, x0, t_end) =
+                run_setup(n, theta, omega, t_end, (method, rtol, atol, step), knee)?;
             let mut rows = Rows::default();
+            let started = Instant::now();
             let run = match sample {
                 Some(dt) => {
                     options = options.sample_every(positive("sample", dt)?);
@@ -281,7 +296,7 @@ impl Core {
                 }
                 None => self.run(&x0, t_end, &options, None)?,
             };
-            Ok((run, rows))
+            Ok((run, rows, started.elapsed().as_secs_f64()))
         })?;
         let d = PyDict::new(py);
         let rows_n = rows.t.len();
@@ -299,6 +314,9 @@ impl Core {
         d.set_item("columns", columns)?;
         d.set_item("joints", joints)?;
         d.set_item("summary", to_py(py, &summary(&run))?)?;
+        // The wall time of the run itself in Rust (s), samples included: what the
+        // boundary's overhead is measured against (model-py/bench/speed.py).
+        d.set_item("rust_wall_s", wall_s)?;
         Ok(d)
     }
 
@@ -323,11 +341,8 @@ impl Core {
         let n = self.dof();
         let value = released(py, || {
             let gait_options = gait_options(step_definition, half_period, swings)?;
-            let options = SimulationOptions::default()
-                .with_method(self::method(method, rtol, atol, step)?)
-                .with_knee(knee_policy(knee)?);
-            let x0 = initial_state(n, theta, omega, ["9deg", "9deg"], ["0.1rad/s", "0.1rad/s"])?;
-            let t_end = positive("t_end", t_end)?;
+            let (options, x0, t_end) =
+                run_setup(n, theta, omega, t_end, (method, rtol, atol, step), knee)?;
             let run = self.run(&x0, t_end, &options, None)?;
             let report = run
                 .gait_numbers(&gait_options)

@@ -22,6 +22,7 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 import json as _json
 import os
 from dataclasses import dataclass, field
@@ -222,7 +223,8 @@ class Trajectory:
     final_state : State
         The state at the end of the run (also when ``sample`` was None).
     summary : dict
-        The run's method, knee policy, end time, energy drift, step counts.
+        The run's method, knee policy, end time, energy drift, step counts, and
+        ``rust_wall_s``, the wall time of the run inside the library (s).
     """
 
     t: FloatArray
@@ -250,8 +252,8 @@ class Trajectory:
         ImportError
             When pandas is not installed.
         """
-        import pandas as pd
-
+        # Imported by name: pandas is optional and ships no type information.
+        pd = importlib.import_module("pandas")
         parts = [self.t[:, None], self.theta, self.omega, self.energy[:, None]]
         if self.torque is not None and self.work is not None:
             parts += [self.torque, self.work]
@@ -713,6 +715,7 @@ class Model:
             None if knee is None else _choice("knee", knee, _KNEES),
         )
         s = d["summary"]
+        s["rust_wall_s"] = d["rust_wall_s"]
         n = len(s["final_state"]) // 2
         return Trajectory(
             t=d["t"],

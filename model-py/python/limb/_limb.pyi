@@ -5,9 +5,14 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import final
+
+# `_test_panic` joins the list when the module is built with the test-hooks feature.
+__all__ = ["Core", "walk", "walk_sweep", "TEST_HOOKS"]
 
 TEST_HOOKS: bool
 
+@final
 class Core:
     """A limb model, ready to run (immutable; threads share it)."""
 
