@@ -50,6 +50,11 @@ enum Command {
     Check(cmd::check::CheckArgs),
     /// Period-one gaits of a passive walker on a slope: state after strike, step, speed, stability; exit 3 if none.
     Walk(cmd::walk::WalkArgs),
+    /// Write a model or an individual as a limb model file (.toml), a biorbd .bioMod or an OpenSim .osim.
+    Convert(cmd::convert::ConvertArgs),
+    /// M(theta) and theta'' of a model at given states, as JSON (for checks against other engines).
+    #[command(hide = true)]
+    Dynamics(cmd::dynamics::DynamicsArgs),
 }
 
 /// Runs the command; Ok holds the exit code (non-zero only for an unreachable fit, an
@@ -68,6 +73,8 @@ fn run(cli: Cli) -> Result<i32, CliError> {
         Command::Control(args) => cmd::control::run(&args),
         Command::Check(args) => cmd::check::run(&args),
         Command::Walk(args) => cmd::walk::run(&args),
+        Command::Convert(args) => done(cmd::convert::run(&args)),
+        Command::Dynamics(args) => done(cmd::dynamics::run(&args)),
     }
 }
 

@@ -15,10 +15,13 @@ use model_symbolic::{derive, ChainSpec, Expr, InertiaReference, Mechanics};
 /// The `--model` option.
 #[derive(Args, Clone, Debug, Default)]
 pub struct ModelArgs {
-    /// A model file (TOML, the grammar of `limb_model!`), or the name of a shipped
-    /// model (paper-leg, leg-with-foot, arm, paper-leg-knee-damper), instead of the
-    /// paper's leg of a population. The file gives the segments, so --population,
-    /// --height and --data do not apply.
+    /// A model file (TOML, the grammar of `limb_model!`; or biorbd's `.bioMod`, chosen by
+    /// the extension), or the name of a shipped model (paper-leg, leg-with-foot, arm,
+    /// paper-leg-knee-damper), instead of the paper's leg of a population. The file gives
+    /// the segments, so --population, --height and --data do not apply. In a .bioMod
+    /// the segments hang along gravity and turn about one axis r; forward is r x down
+    /// (+y for `rotations x` with gravity along -z, -x for `rotations y`), and its
+    /// relative joint angles become limb's absolute ones (docs/formats.md).
     #[arg(long, value_name = "FILE|NAME")]
     pub model: Option<String>,
 }
@@ -94,6 +97,7 @@ impl ModelDescription {
             .iter()
             .map(|s| {
                 let (mass, com) = (self.value_of(&s.mass)?, self.value_of(&s.com)?);
+                let offset = self.value_of(&s.com_offset)?;
                 let inertia = self.value_of(&s.inertia)?;
                 Ok(SegmentParameters {
                     name: s.name.clone(),
@@ -102,7 +106,9 @@ impl ModelDescription {
                     com,
                     inertia: match s.inertia_reference {
                         InertiaReference::ProximalJoint => inertia,
-                        InertiaReference::CentreOfMass => inertia + mass * com * com,
+                        InertiaReference::CentreOfMass => {
+                            inertia + mass * (com * com + offset * offset)
+                        }
                     },
                 })
             })
@@ -160,7 +166,7 @@ impl ModelDescription {
 /// `FILE:LINE:COL: message`.
 pub fn load_description(arg: &str) -> CliResult<ModelDescription> {
     let file = ModelFile::load(arg).map_err(|e| CliError::input(e.to_string()))?;
-    let is_path = arg.ends_with(".toml") || arg.contains(['/', '\\']);
+    let is_path = model_core::data::model_file::is_path_argument(arg);
     Ok(ModelDescription {
         origin: if is_path {
             arg.to_string()

@@ -291,7 +291,7 @@ mod tests {
         );
         assert_eq!(
             errors(&leg("length: l, mass: m, com: c, inertia: i, stiffness: k")),
-            ["unknown key `stiffness` in segment `thigh`; allowed keys: length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)"]
+            ["unknown key `stiffness` in segment `thigh`; allowed keys: length, mass, com, com_offset (m off the axis, positive forward; optional), inertia (about the proximal joint) or inertia_cm (about the centre of mass)"]
         );
         assert_eq!(
             errors("pub Leg { gravity: g; gravity: 9.81; segment s { length: l, mass: m, com: c, inertia: i } }"),

@@ -18,8 +18,16 @@ use crate::walker::{LegSpec, WalkerSpec};
 use crate::{ChainSpec, Expr, InertiaReference, JointSpec, SegmentSpec, Symbol};
 use std::collections::HashMap;
 
-/// The keys a segment accepts.
-pub const SEGMENT_KEYS: [&str; 5] = ["length", "mass", "com", "inertia", "inertia_cm"];
+/// The keys a segment accepts. `com_offset` (m, perpendicular to the segment axis in
+/// the plane, positive forward) is optional: zero when left out.
+pub const SEGMENT_KEYS: [&str; 6] = [
+    "length",
+    "mass",
+    "com",
+    "inertia",
+    "inertia_cm",
+    "com_offset",
+];
 
 /// The elements a joint accepts.
 pub const JOINT_ELEMENTS: [&str; 4] = ["torque", "damping", "stiffness", "rest"];
@@ -147,6 +155,8 @@ pub enum Role {
     Length(usize),
     Mass(usize),
     Com(usize),
+    /// Offset of segment i's centre of mass from its axis (m, positive forward).
+    ComOffset(usize),
     /// Inertia about the proximal joint of segment i.
     InertiaJoint(usize),
     /// Inertia about the centre of mass of segment i.
@@ -571,6 +581,7 @@ impl<S: Clone> Checker<S> {
         self.positive_length_and_mass(seg, &fields);
         self.inertia_in_range(seg, &fields);
         self.com_within_segment(seg, &fields);
+        self.com_offset_in_range(seg, &fields);
         self.segment_spec(i, seg, &fields)
     }
 
@@ -582,9 +593,11 @@ impl<S: Clone> Checker<S> {
         for field in &seg.fields {
             let key = field.key.text.as_str();
             let Some(&known) = SEGMENT_KEYS.iter().find(|k| **k == key) else {
-                let allowed = match self.notation {
-                    Notation::Macro => "length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)",
-                    Notation::File => "name, length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table",
+                let allowed = match (self.notation, self.walker) {
+                    (Notation::Macro, true) => "length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass)",
+                    (Notation::File, true) => "name, length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table",
+                    (Notation::Macro, false) => "length, mass, com, com_offset (m off the axis, positive forward; optional), inertia (about the proximal joint) or inertia_cm (about the centre of mass)",
+                    (Notation::File, false) => "name, length, mass, com, com_offset (m off the axis, positive forward; optional), inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table",
                 };
                 self.push(
                     &field.key.at,
@@ -728,8 +741,24 @@ impl<S: Clone> Checker<S> {
         }
     }
 
+    /// A numeric `com_offset` is finite; a walker's segments take none, since the
+    /// walkers' derivations put each centre of mass on its leg's axis.
+    fn com_offset_in_range(&mut self, seg: &Segment<S>, fields: &Fields<S>) {
+        if let Some((d, at)) = number(fields, "com_offset") {
+            if !d.is_finite() {
+                self.push(at, format!("the centre-of-mass offset `com_offset` (m) of segment `{}` must be finite, got {d}", seg.name.text));
+            }
+        }
+        if self.walker {
+            if let Some(field) = seg.fields.iter().find(|f| f.key.text == "com_offset") {
+                self.push(&field.key.at, format!("segment `{}` of a walker has a `com_offset`: a walker's centres of mass lie on its legs' axes; remove it", seg.name.text));
+            }
+        }
+    }
+
     /// The specification of segment `i`, its parameters recorded in the order length,
-    /// mass, com, inertia; a missing field (already an error) stands in as 1.
+    /// mass, com, com_offset (if given), inertia; a missing field (already an error)
+    /// stands in as 1.
     fn segment_spec(&mut self, i: usize, seg: &Segment<S>, fields: &Fields<S>) -> SegmentSpec {
         let mut expr = |k: &str, role: Role| -> Expr {
             match fields.get(k) {
@@ -740,6 +769,10 @@ impl<S: Clone> Checker<S> {
         let length = expr("length", Role::Length(i));
         let mass = expr("mass", Role::Mass(i));
         let com = expr("com", Role::Com(i));
+        let com_offset = match fields.get("com_offset") {
+            Some(_) => expr("com_offset", Role::ComOffset(i)),
+            None => Expr::zero(),
+        };
         let (inertia, inertia_reference) = if fields.contains_key("inertia_cm") {
             (
                 expr("inertia_cm", Role::InertiaCm(i)),
@@ -756,6 +789,7 @@ impl<S: Clone> Checker<S> {
             length,
             mass,
             com,
+            com_offset,
             inertia,
             inertia_reference,
         }

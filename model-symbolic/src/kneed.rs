@@ -520,6 +520,7 @@ impl WalkerSpec {
             length: p(&format!("L_{k}")),
             mass: p(&format!("m_{k}")),
             com: p(&format!("C_{k}")),
+            com_offset: Expr::zero(),
             inertia: p(&format!("I_{k}")),
             inertia_reference: InertiaReference::CentreOfMass,
         };

@@ -93,8 +93,13 @@ pub fn macro_body(spec: &ChainSpec, type_name: &str, doc: &str) -> String {
             InertiaReference::ProximalJoint => "inertia",
             InertiaReference::CentreOfMass => "inertia_cm",
         };
+        let offset = if seg.com_offset.is_zero() {
+            String::new()
+        } else {
+            format!(", com_offset: {}", value_text(&seg.com_offset))
+        };
         let fields = format!(
-            "length: {}, mass: {}, com: {}, {inertia_key}: {}",
+            "length: {}, mass: {}, com: {}{offset}, {inertia_key}: {}",
             value_text(&seg.length),
             value_text(&seg.mass),
             value_text(&seg.com),

@@ -11,6 +11,17 @@
 //! a point at distance s moves with v_P + s w_i e_i, so integrating over the mass gives
 //! K_i = m_i |v_P|^2 / 2 + m_i C_i w_i (v_P . e_i) + I_i w_i^2 / 2. The dot products
 //! are expanded and then simplified by the identities in [`crate::simplify`].
+//!
+//! A centre of mass may lie off the segment axis by D_i (`com_offset`, m, perpendicular
+//! to the axis in the plane, positive forward): at C_i a_i + D_i e_i from the proximal
+//! joint, with a_i = (sin theta_i, -cos theta_i) the axis and e_i = da_i/dtheta_i. Its
+//! velocity is v_P + w_i (C_i e_i - D_i a_i), so K_i gains -m_i D_i w_i (v_P . a_i) with
+//! v_P . a_i = sum_{j<i} L_j w_j sin(theta_i - theta_j), the moment about the joint is
+//! I_cm + m_i (C_i^2 + D_i^2), and V_i gains g m_i D_i sin(theta_i). Each coupling term
+//! m_i L_j (C_i cos(theta_i - theta_j) - D_i sin(theta_i - theta_j)) is
+//! m_i L_j R_i cos(theta_i - theta_j + beta_i) with R_i = sqrt(C_i^2 + D_i^2) and
+//! beta_i = atan2(D_i, C_i). A segment with D_i = 0 adds none of these terms, so its
+//! equations are exactly those of a centre of mass on the axis.
 
 use crate::calculus::{diff, split_quadratic, substitute};
 use crate::expr::{Expr, Symbol, SymbolKind};
@@ -35,8 +46,11 @@ pub struct SegmentSpec {
     pub length: Expr,
     /// Mass m (kg).
     pub mass: Expr,
-    /// Distance C of the centre of mass from the proximal joint (m).
+    /// Distance C of the centre of mass from the proximal joint (m), along the axis.
     pub com: Expr,
+    /// Offset D of the centre of mass from the segment axis (m), perpendicular to it in
+    /// the plane, positive forward; [`Expr::zero`] for a centre of mass on the axis.
+    pub com_offset: Expr,
     /// Moment of inertia (kg m^2) about `inertia_reference`.
     pub inertia: Expr,
     /// Where `inertia` is taken about.
@@ -180,6 +194,7 @@ impl ChainSpec {
                     length: p(format!("L{i}")),
                     mass: p(format!("m{i}")),
                     com: p(format!("C{i}")),
+                    com_offset: Expr::zero(),
                     inertia: p(format!("I{i}")),
                     inertia_reference: InertiaReference::ProximalJoint,
                 })
@@ -425,13 +440,19 @@ impl StateSymbols {
 }
 
 /// Each segment's moment of inertia about its proximal joint: as declared, or by
-/// Steiner's theorem I_joint = I_cm + m C^2.
+/// Steiner's theorem I_joint = I_cm + m (C^2 + D^2), the D^2 term only for a centre of
+/// mass off the axis.
 fn joint_inertias(spec: &ChainSpec) -> Vec<Expr> {
     spec.segments
         .iter()
         .map(|s| match s.inertia_reference {
             InertiaReference::ProximalJoint => s.inertia.clone(),
-            InertiaReference::CentreOfMass => &s.inertia + &(&s.mass * &s.com.powi(2)),
+            InertiaReference::CentreOfMass if s.com_offset.is_zero() => {
+                &s.inertia + &(&s.mass * &s.com.powi(2))
+            }
+            InertiaReference::CentreOfMass => {
+                &s.inertia + &(&s.mass * &(&s.com.powi(2) + &s.com_offset.powi(2)))
+            }
         })
         .collect()
 }
@@ -441,7 +462,9 @@ fn joint_inertias(spec: &ChainSpec) -> Vec<Expr> {
 /// Walks the chain from the pivot at the origin outwards, keeping the velocity (x, y)
 /// and height of each segment's proximal joint: segment i adds
 /// K_i = m_i |v_P|^2 / 2 + m_i C_i w_i (v_P . e_i) + I_i w_i^2 / 2 and
-/// V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i) (y up).
+/// V_i = g m_i y_com, y_com = y_P - C_i cos(theta_i) (y up); a centre of mass off the
+/// axis (D_i != 0) adds -m_i D_i w_i (v_P . a_i) to K_i and g m_i D_i sin(theta_i) to
+/// V_i (the module documentation).
 fn energies(spec: &ChainSpec, joint_inertia: &[Expr], state: &StateSymbols) -> (Expr, Expr) {
     let th: Vec<Expr> = state.coordinates.iter().cloned().map(Expr::sym).collect();
     let w: Vec<Expr> = state.velocities.iter().cloned().map(Expr::sym).collect();
@@ -471,7 +494,23 @@ fn energies(spec: &ChainSpec, joint_inertia: &[Expr], state: &StateSymbols) -> (
             joint_inertia[i].clone(),
             w[i].powi(2),
         ]));
-        let y_com = &y - &(&seg.com * &ci);
+        let mut y_com = &y - &(&seg.com * &ci);
+        if !seg.com_offset.is_zero() {
+            // v_P . a_i = sum_{j<i} L_j w_j sin(theta_i - theta_j), built in that form.
+            let vp_dot_a = Expr::add_all(spec.segments[..i].iter().enumerate().map(|(j, s)| {
+                Expr::mul_all([s.length.clone(), w[j].clone(), (&th[i] - &th[j]).sin()])
+            }));
+            kinetic_parts.push(
+                Expr::mul_all([
+                    seg.mass.clone(),
+                    seg.com_offset.clone(),
+                    w[i].clone(),
+                    vp_dot_a,
+                ])
+                .neg(),
+            );
+            y_com = &y_com + &(&seg.com_offset * &si);
+        }
         potential_parts.push(Expr::mul_all([g.clone(), seg.mass.clone(), y_com]));
         // The next joint: distal end of this segment.
         joint_vx.push(Expr::mul_all([
@@ -742,6 +781,7 @@ impl Mechanics {
             add(&s.length);
             add(&s.mass);
             add(&s.com);
+            add(&s.com_offset);
             add(&s.inertia);
         }
         for j in &self.spec.joints {

@@ -156,7 +156,7 @@ pub(crate) fn parameter_unit(spec: &ChainSpec, name: &str) -> &'static str {
         return "m/s^2";
     }
     for s in &spec.segments {
-        if is(&s.length) || is(&s.com) {
+        if is(&s.length) || is(&s.com) || is(&s.com_offset) {
             return "m";
         }
         if is(&s.mass) {

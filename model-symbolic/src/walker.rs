@@ -518,6 +518,7 @@ impl WalkerSpec {
                     length: p("L"),
                     mass: p("m"),
                     com: p("C"),
+                    com_offset: Expr::zero(),
                     inertia: p("I"),
                     inertia_reference: InertiaReference::CentreOfMass,
                 }],
@@ -596,6 +597,7 @@ mod tests {
             length: Expr::one(),
             mass: Expr::zero(),
             com: Expr::zero(),
+            com_offset: Expr::zero(),
             inertia: Expr::zero(),
             inertia_reference: InertiaReference::CentreOfMass,
         };
@@ -616,6 +618,7 @@ mod tests {
             length: Expr::one(),
             mass: Expr::int(5),
             com: Expr::rat(1, 2),
+            com_offset: Expr::zero(),
             inertia: Expr::zero(),
             inertia_reference: InertiaReference::CentreOfMass,
         };

@@ -4,6 +4,8 @@ pub mod asymmetry;
 pub mod chaos;
 pub mod check;
 pub mod control;
+pub mod convert;
+pub mod dynamics;
 pub mod elements;
 pub mod equations;
 pub mod fit;

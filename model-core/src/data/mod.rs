@@ -2,11 +2,15 @@
 //! of Table 1 and the paper's printed results ([`population`]), individuals from
 //! body-segment tables ([`bsp`]), motion-capture files ([`c3d`]), joint torques over
 //! time ([`torque`]), limb models declared in TOML files ([`model_file`]) and walkers declared in them
-//! ([`walker_file`]).
+//! ([`walker_file`]), and chains in biorbd's and OpenSim's formats ([`biomod`], [`osim`])
+//! through their numbers ([`model_numbers`]).
 
+pub mod biomod;
 pub mod bsp;
 pub mod c3d;
 pub mod model_file;
+pub mod model_numbers;
+pub mod osim;
 pub mod population;
 pub mod torque;
 pub mod units;

@@ -11,6 +11,7 @@
 //! length = 0.51               # m, or "51cm"
 //! mass = 11.0                 # kg, or "11 kg"
 //! com = 0.2111                # m from the proximal joint
+//! com_offset = 0.0            # optional: m off the axis, perpendicular, positive forward
 //! inertia = 0.6314            # kg m^2 about the proximal joint; or inertia_cm about the
 //!                             # centre of mass; "6314 kg cm^2" allowed
 //! [segment.joint]             # optional: the elements at this segment's proximal joint
@@ -25,7 +26,7 @@
 //! every key, unit and range is in `docs/conventions.md` "Model files".
 //!
 //! The numbers stay symbolic: the file's equations are those of the macro declaration
-//! with the parameters `g`, `L{i}`, `m{i}`, `C{i}`, `I{i}` (segment i from 1; `I{i}`
+//! with the parameters `g`, `L{i}`, `m{i}`, `C{i}`, `D{i}` (a `com_offset`), `I{i}` (segment i from 1; `I{i}`
 //! whether about the joint or the centre of mass) and `c_NAME`, `k_NAME`, `r_NAME` for
 //! a joint NAME, so the paper's leg as a file derives exactly `PaperLeg`'s equations;
 //! their values are in [`ModelFile::values`].
@@ -93,7 +94,7 @@ pub enum ModelFileError {
         source: std::io::Error,
     },
     /// Neither a shipped model's name nor a path to a file.
-    #[error("unknown model `{name}`: the shipped models are {}; a file is given by its path (ending in `.toml`)", shipped_names())]
+    #[error("unknown model `{name}`: the shipped models are {}; a file is given by its path (ending in `.toml` or `.bioMod`)", shipped_names())]
     UnknownShipped { name: String },
     /// A walker file (`[walker]`) where a chain is needed.
     #[error("{origin}:{at}: this file declares a walker (`[walker]`), not a chain of segments; walkers run with `limb walk --model FILE` and print with `limb equations --model FILE`")]
@@ -101,6 +102,16 @@ pub enum ModelFileError {
     /// A chain file where a walker is needed.
     #[error("{origin}: this file declares a chain of segments (`[[segment]]`), not a walker; a walker file has a `[walker]` table with `[[walker.segment]]` tables")]
     NotAWalker { origin: String },
+    /// A `.bioMod` outside the subset limb reads, or wrong: the line and the reason.
+    #[error(transparent)]
+    BioMod(#[from] super::biomod::BioModError),
+    /// A model in another format whose numbers break a model file's rules: each
+    /// message, without the locations of the model file it was read as.
+    #[error("{origin}: {}", errors.iter().map(|e| e.message.as_str()).collect::<Vec<_>>().join("; "))]
+    Converted {
+        origin: String,
+        errors: Vec<FileError>,
+    },
     /// The file was read, and is wrong: every error, in the order found.
     #[error("{}", render(origin, errors))]
     Invalid {
@@ -129,7 +140,9 @@ fn render(origin: &str, errors: &[FileError]) -> String {
 }
 
 impl ModelFile {
-    /// Reads and checks the model file at `path`; messages name the path as given.
+    /// Reads and checks the model file at `path`, in the format its extension names
+    /// (`.bioMod`: biorbd's, [`super::biomod`]; otherwise limb's TOML); messages name the
+    /// path as given.
     pub fn from_path(path: impl AsRef<Path>) -> Result<ModelFile, ModelFileError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
@@ -137,7 +150,30 @@ impl ModelFile {
             path: origin.clone(),
             source,
         })?;
+        if is_biomod(&origin) {
+            return Self::from_biomod_str(&text, &origin);
+        }
         Self::from_toml_str(&text, &origin)
+    }
+
+    /// Reads a `.bioMod` file's text ([`super::biomod::read`]) as a model.
+    pub fn from_biomod_str(text: &str, origin: &str) -> Result<ModelFile, ModelFileError> {
+        let numbers = super::biomod::read(text, origin)?;
+        Self::from_numbers(&numbers, origin)
+    }
+
+    /// The model of a chain's numbers, checked by the rules of a model file (through
+    /// [`ModelNumbers::to_toml`](super::model_numbers::ModelNumbers::to_toml)).
+    pub fn from_numbers(
+        numbers: &super::model_numbers::ModelNumbers,
+        origin: &str,
+    ) -> Result<ModelFile, ModelFileError> {
+        Self::from_toml_str(&numbers.to_toml(""), origin).map_err(|e| match e {
+            ModelFileError::Invalid { origin, errors } => {
+                ModelFileError::Converted { origin, errors }
+            }
+            other => other,
+        })
     }
 
     /// Parses and checks a model file's text; `origin` (a file name) starts each message.
@@ -184,11 +220,10 @@ impl ModelFile {
         Self::from_toml_str(model.text, model.file_name)
     }
 
-    /// A model named on the command line: a path if the argument ends in `.toml` or
-    /// contains a path separator, otherwise the name of a shipped model.
+    /// A model named on the command line: a path if [`is_path_argument`], otherwise the
+    /// name of a shipped model.
     pub fn load(argument: &str) -> Result<ModelFile, ModelFileError> {
-        let is_path = argument.ends_with(".toml") || argument.contains(['/', '\\']);
-        if is_path {
+        if is_path_argument(argument) {
             Self::from_path(argument)
         } else {
             Self::shipped(argument)
@@ -202,6 +237,19 @@ impl ModelFile {
             .find(|(name, _)| name == symbol)
             .map(|(_, v)| *v)
     }
+}
+
+/// Whether a `--model` argument is a path rather than a shipped model's name: it ends
+/// in `.toml` or `.bioMod` (any case) or contains a path separator.
+pub fn is_path_argument(argument: &str) -> bool {
+    argument.ends_with(".toml") || is_biomod(argument) || argument.contains(['/', '\\'])
+}
+
+/// Whether a path names a biorbd model: it ends in `.bioMod`, in any case.
+pub fn is_biomod(path: &str) -> bool {
+    path.len() >= 7
+        && path.is_char_boundary(path.len() - 7)
+        && path[path.len() - 7..].eq_ignore_ascii_case(".biomod")
 }
 
 /// What a model file declares: a chain of segments, or a walker (with the location of
@@ -458,10 +506,11 @@ impl Node {
 type Entries = [(Located<String>, Located<Node>)];
 
 /// The quantity each numeric key holds, and its parameter's stem (`L` for `L1`).
-const SEGMENT_QUANTITIES: [(&str, QuantityKind, &str); 5] = [
+const SEGMENT_QUANTITIES: [(&str, QuantityKind, &str); 6] = [
     ("length", QuantityKind::Length, "L"),
     ("mass", QuantityKind::Mass, "m"),
     ("com", QuantityKind::Length, "C"),
+    ("com_offset", QuantityKind::Length, "D"),
     ("inertia", QuantityKind::MomentOfInertia, "I"),
     ("inertia_cm", QuantityKind::MomentOfInertia, "I"),
 ];

@@ -125,6 +125,10 @@ impl WalkerFile {
     pub fn from_path(path: impl AsRef<Path>) -> Result<WalkerFile, ModelFileError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
+        if super::model_file::is_biomod(&origin) {
+            // A bioMod declares a chain; limb reads no walkers from it.
+            return Err(ModelFileError::NotAWalker { origin });
+        }
         let text = std::fs::read_to_string(path).map_err(|source| ModelFileError::Read {
             path: origin.clone(),
             source,

@@ -41,6 +41,7 @@ fn straight(
                 length: Expr::one(),
                 mass: Expr::float(leg_mass),
                 com: Expr::float(com),
+                com_offset: Expr::zero(),
                 inertia: Expr::zero(),
                 inertia_reference: InertiaReference::CentreOfMass,
             }],
@@ -74,6 +75,7 @@ fn segment(name: &str, length: f64, mass: f64, com: f64, inertia: f64) -> Segmen
         length: Expr::float(length),
         mass: Expr::float(mass),
         com: Expr::float(com),
+        com_offset: Expr::zero(),
         inertia: Expr::float(inertia),
         inertia_reference: InertiaReference::CentreOfMass,
     }

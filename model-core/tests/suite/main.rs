@@ -5,6 +5,7 @@
 
 mod asymmetry;
 mod bilateral;
+mod biomod;
 mod bsp;
 mod chaos;
 mod control_leg;

@@ -263,7 +263,7 @@ fn an_unknown_key_is_refused_with_the_allowed_keys() {
     let shank = format!("{SHANK}\ndensity = 1100");
     assert_eq!(
         errors(&leg_with_shank(&shank)),
-        ["leg.toml:17:1: unknown key `density` in segment `shank`; allowed keys: name, length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table"]
+        ["leg.toml:17:1: unknown key `density` in segment `shank`; allowed keys: name, length, mass, com, com_offset (m off the axis, positive forward; optional), inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table"]
     );
     assert_eq!(
         errors(&format!("colour = \"red\"\n{}", leg_with_shank(SHANK))),
@@ -374,7 +374,7 @@ fn every_error_is_listed_not_only_the_first() {
         errors(&text),
         [
             "leg.toml:2:11: gravity must be positive (m/s^2), got -9.81",
-            "leg.toml:17:1: unknown key `stiffness` in segment `shank`; allowed keys: name, length, mass, com, inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table",
+            "leg.toml:17:1: unknown key `stiffness` in segment `shank`; allowed keys: name, length, mass, com, com_offset (m off the axis, positive forward; optional), inertia (about the proximal joint) or inertia_cm (about the centre of mass), and a `[segment.joint]` table",
             "leg.toml:13:10: the length (m) of segment `shank` must be positive, got -0.4",
             "leg.toml:14:8: the mass (kg) of segment `shank` must be positive, got 0",
         ]
@@ -414,7 +414,7 @@ fn a_file_that_cannot_be_read_is_an_error_naming_the_path() {
 fn load_takes_a_shipped_name_or_a_path() {
     assert_eq!(ModelFile::load("paper-leg").unwrap().name, "paper leg");
     let e = ModelFile::load("paper_leg").unwrap_err().to_string();
-    assert_eq!(e, "unknown model `paper_leg`: the shipped models are `paper-leg`, `leg-with-foot`, `arm`, `paper-leg-knee-damper`; a file is given by its path (ending in `.toml`)");
+    assert_eq!(e, "unknown model `paper_leg`: the shipped models are `paper-leg`, `leg-with-foot`, `arm`, `paper-leg-knee-damper`; a file is given by its path (ending in `.toml` or `.bioMod`)");
     let e = ModelFile::load("missing.toml").unwrap_err();
     assert!(matches!(e, ModelFileError::Read { .. }));
 }

@@ -1,20 +1,27 @@
 //! A chain derived at run time against the closed form of a planar chain in absolute
-//! angles (issue 10), for random physical chains of 1 to 6 segments:
+//! angles (issues 10 and 25), for random physical chains of 1 to 6 segments, some with
+//! a centre of mass off the segment axis by D_i (`com_offset`, positive forward):
 //!
-//! sum_j mu_ij [cos(theta_i - theta_j) theta_j'' + sin(theta_i - theta_j) theta_j'^2]
-//!     + g G_i sin(theta_i) = 0,
+//! sum_j M_ij(q) theta_j'' + sum_j dM_ij/dx_ij theta_j'^2
+//!     + g (G_i sin(theta_i) + m_i D_i cos(theta_i)) = 0,
 //!
-//! mu_ii = I_i + L_i^2 sum_{k>i} m_k, mu_ij = L_a (m_b C_b + L_b sum_{k>b} m_k) with
-//! a = min(i, j), b = max(i, j), and G_i = m_i C_i + L_i sum_{k>i} m_k (I_i about the
-//! proximal joint). So M_ij = mu_ij cos(theta_i - theta_j), the linearisation is
+//! where M_ij depends on x_ij = theta_j - theta_i alone. With a = min(i, j) and
+//! b = max(i, j), mu_ij = L_a (m_b C_b + L_b sum_{k>b} m_k) and s_ij = L_a m_b D_b, the
+//! coupling is M_ij = mu_ij cos(theta_b - theta_a) - s_ij sin(theta_b - theta_a)
+//! = L_a m_b R_b cos(theta_b - theta_a + beta_b) + L_a L_b sum_{k>b} m_k cos(..) with
+//! beta_b = atan2(D_b, C_b); M_ii = mu_ii = I_i + L_i^2 sum_{k>i} m_k with I_i about the
+//! proximal joint, I_cm + m_i (C_i^2 + D_i^2); G_i = m_i C_i + L_i sum_{k>i} m_k. (The
+//! velocity terms follow from K = 1/2 w^T M w when M_ij is a function of x_ij alone:
+//! Christoffel's sum collapses to dM_ij/dx_ij w_j^2.) The linearisation about q = 0 is
 //! M(0) = mu, K(0) = diag(g G_i), and the energies are K = 1/2 w^T M w and
-//! V = -g sum_i G_i cos(theta_i). Everything here is built from the formula alone
-//! (nalgebra for its linear algebra); the model's numbers come from the derivation.
+//! V = -g sum_i (G_i cos(theta_i) - m_i D_i sin(theta_i)). Everything here is built
+//! from the formula alone (nalgebra for its linear algebra); the model's numbers come
+//! from the derivation.
 
 use model_core::analysis::modes::normal_modes;
 use model_core::model::runtime::RuntimeModel;
 use model_core::Dynamics;
-use model_symbolic::{ChainSpec, InertiaReference};
+use model_symbolic::{ChainSpec, Expr, InertiaReference, Symbol};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
@@ -26,14 +33,17 @@ struct Segment {
     length: f64,
     mass: f64,
     com: f64,
+    /// D (m), off the axis, positive forward; zero is declared by leaving it out.
+    offset: f64,
     inertia_cm: f64,
     declared_about_com: bool,
 }
 
 impl Segment {
-    /// I about the proximal joint (parallel-axis theorem).
+    /// I about the proximal joint (parallel-axis theorem, the centre of mass at
+    /// distance sqrt(C^2 + D^2)).
     fn inertia_joint(&self) -> f64 {
-        self.inertia_cm + self.mass * self.com * self.com
+        self.inertia_cm + self.mass * (self.com * self.com + self.offset * self.offset)
     }
 }
 
@@ -47,19 +57,22 @@ struct Case {
 }
 
 /// Limb-like segments: 0.2-0.6 m, 0.5-12 kg, the centre of mass at 30-70 % of the
-/// length, a radius of gyration about it of 15-35 % of the length.
+/// length, in half the cases off the axis by up to 25 % of the length either way, a
+/// radius of gyration about it of 15-35 % of the length.
 fn segment() -> impl Strategy<Value = Segment> {
     (
         0.2f64..0.6,
         0.5f64..12.0,
         0.3f64..0.7,
+        prop_oneof![Just(0.0), -0.25f64..0.25],
         0.15f64..0.35,
         any::<bool>(),
     )
-        .prop_map(|(length, mass, at, gyration, about_com)| Segment {
+        .prop_map(|(length, mass, at, off, gyration, about_com)| Segment {
             length,
             mass,
             com: at * length,
+            offset: off * length,
             inertia_cm: mass * (gyration * length).powi(2),
             declared_about_com: about_com,
         })
@@ -106,6 +119,26 @@ impl Case {
         })
     }
 
+    /// s_ij = L_a m_b D_b (a = min(i, j), b = max(i, j)), the coefficient of
+    /// -sin(theta_b - theta_a) in M_ij; zero on the diagonal.
+    fn offset_coupling(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = (i.min(j), i.max(j));
+        if a == b {
+            return 0.0;
+        }
+        self.segments[a].length * self.segments[b].mass * self.segments[b].offset
+    }
+
+    /// M_ij as a function of x = theta_j - theta_i, and its derivative in x.
+    fn coupling(&self, i: usize, j: usize, x: f64) -> (f64, f64) {
+        let (mu, s) = (self.mu()[(i, j)], self.offset_coupling(i, j));
+        // theta_b - theta_a is x when i < j and -x when i > j.
+        let sign = if i < j { 1.0 } else { -1.0 };
+        let value = mu * x.cos() - s * (sign * x).sin();
+        let slope = -mu * x.sin() - s * sign * (sign * x).cos();
+        (value, slope)
+    }
+
     /// G_i.
     fn g_coefficients(&self) -> Vec<f64> {
         (0..self.n())
@@ -118,26 +151,27 @@ impl Case {
 
     /// M(q).
     fn mass_matrix(&self) -> DMatrix<f64> {
-        let mu = self.mu();
         DMatrix::from_fn(self.n(), self.n(), |i, j| {
-            mu[(i, j)] * (self.q[i] - self.q[j]).cos()
+            self.coupling(i, j, self.q[j] - self.q[i]).0
         })
     }
 
-    /// theta'' from M theta'' = -sum_j mu_ij sin(theta_i - theta_j) w_j^2 - g G_i sin theta_i.
+    /// theta'' from M theta'' = -sum_j dM_ij/dx_ij w_j^2
+    /// - g (G_i sin theta_i + m_i D_i cos theta_i).
     fn accelerations(&self) -> DVector<f64> {
         let n = self.n();
-        let (mu, g) = (self.mu(), self.g_coefficients());
+        let g = self.g_coefficients();
         let f = DVector::from_fn(n, |i, _| {
+            let s = &self.segments[i];
             -(0..n)
-                .map(|j| mu[(i, j)] * (self.q[i] - self.q[j]).sin() * self.w[j].powi(2))
+                .map(|j| self.coupling(i, j, self.q[j] - self.q[i]).1 * self.w[j].powi(2))
                 .sum::<f64>()
-                - self.gravity * g[i] * self.q[i].sin()
+                - self.gravity * (g[i] * self.q[i].sin() + s.mass * s.offset * self.q[i].cos())
         });
         self.mass_matrix().lu().solve(&f).expect("M(q) is regular")
     }
 
-    /// K = 1/2 w^T M(q) w and V = -g sum G_i cos theta_i (J).
+    /// K = 1/2 w^T M(q) w and V = -g sum (G_i cos theta_i - m_i D_i sin theta_i) (J).
     fn energies(&self) -> (f64, f64) {
         let w = DVector::from_column_slice(&self.w);
         let kinetic = 0.5 * (w.transpose() * self.mass_matrix() * &w)[(0, 0)];
@@ -145,8 +179,9 @@ impl Case {
             * self
                 .g_coefficients()
                 .iter()
+                .zip(&self.segments)
                 .zip(&self.q)
-                .map(|(g, q)| g * q.cos())
+                .map(|((g, s), q)| g * q.cos() - s.mass * s.offset * q.sin())
                 .sum::<f64>();
         (kinetic, potential)
     }
@@ -171,8 +206,9 @@ impl Case {
         omegas
     }
 
-    /// The chain with parameters named g, L1.., m1.., C1.., I1.. (a model file's
-    /// names), the moments declared about the centre of mass where the case says so.
+    /// The chain with parameters named g, L1.., m1.., C1.., D1.., I1.. (a model file's
+    /// names), the moments declared about the centre of mass where the case says so and
+    /// an offset declared only where it is not zero.
     fn model(&self) -> RuntimeModel {
         let mut spec = ChainSpec::generic(self.n());
         let mut values = vec![("g".to_string(), self.gravity)];
@@ -184,6 +220,10 @@ impl Case {
             } else {
                 s.inertia_joint()
             };
+            if s.offset != 0.0 {
+                spec.segments[i].com_offset = Expr::sym(Symbol::param(&format!("D{k}")));
+                values.push((format!("D{k}"), s.offset));
+            }
             values.extend([
                 (format!("L{k}"), s.length),
                 (format!("m{k}"), s.mass),
@@ -281,6 +321,7 @@ fn a_three_segment_leg_conserves_the_closed_form_energy_over_20_s() {
         length,
         mass,
         com,
+        offset: 0.0,
         inertia_cm: inertia_joint - mass * com * com,
         declared_about_com: false,
     };

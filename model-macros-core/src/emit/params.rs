@@ -24,6 +24,10 @@ pub fn describe(role: &Role, segment_names: &[String], joint_names: &[String]) -
             "distance of the centre of mass of segment `{}` from its proximal joint (m)",
             segment_names[*i]
         ),
+        Role::ComOffset(i) => format!(
+            "offset of the centre of mass of segment `{}` from its axis, perpendicular to it in the plane, positive forward (m)",
+            segment_names[*i]
+        ),
         Role::InertiaJoint(i) => format!(
             "moment of inertia of segment `{}` about its proximal joint (kg m^2)",
             segment_names[*i]
@@ -80,6 +84,9 @@ pub fn from_chain_fields(model: &Model) -> TokenStream {
             Role::Length(i) => quote!(chain.segments[#i].length),
             Role::Mass(i) => quote!(chain.segments[#i].mass),
             Role::Com(i) => quote!(chain.segments[#i].com),
+            // Chain data (populations, body-segment tables) puts each centre of mass on
+            // its segment's axis.
+            Role::ComOffset(_) => quote!(0.0),
             Role::InertiaJoint(i) => quote!(chain.segments[#i].inertia),
             Role::InertiaCm(i) => {
                 quote!((chain.segments[#i].inertia - chain.segments[#i].mass * chain.segments[#i].com * chain.segments[#i].com))
