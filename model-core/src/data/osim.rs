@@ -30,6 +30,20 @@ fn escape(text: &str) -> String {
     s
 }
 
+/// `name` as an OpenSim component's name, which may not hold whitespace, `\\`, `*`, `+`
+/// or `/`: each of those written as `_` (`leg with foot` -> `leg_with_foot`).
+fn component_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_whitespace() || matches!(c, '\\' | '*' | '+' | '/') {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
 /// The chain as an OpenSim 4 model that `opensim.Model(path)` loads and `initSystem()`
 /// accepts. `header` goes into a comment after the XML declaration (`--` written as
 /// `- -`, which a comment may not hold). The inertia tensor has limb's moment about the
@@ -41,7 +55,7 @@ pub fn write(model: &ModelNumbers, header: &str) -> String {
     let comment = header.replace("--", "- -");
     let _ = writeln!(s, "<!-- {} -->", comment.trim_end());
     let _ = writeln!(s, "<OpenSimDocument Version=\"40000\">");
-    let _ = writeln!(s, "  <Model name=\"{}\">", escape(&model.name));
+    let _ = writeln!(s, "  <Model name=\"{}\">", escape(&component_name(&model.name)));
     let _ = writeln!(s, "    <Ground name=\"ground\" />");
     let _ = writeln!(s, "    <gravity>0 {} 0</gravity>", float(-model.gravity));
     let _ = writeln!(s, "    <BodySet name=\"bodyset\">\n      <objects>");
@@ -125,5 +139,6 @@ mod tests {
     #[test]
     fn names_are_escaped() {
         assert_eq!(escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+        assert_eq!(component_name("leg with foot/2"), "leg_with_foot_2");
     }
 }
