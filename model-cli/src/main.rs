@@ -61,6 +61,11 @@ enum Command {
     /// Period-one gaits of a passive walker on a slope: state after strike, step, speed, stability; exit 3 if none.
     #[command(after_help = EXIT_STATUS_WALK)]
     Walk(cmd::walk::WalkArgs),
+    /// Write a model or an individual as a limb model file (.toml), a biorbd .bioMod or an OpenSim .osim.
+    Convert(cmd::convert::ConvertArgs),
+    /// M(theta) and theta'' of a model at given states, as JSON (for checks against other engines).
+    #[command(hide = true)]
+    Dynamics(cmd::dynamics::DynamicsArgs),
 }
 
 /// The exit codes of `limb fit`, in its --help.
@@ -86,6 +91,8 @@ fn run(cli: Cli) -> Result<i32, CliError> {
         Command::Control(args) => cmd::control::run(&args),
         Command::Check(args) => cmd::check::run(&args),
         Command::Walk(args) => cmd::walk::run(&args),
+        Command::Convert(args) => done(cmd::convert::run(&args)),
+        Command::Dynamics(args) => done(cmd::dynamics::run(&args)),
     }
 }
 
