@@ -356,7 +356,11 @@ fn pages_play_in_headless_chromium_without_network() {
     let state = session.script(SCRUB, json!([half]));
     assert_eq!(state["ready"], "complete");
     assert_eq!(state["min"].as_f64(), Some(0.0));
-    assert_eq!(state["max"].as_f64(), Some(2.0), "the scrubber spans the run");
+    assert_eq!(
+        state["max"].as_f64(),
+        Some(2.0),
+        "the scrubber spans the run"
+    );
     assert_eq!(state["t"].as_f64(), Some(half), "{state}");
     assert_eq!(state["resources"], json!(0), "the page fetched something");
     let row: Vec<f64> = std::fs::read_to_string(&csv)

@@ -58,41 +58,40 @@ impl Format {
 /// Runs the command.
 pub fn run(args: &ConvertArgs) -> CliResult {
     let format = Format::of(&args.to)?;
-    let (numbers, source) = match (&args.model.model, args.data.individual_chain()?) {
-        (Some(_), Some(_)) => {
-            return Err(CliError::input(
-                "--model and --height give the segments two ways: give one",
-            ))
-        }
-        (None, None) => {
-            return Err(CliError::input(
-                "limb convert needs --model FILE|NAME or an individual (--height, --mass, --sex)",
-            ))
-        }
-        (Some(model), None) => {
-            if crate::given::was_given("inertia") || crate::given::was_given("bsp") {
+    let (numbers, source) =
+        match (&args.model.model, args.data.individual_chain()?) {
+            (Some(_), Some(_)) => {
                 return Err(CliError::input(
-                    "--model gives the segments; --inertia and --bsp do not apply",
-                ));
+                    "--model and --height give the segments two ways: give one",
+                ))
             }
-            let file = ModelFile::load(model).map_err(|e| CliError::input(e.to_string()))?;
-            let numbers = ModelNumbers::from_model_file(&file)
-                .map_err(|e| CliError::input(e.to_string()))?;
-            (numbers, format!("model `{}` ({model})", file.name))
-        }
-        (None, Some(chain)) => {
-            let d = &args.data;
-            let who = format!(
-                "an individual of {}, {}, {} (--bsp {}, --inertia {})",
-                d.height.as_deref().unwrap_or_default(),
-                d.mass.as_deref().unwrap_or_default(),
-                d.sex.as_deref().unwrap_or_default(),
-                d.bsp,
-                d.inertia
-            );
-            (ModelNumbers::from_chain("individual", &chain), who)
-        }
-    };
+            (None, None) => return Err(CliError::input(
+                "limb convert needs --model FILE|NAME or an individual (--height, --mass, --sex)",
+            )),
+            (Some(model), None) => {
+                if crate::given::was_given("inertia") || crate::given::was_given("bsp") {
+                    return Err(CliError::input(
+                        "--model gives the segments; --inertia and --bsp do not apply",
+                    ));
+                }
+                let file = ModelFile::load(model).map_err(|e| CliError::input(e.to_string()))?;
+                let numbers = ModelNumbers::from_model_file(&file)
+                    .map_err(|e| CliError::input(e.to_string()))?;
+                (numbers, format!("model `{}` ({model})", file.name))
+            }
+            (None, Some(chain)) => {
+                let d = &args.data;
+                let who = format!(
+                    "an individual of {}, {}, {} (--bsp {}, --inertia {})",
+                    d.height.as_deref().unwrap_or_default(),
+                    d.mass.as_deref().unwrap_or_default(),
+                    d.sex.as_deref().unwrap_or_default(),
+                    d.bsp,
+                    d.inertia
+                );
+                (ModelNumbers::from_chain("individual", &chain), who)
+            }
+        };
     check_writable(&args.to)?;
     let header = format!("Written by limb {LIMB_VERSION} from {source}.");
     let text = match format {

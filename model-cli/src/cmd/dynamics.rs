@@ -43,7 +43,9 @@ pub fn run(args: &DynamicsArgs) -> CliResult {
     let text = std::fs::read_to_string(&args.states)
         .map_err(|e| CliError::input(format!("--states {shown}: cannot read it: {e}")))?;
     let states: Vec<Vec<f64>> = serde_json::from_str(&text).map_err(|e| {
-        CliError::input(format!("--states {shown}: not a JSON array of arrays of numbers: {e}"))
+        CliError::input(format!(
+            "--states {shown}: not a JSON array of arrays of numbers: {e}"
+        ))
     })?;
     let mut rows = Vec::with_capacity(states.len());
     for (k, x) in states.into_iter().enumerate() {

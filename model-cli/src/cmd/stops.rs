@@ -258,7 +258,10 @@ mod tests {
     #[test]
     fn knee_is_a_shorthand_beyond_two_segments_and_unchanged_for_two() {
         let (policy, stops) = resolve(KneePolicy::Lock, &[], &table()).unwrap();
-        assert_eq!((policy, stops), (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)]));
+        assert_eq!(
+            (policy, stops),
+            (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)])
+        );
         let two = JointTable::default_for(2);
         assert_eq!(
             resolve(KneePolicy::Lock, &[], &two).unwrap(),
@@ -266,13 +269,20 @@ mod tests {
         );
         let arm = JointTable::named(vec!["shoulder".into(), "elbow".into(), "wrist".into()]);
         let e = resolve(KneePolicy::Stop, &[], &arm).unwrap_err();
-        assert!(e.message.contains("shoulder, elbow, wrist"), "{}", e.message);
+        assert!(
+            e.message.contains("shoulder, elbow, wrist"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
     fn bad_stops_name_the_flag_and_the_joints() {
         for (spec, says) in [
-            ("toe=lock", "no joint `toe`; its joints are hip, knee, ankle"),
+            (
+                "toe=lock",
+                "no joint `toe`; its joints are hip, knee, ankle",
+            ),
             ("ankle=bend", "unknown joint stop `bend`"),
             ("ankle", "give JOINT=lock or JOINT=stop"),
             ("hip=lock", "joint `hip` has no range"),

@@ -12,8 +12,8 @@ use clap::Args;
 use model_core::data::units;
 use model_core::walk::stride::STRIDE_METHOD;
 use model_core::walk::{find_gaits, Gait, GaitSearch, Walking};
-use serde_json::json;
 use serde::Serialize;
+use serde_json::json;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -83,7 +83,10 @@ pub(crate) fn walk_meta(model: &str, walker: &dyn Walking) -> Meta {
                 "newton_max_iterations": search.max_iterations,
             }),
         )
-        .integrator(&STRIDE_METHOD, "the walker's own (heel strike; a kneed walker's knee locks)")
+        .integrator(
+            &STRIDE_METHOD,
+            "the walker's own (heel strike; a kneed walker's knee locks)",
+        )
 }
 
 /// The units of a walk's keys that depend on whether the walker is dimensionless.
@@ -99,7 +102,12 @@ pub(crate) fn walk_units(dimensionless: bool) -> Vec<(&'static str, &'static str
             ("gravity_m_s2", "g (1)"),
         ]
     } else {
-        vec![starts, ("step_period", "s"), ("step_length", "m"), ("speed", "m/s")]
+        vec![
+            starts,
+            ("step_period", "s"),
+            ("step_length", "m"),
+            ("speed", "m/s"),
+        ]
     }
 }
 

@@ -6,7 +6,7 @@
 use super::walk::{json_eigenvalues, JsonEigenvalue};
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
 use crate::meta::json_with_meta;
-use crate::output::{check_writable, json_text, print_stdout, write_atomic};
+use crate::output::{check_writable, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::walker_source::WalkerSource;
 use model_core::data::units;
@@ -204,7 +204,11 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
         let walker = source.at_slope(from)?;
         let meta = super::walk::walk_meta(request.model, walker.as_ref())
             .with("sweep", serde_json::json!({"from_rad": from, "to_rad": to, "steps": request.steps, "strides": request.strides}));
-        json_with_meta(&out, &meta, &super::walk::walk_units(walker.dimensionless()))?
+        json_with_meta(
+            &out,
+            &meta,
+            &super::walk::walk_units(walker.dimensionless()),
+        )?
     } else {
         render(&out, request.plot, wall_s)
     };

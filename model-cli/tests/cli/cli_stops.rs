@@ -77,13 +77,19 @@ fn stop_ends_the_run_where_the_joint_leaves_its_range() {
     let last = rows.last().unwrap();
     // The last sample is the last grid time before the stop, and the knee is flexed
     // until there.
-    assert!(last[0] <= t && t - last[0] < 1e-3 + 1e-12, "{} {t}", last[0]);
+    assert!(
+        last[0] <= t && t - last[0] < 1e-3 + 1e-12,
+        "{} {t}",
+        last[0]
+    );
     assert!(rows.iter().all(|r| r[2] - r[1] <= 0.0));
 }
 
 #[test]
 fn the_two_segment_knee_as_a_joint_stop_agrees_with_the_knee_policy() {
-    let base = ["simulate", "--t-end", "6s", "--sample", "10ms", "--rtol", "1e-12", "--atol", "1e-12"];
+    let base = [
+        "simulate", "--t-end", "6s", "--sample", "10ms", "--rtol", "1e-12", "--atol", "1e-12",
+    ];
     let (c1, old, e1) = limb(&[&base[..], &["--knee", "lock"]].concat());
     let (c2, new, e2) = limb(&[&base[..], &["--stop", "knee=lock"]].concat());
     assert_eq!((c1, c2), (0, 0), "{e1}{e2}");
@@ -101,8 +107,17 @@ fn the_two_segment_knee_as_a_joint_stop_agrees_with_the_knee_policy() {
 #[test]
 fn gait_takes_stops_and_chaos_refuses_them() {
     let (code, out, err) = limb(&[
-        "gait", "--model", "leg-with-foot", "--theta", "20deg,10deg,0deg", "--omega",
-        "0rad/s,4rad/s,0rad/s", "--t-end", "6s", "--knee", "lock",
+        "gait",
+        "--model",
+        "leg-with-foot",
+        "--theta",
+        "20deg,10deg,0deg",
+        "--omega",
+        "0rad/s,4rad/s,0rad/s",
+        "--t-end",
+        "6s",
+        "--knee",
+        "lock",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("Gait numbers"), "{out}");
@@ -118,7 +133,10 @@ fn stops_without_a_range_or_a_joint_are_refused_with_exit_2() {
         (vec!["--stop", "hip=lock"], "joint `hip` has no range"),
         (vec!["--stop", "knee=bend"], "unknown joint stop `bend`"),
         (vec!["--stop", "knee"], "give JOINT=lock or JOINT=stop"),
-        (vec!["--stop", "knee=lock", "--knee", "stop"], "both stop the knee"),
+        (
+            vec!["--stop", "knee=lock", "--knee", "stop"],
+            "both stop the knee",
+        ),
     ] {
         let args = [&["simulate", "--t-end", "0.1s"][..], &extra[..]].concat();
         let (code, out, err) = limb(&args);

@@ -327,7 +327,9 @@ pub fn compare_with_minimum_effort(
             analysis.step_length_m, analysis.cadence_steps_per_min
         )
     } else {
-        format!("the minimum-effort problem did not reach an optimum ({status}); no ratio is claimed")
+        format!(
+            "the minimum-effort problem did not reach an optimum ({status}); no ratio is claimed"
+        )
     };
     Ok(EffortComparison {
         step_length_m: analysis.step_length_m,

@@ -255,8 +255,12 @@ impl Reader<'_> {
 
     /// The next word, which `keyword` (at `line`) needs.
     fn word(&mut self, keyword: &str, line: usize) -> Result<Token, BioModError> {
-        self.next()
-            .ok_or_else(|| self.error(line, format!("`{keyword}` needs a value; the file ends here")))
+        self.next().ok_or_else(|| {
+            self.error(
+                line,
+                format!("`{keyword}` needs a value; the file ends here"),
+            )
+        })
     }
 
     fn number(&mut self, keyword: &str, line: usize) -> Result<f64, BioModError> {
@@ -269,7 +273,11 @@ impl Reader<'_> {
         })
     }
 
-    fn numbers<const N: usize>(&mut self, keyword: &str, line: usize) -> Result<[f64; N], BioModError> {
+    fn numbers<const N: usize>(
+        &mut self,
+        keyword: &str,
+        line: usize,
+    ) -> Result<[f64; N], BioModError> {
         let mut out = [0.0; N];
         for x in &mut out {
             *x = self.number(keyword, line)?;
@@ -285,7 +293,10 @@ impl Reader<'_> {
         };
         loop {
             let Some(t) = self.next() else {
-                return Err(self.error(name.line, format!("segment `{}` has no `endsegment`", name.text)));
+                return Err(self.error(
+                    name.line,
+                    format!("segment `{}` has no `endsegment`", name.text),
+                ));
             };
             let key = t.text.to_ascii_lowercase();
             let line = t.line;
@@ -304,8 +315,9 @@ impl Reader<'_> {
                     let matrix = seg.rt_in_matrix.unwrap_or(version.is_some_and(|v| v < 4.0));
                     seg.rt = Some(if matrix {
                         let m: [f64; 16] = self.numbers("rt", line)?;
-                        let rotation_is_identity = (0..3)
-                            .all(|i| (0..3).all(|j| m[4 * i + j] == if i == j { 1.0 } else { 0.0 }));
+                        let rotation_is_identity = (0..3).all(|i| {
+                            (0..3).all(|j| m[4 * i + j] == if i == j { 1.0 } else { 0.0 })
+                        });
                         if !rotation_is_identity {
                             return Err(self.error(line, format!("`rt` of segment `{}` rotates the segment's frame: limb reads a chain whose frames are translations of their parents' (the identity rotation); a rotated `rt` is not supported", seg.name)));
                         }
@@ -313,7 +325,9 @@ impl Reader<'_> {
                     } else {
                         let angles: [f64; 3] = self.numbers("rt", line)?;
                         let sequence = self.word("rt", line)?;
-                        if !sequence.text.chars().all(|c| "xyzXYZ".contains(c)) || sequence.text.len() != 3 {
+                        if !sequence.text.chars().all(|c| "xyzXYZ".contains(c))
+                            || sequence.text.len() != 3
+                        {
                             return Err(self.error(sequence.line, format!("`rt` takes three angles, a sequence such as `xyz` and a translation, got the sequence `{}`", sequence.text)));
                         }
                         let translation: [f64; 3] = self.numbers("rt", line)?;
@@ -357,7 +371,10 @@ impl Reader<'_> {
         };
         loop {
             let Some(t) = self.next() else {
-                return Err(self.error(name.line, format!("marker `{}` has no `endmarker`", name.text)));
+                return Err(self.error(
+                    name.line,
+                    format!("marker `{}` has no `endmarker`", name.text),
+                ));
             };
             match t.text.to_ascii_lowercase().as_str() {
                 "endmarker" => return Ok(marker),
@@ -409,7 +426,9 @@ fn unit(i: usize, sign: f64) -> [f64; 3] {
 /// rounding of its length.
 fn along(v: &[f64; 3], axis: &[f64; 3]) -> bool {
     let a = dot(v, axis);
-    let off = (0..3).map(|k| (v[k] - a * axis[k]).abs()).fold(0.0, f64::max);
+    let off = (0..3)
+        .map(|k| (v[k] - a * axis[k]).abs())
+        .fold(0.0, f64::max);
     off <= 1e-12 * a.abs().max(1e-300)
 }
 
@@ -498,7 +517,8 @@ fn build(
     for (i, seg) in segments.iter().enumerate() {
         match (&seg.parent, i) {
             (None, 0) => {}
-            (Some((p, _)), 0) if p.eq_ignore_ascii_case("root") || p.eq_ignore_ascii_case("base") => {}
+            (Some((p, _)), 0)
+                if p.eq_ignore_ascii_case("root") || p.eq_ignore_ascii_case("base") => {}
             (Some((p, line)), 0) => {
                 return Err(r.error(*line, format!("the first segment `{}` has the parent `{p}`, which is not declared before it: limb reads a chain hanging from a fixed pivot, its first segment without a parent", seg.name)));
             }
@@ -521,12 +541,40 @@ fn build(
         } else if i > 0 {
             return Err(r.error(seg.line, format!("segment `{}` has no `rt`: its frame is at its parent's origin, so its parent `{}` has no length; give `rt 0 0 0 xyz` and the translation along the parent's axis (the parent's length)", seg.name, segments[i - 1].name)));
         }
-        let (mass, mass_line) = seg.mass.ok_or_else(|| r.error(seg.line, format!("segment `{}` has no `mass` (kg)", seg.name)))?;
+        let (mass, mass_line) = seg.mass.ok_or_else(|| {
+            r.error(
+                seg.line,
+                format!("segment `{}` has no `mass` (kg)", seg.name),
+            )
+        })?;
         if !(mass > 0.0 && mass.is_finite()) {
-            return Err(r.error(mass_line, format!("the `mass` of segment `{}` must be positive (kg), got {}", seg.name, float(mass))));
+            return Err(r.error(
+                mass_line,
+                format!(
+                    "the `mass` of segment `{}` must be positive (kg), got {}",
+                    seg.name,
+                    float(mass)
+                ),
+            ));
         }
-        let (com, com_line) = seg.com.ok_or_else(|| r.error(seg.line, format!("segment `{}` has no `com` (m, in the segment's frame)", seg.name)))?;
-        let (inertia, inertia_line) = seg.inertia.ok_or_else(|| r.error(seg.line, format!("segment `{}` has no `inertia` (kg m^2, a 3x3 matrix about the centre of mass)", seg.name)))?;
+        let (com, com_line) = seg.com.ok_or_else(|| {
+            r.error(
+                seg.line,
+                format!(
+                    "segment `{}` has no `com` (m, in the segment's frame)",
+                    seg.name
+                ),
+            )
+        })?;
+        let (inertia, inertia_line) = seg.inertia.ok_or_else(|| {
+            r.error(
+                seg.line,
+                format!(
+                    "segment `{}` has no `inertia` (kg m^2, a 3x3 matrix about the centre of mass)",
+                    seg.name
+                ),
+            )
+        })?;
         let moment = inertia[4 * axis];
         if !(moment >= 0.0 && moment.is_finite()) {
             return Err(r.error(inertia_line, format!("the moment of inertia of segment `{}` about the rotation axis `{axis_name}` must be zero or positive (kg m^2), got {}", seg.name, float(moment))));
@@ -583,7 +631,11 @@ fn build(
         segments: out.into_iter().map(|(s, _)| s).collect(),
         joints,
     };
-    let names: Vec<String> = model.joints.iter().map(|j| default_joint_name(j.segment)).collect();
+    let names: Vec<String> = model
+        .joints
+        .iter()
+        .map(|j| default_joint_name(j.segment))
+        .collect();
     for (j, name) in model.joints.iter_mut().zip(names) {
         j.name = name;
     }
@@ -616,7 +668,11 @@ fn origin_stem(origin: &str) -> String {
 /// `-z`, `+y`: a unit coordinate axis in words.
 fn axis_words(v: &[f64; 3]) -> String {
     let k = (0..3).find(|&k| v[k] != 0.0).unwrap_or(0);
-    format!("{}{}", if v[k] < 0.0 { "-" } else { "+" }, ["x", "y", "z"][k])
+    format!(
+        "{}{}",
+        if v[k] < 0.0 { "-" } else { "+" },
+        ["x", "y", "z"][k]
+    )
 }
 
 /// The last segment's length: the marker `<segment>_tip` on it, or its last marker on
@@ -643,9 +699,17 @@ fn last_length(
     let tip = on_segment.iter().find(|m| m.name == tip_name);
     let chosen = match tip {
         Some(m) => {
-            let p = m.position.ok_or_else(|| r.error(m.line, format!("marker `{}` has no `position`", m.name)))?;
+            let p = m
+                .position
+                .ok_or_else(|| r.error(m.line, format!("marker `{}` has no `position`", m.name)))?;
             if !(along(&p, down) && dot(&p, down) > 0.0) {
-                return Err(r.error(m.line, format!("marker `{}` is not on the axis of segment `{}` below its joint: {how}", m.name, seg.name)));
+                return Err(r.error(
+                    m.line,
+                    format!(
+                        "marker `{}` is not on the axis of segment `{}` below its joint: {how}",
+                        m.name, seg.name
+                    ),
+                ));
             }
             p
         }

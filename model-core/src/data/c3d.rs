@@ -596,10 +596,7 @@ fn point_labels(parameters: &BTreeMap<(String, String), Parameter>, points: usiz
 /// The point data: coordinates (x, y, z per point per frame; NaN where the residual
 /// marks the point invalid), residuals (-1 for invalid), and the raw analog words of
 /// every frame (unscaled, in storage order).
-fn read_points(
-    b: &Bytes<'_>,
-    layout: &Layout,
-) -> Result<(Vec<f64>, Vec<f32>, Vec<f64>), C3dError> {
+fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>, Vec<f64>), C3dError> {
     let (data, proc) = (b.data, b.proc);
     let (frames, points, scale) = (layout.frames, layout.points, layout.scale);
     let float = scale < 0.0;
@@ -675,8 +672,7 @@ fn analog_channels(
         .first()
         .map(|&u| u.max(0.0) as usize)
         .unwrap_or(0);
-    if channels == 0 || layout.analog_per_frame == 0 || layout.analog_per_frame % channels != 0
-    {
+    if channels == 0 || layout.analog_per_frame == 0 || layout.analog_per_frame % channels != 0 {
         return Analog::default();
     }
     let per_frame = layout.analog_per_frame / channels;
@@ -698,9 +694,17 @@ fn analog_channels(
         .enumerate()
         .map(|(i, &v)| {
             let c = i % channels;
-            let v = if unsigned && !float { v as i16 as u16 as f64 } else { v };
+            let v = if unsigned && !float {
+                v as i16 as u16 as f64
+            } else {
+                v
+            };
             let off = offset.get(c).copied().unwrap_or(0.0);
-            let off = if unsigned { off as i16 as u16 as f64 } else { off };
+            let off = if unsigned {
+                off as i16 as u16 as f64
+            } else {
+                off
+            };
             (v - off) * scale.get(c).copied().unwrap_or(1.0) * gen_scale
         })
         .collect();

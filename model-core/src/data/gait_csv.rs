@@ -37,7 +37,14 @@ fn header_and_rows(text: &str) -> Result<(Vec<String>, Vec<(usize, Vec<String>)>
         .ok_or_else(|| CsvError::Header("the file is empty".into()))?;
     let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
     let rows = lines
-        .map(|(i, l)| (i + 1, l.split(',').map(|s| s.trim().to_string()).collect::<Vec<_>>()))
+        .map(|(i, l)| {
+            (
+                i + 1,
+                l.split(',')
+                    .map(|s| s.trim().to_string())
+                    .collect::<Vec<_>>(),
+            )
+        })
         .collect::<Vec<_>>();
     for (line, r) in &rows {
         if r.len() != header.len() {
@@ -76,7 +83,10 @@ fn times(rows: &[(usize, Vec<String>)], col: usize) -> Result<(Vec<f64>, f64), C
         .map(|(line, r)| number(*line, "t_s", &r[col], false))
         .collect::<Result<Vec<f64>, _>>()?;
     if t.len() < 2 {
-        return Err(CsvError::Header(format!("{} rows: at least 2 are needed", t.len())));
+        return Err(CsvError::Header(format!(
+            "{} rows: at least 2 are needed",
+            t.len()
+        )));
     }
     let h = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     if !(h > 0.0) {
@@ -138,7 +148,9 @@ pub fn read_markers(text: &str) -> Result<MarkerTable, CsvError> {
             )));
         };
         let Some((label, axis)) = stem.rsplit_once('_') else {
-            return Err(CsvError::Header(format!("column `{h}`: no axis (_x, _y, _z)")));
+            return Err(CsvError::Header(format!(
+                "column `{h}`: no axis (_x, _y, _z)"
+            )));
         };
         let a = match axis {
             "x" => 0,
@@ -208,10 +220,9 @@ pub struct EventRow {
 pub fn read_events(text: &str) -> Result<Vec<EventRow>, CsvError> {
     let (header, rows) = header_and_rows(text)?;
     let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| CsvError::Header(format!("no `{name}` column (expected t_s,side,event)")))
+        header.iter().position(|h| h == name).ok_or_else(|| {
+            CsvError::Header(format!("no `{name}` column (expected t_s,side,event)"))
+        })
     };
     let (tc, sc, ec) = (col("t_s")?, col("side")?, col("event")?);
     rows.iter()
@@ -275,7 +286,9 @@ pub fn read_forces(text: &str) -> Result<ForceTable, CsvError> {
     let (t_s, rate_hz) = times(&rows, tc)?;
     let mut names: Vec<String> = Vec::new();
     for h in header.iter().filter(|h| *h != "t_s") {
-        let Some(name) = h.strip_suffix("_fx_n") else { continue };
+        let Some(name) = h.strip_suffix("_fx_n") else {
+            continue;
+        };
         names.push(name.to_string());
     }
     if names.is_empty() {
@@ -337,12 +350,15 @@ pub fn read_angles(text: &str) -> Result<AngleTable, CsvError> {
     let tc = t_column(&header)?;
     let (t_s, rate_hz) = times(&rows, tc)?;
     let angle = |stem: &str, required: bool| -> Result<Option<Vec<f64>>, CsvError> {
-        let (col, scale) = if let Some(c) = header.iter().position(|h| *h == format!("{stem}_rad")) {
+        let (col, scale) = if let Some(c) = header.iter().position(|h| *h == format!("{stem}_rad"))
+        {
             (c, 1.0)
         } else if let Some(c) = header.iter().position(|h| *h == format!("{stem}_deg")) {
             (c, std::f64::consts::PI / 180.0)
         } else if required {
-            return Err(CsvError::Header(format!("no `{stem}_rad` (or `{stem}_deg`) column")));
+            return Err(CsvError::Header(format!(
+                "no `{stem}_rad` (or `{stem}_deg`) column"
+            )));
         } else {
             return Ok(None);
         };

@@ -8,9 +8,9 @@
 pub mod biomod;
 pub mod bsp;
 pub mod c3d;
-mod keyword;
 pub mod force_plate;
 pub mod gait_csv;
+mod keyword;
 pub mod model_file;
 pub mod model_numbers;
 pub mod osim;

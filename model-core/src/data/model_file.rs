@@ -41,8 +41,7 @@
 
 use model_symbolic::declaration::{
     self, Declaration, Diagnostic, Element, Field, Gravity, Joint, JointRange, Name, Notation,
-    Segment, Value,
-    WalkerDeclaration,
+    Segment, Value, WalkerDeclaration,
 };
 use model_symbolic::ChainSpec;
 use std::fmt;
@@ -924,16 +923,30 @@ impl Reader<'_> {
         let Node::Array(items) = value.get_ref() else {
             self.error(
                 at,
-                format!("`range` of joint `{joint}` is an array of two angles, {form}; got {}", value.get_ref().kind()),
+                format!(
+                    "`range` of joint `{joint}` is an array of two angles, {form}; got {}",
+                    value.get_ref().kind()
+                ),
             );
-            return JointRange { key, lower: Value::Invalid(at), upper: Value::Invalid(at) };
+            return JointRange {
+                key,
+                lower: Value::Invalid(at),
+                upper: Value::Invalid(at),
+            };
         };
         if items.len() != 2 {
             self.error(
                 at,
-                format!("`range` of joint `{joint}` has {} values; it has two, {form}", items.len()),
+                format!(
+                    "`range` of joint `{joint}` has {} values; it has two, {form}",
+                    items.len()
+                ),
             );
-            return JointRange { key, lower: Value::Invalid(at), upper: Value::Invalid(at) };
+            return JointRange {
+                key,
+                lower: Value::Invalid(at),
+                upper: Value::Invalid(at),
+            };
         }
         let mut bound = |item: &Located<Node>, what: &str| {
             let context = format!("the {what} bound in `range` of joint `{joint}`");

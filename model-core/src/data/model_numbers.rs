@@ -40,8 +40,7 @@ impl SegmentNumbers {
         match self.inertia_about {
             InertiaReference::CentreOfMass => self.inertia,
             InertiaReference::ProximalJoint => {
-                self.inertia
-                    - self.mass * (self.com * self.com + self.com_offset * self.com_offset)
+                self.inertia - self.mass * (self.com * self.com + self.com_offset * self.com_offset)
             }
         }
     }
@@ -230,10 +229,8 @@ impl ModelNumbers {
                 }
             }
             if let Some(j) = self.joints.iter().find(|j| j.segment == i) {
-                let elements = j.torque
-                    || j.damping.is_some()
-                    || j.stiffness.is_some()
-                    || j.rest.is_some();
+                let elements =
+                    j.torque || j.damping.is_some() || j.stiffness.is_some() || j.rest.is_some();
                 if elements {
                     let _ = writeln!(s, "\n[segment.joint]");
                     let _ = writeln!(s, "name = {}", toml_string(&j.name));

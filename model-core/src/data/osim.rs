@@ -55,7 +55,11 @@ pub fn write(model: &ModelNumbers, header: &str) -> String {
     let comment = header.replace("--", "- -");
     let _ = writeln!(s, "<!-- {} -->", comment.trim_end());
     let _ = writeln!(s, "<OpenSimDocument Version=\"40000\">");
-    let _ = writeln!(s, "  <Model name=\"{}\">", escape(&component_name(&model.name)));
+    let _ = writeln!(
+        s,
+        "  <Model name=\"{}\">",
+        escape(&component_name(&model.name))
+    );
     let _ = writeln!(s, "    <Ground name=\"ground\" />");
     let _ = writeln!(s, "    <gravity>0 {} 0</gravity>", float(-model.gravity));
     let _ = writeln!(s, "    <BodySet name=\"bodyset\">\n      <objects>");
@@ -108,7 +112,12 @@ pub fn write(model: &ModelNumbers, header: &str) -> String {
         let _ = writeln!(s, "          <coordinates>");
         let _ = writeln!(s, "            <Coordinate name=\"{joint}\">");
         let _ = writeln!(s, "              <default_value>0</default_value>");
-        let _ = writeln!(s, "              <range>{} {}</range>", float(lo), float(hi));
+        let _ = writeln!(
+            s,
+            "              <range>{} {}</range>",
+            float(lo),
+            float(hi)
+        );
         let _ = writeln!(s, "              <clamped>false</clamped>");
         let _ = writeln!(s, "              <locked>false</locked>");
         let _ = writeln!(s, "            </Coordinate>");
@@ -118,9 +127,16 @@ pub fn write(model: &ModelNumbers, header: &str) -> String {
             (parent.as_str(), parent_path.as_str(), -drop),
             (child.as_str(), &*format!("/bodyset/{child}"), 0.0),
         ] {
-            let _ = writeln!(s, "            <PhysicalOffsetFrame name=\"{name}_offset\">");
+            let _ = writeln!(
+                s,
+                "            <PhysicalOffsetFrame name=\"{name}_offset\">"
+            );
             let _ = writeln!(s, "              <socket_parent>{path}</socket_parent>");
-            let _ = writeln!(s, "              <translation>0 {} 0</translation>", float(y));
+            let _ = writeln!(
+                s,
+                "              <translation>0 {} 0</translation>",
+                float(y)
+            );
             let _ = writeln!(s, "              <orientation>0 0 0</orientation>");
             let _ = writeln!(s, "            </PhysicalOffsetFrame>");
         }

@@ -103,8 +103,14 @@ impl Biquad {
         let w = 2.0 * PI * f_hz / rate_hz;
         let (c1, s1) = (w.cos(), -w.sin());
         let (c2, s2) = ((2.0 * w).cos(), -(2.0 * w).sin());
-        let num = (self.b[0] + self.b[1] * c1 + self.b[2] * c2, self.b[1] * s1 + self.b[2] * s2);
-        let den = (1.0 + self.a[1] * c1 + self.a[2] * c2, self.a[1] * s1 + self.a[2] * s2);
+        let num = (
+            self.b[0] + self.b[1] * c1 + self.b[2] * c2,
+            self.b[1] * s1 + self.b[2] * s2,
+        );
+        let den = (
+            1.0 + self.a[1] * c1 + self.a[2] * c2,
+            self.a[1] * s1 + self.a[2] * s2,
+        );
         (num.0.hypot(num.1)) / (den.0.hypot(den.1))
     }
 

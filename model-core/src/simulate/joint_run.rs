@@ -114,7 +114,13 @@ impl Recorder<'_> {
     /// The joints of `locks` that hold at `t` (s), full state `x`: while some holding
     /// moment is <= 0 the joint with the most negative one unlocks (recorded as
     /// immediate), and the others' moments are recomputed without it.
-    fn settle<R: RunModel + ?Sized>(&mut self, model: &R, t: f64, x: &[f64], mut locks: Locks) -> Locks {
+    fn settle<R: RunModel + ?Sized>(
+        &mut self,
+        model: &R,
+        t: f64,
+        x: &[f64],
+        mut locks: Locks,
+    ) -> Locks {
         while !locks.is_empty() {
             let moments = self.holding_moments(model, t, x, locks);
             let (j, &mu) = moments

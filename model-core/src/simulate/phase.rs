@@ -261,10 +261,11 @@ impl<'m> PhaseEvents<'m> {
             let j = s.joint;
             if locks.has(j) {
                 if !s.is_weld() {
-                    let release = Event::when(move |t, y: &[f64]| holding_moment(model, t, y, locks, j))
-                        .falling()
-                        .terminal()
-                        .named(format!("holding moment of joint {j} = 0"));
+                    let release =
+                        Event::when(move |t, y: &[f64]| holding_moment(model, t, y, locks, j))
+                            .falling()
+                            .terminal()
+                            .named(format!("holding moment of joint {j} = 0"));
                     e.push(Watch::Release { joint: j }, release);
                 }
                 continue;

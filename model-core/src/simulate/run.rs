@@ -13,8 +13,8 @@ use super::recorder::Recorder;
 use super::result::hyperextended_time;
 use super::system::{Elements, Passive, RunModel, MAX_JOINTS};
 use super::{
-    JointReport, KneePolicy, ProgressHook, StopAction, RunEnd, SampleSink, SampledTrajectory, SimulateError,
-    Simulation, SimulationOptions, UnlockEvent,
+    JointReport, KneePolicy, ProgressHook, RunEnd, SampleSink, SampledTrajectory, SimulateError,
+    Simulation, SimulationOptions, StopAction, UnlockEvent,
 };
 
 /// The most samples one run may write: 10^8 rows, some 10 GB of CSV.
@@ -349,7 +349,14 @@ impl<'s> PhaseLoop<'s> {
                     Watch::Bound { joint, upper, .. } => {
                         let lock = rec.stops[joint].map(|s| s.action) == Some(StopAction::Lock);
                         if !lock {
-                            return Ok((RunEnd::JointStop { t_s: t, joint, upper }, full));
+                            return Ok((
+                                RunEnd::JointStop {
+                                    t_s: t,
+                                    joint,
+                                    upper,
+                                },
+                                full,
+                            ));
                         }
                         rec.lock_joint(model, t, &full, locks, joint, upper)
                     }

@@ -33,7 +33,10 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 /// the joints, so I_cm = I - m C^2 there), and their derived mass matrices agree.
 #[test]
 fn the_shipped_biomods_are_the_shipped_models() {
-    for (name, text) in [("paper-leg", PAPER_LEG_BIOMOD), ("leg-with-foot", FOOT_BIOMOD)] {
+    for (name, text) in [
+        ("paper-leg", PAPER_LEG_BIOMOD),
+        ("leg-with-foot", FOOT_BIOMOD),
+    ] {
         let want = numbers_of_toml(name);
         let got = biomod::read(text, &format!("{name}.bioMod")).expect("reads");
         assert_eq!(got.segments.len(), want.segments.len());
@@ -69,7 +72,10 @@ fn a_biomod_survives_the_round_trip_through_a_model_file() {
     assert_eq!(first.segments[1].length, 0.4);
     assert_eq!(first.segments[0].inertia, 0.04);
     let range = first.joints[0].range.expect("a range");
-    assert_eq!(range, (-10.0 * std::f64::consts::PI, 10.0 * std::f64::consts::PI));
+    assert_eq!(
+        range,
+        (-10.0 * std::f64::consts::PI, 10.0 * std::f64::consts::PI)
+    );
     let file = ModelFile::from_biomod_str(text, "two.bioMod").expect("a model");
     let again = ModelNumbers::from_model_file(&file).expect("numbers");
     let written = biomod::write(&again, "limb test");
@@ -94,7 +100,10 @@ fn what_lies_outside_the_subset_is_refused_at_its_line() {
     let three = format!("version 4\nsegment a\n rotations xyz\n{ONE}endsegment\n");
     let e = refusal(&three);
     assert_eq!(e.line, 3);
-    assert!(e.message.contains("`rotations xyz`") && e.message.contains("not supported"), "{e}");
+    assert!(
+        e.message.contains("`rotations xyz`") && e.message.contains("not supported"),
+        "{e}"
+    );
     assert!(e.to_string().starts_with("m.bioMod:3: "), "{e}");
 
     let sliding = format!("version 4\nsegment a\n rotations x\n{ONE}endsegment\nsegment b\n parent a\n rt 0 0 0 xyz 0 0 -1\n translations z\n rotations x\n{ONE}endsegment\n");
@@ -105,16 +114,23 @@ fn what_lies_outside_the_subset_is_refused_at_its_line() {
     let rotated = format!("version 4\nsegment a\n rotations x\n{ONE}endsegment\nsegment b\n parent a\n rt 0.1 0 0 xyz 0 0 -1\n rotations x\n{ONE}endsegment\n");
     let e = refusal(&rotated);
     assert_eq!(e.line, 10);
-    assert!(e.message.contains("`rt`") && e.message.contains("rotated"), "{e}");
+    assert!(
+        e.message.contains("`rt`") && e.message.contains("rotated"),
+        "{e}"
+    );
     let in_matrix = format!("version 4\nsegment a\n rotations x\n{ONE}endsegment\nsegment b\n parent a\n rtinmatrix 1\n rt 1 0 0 0  0 0 -1 0  0 1 0 -1  0 0 0 1\n rotations x\n{ONE}endsegment\n");
     let e = refusal(&in_matrix);
     assert_eq!(e.line, 11);
     assert!(e.message.contains("rotated `rt`"), "{e}");
 
-    let floating = format!("version 4\nsegment pelvis\n translations xyz\n rotations xyz\n{ONE}endsegment\n");
+    let floating =
+        format!("version 4\nsegment pelvis\n translations xyz\n rotations xyz\n{ONE}endsegment\n");
     let e = refusal(&floating);
     assert_eq!(e.line, 3);
-    assert!(e.message.contains("`translations`") && e.message.contains("free-floating root"), "{e}");
+    assert!(
+        e.message.contains("`translations`") && e.message.contains("free-floating root"),
+        "{e}"
+    );
 }
 
 /// The last segment's length: from `<segment>_tip`, else the last marker on the axis,
@@ -124,7 +140,11 @@ fn the_last_segments_length_comes_from_a_marker() {
     let base = format!("version 4\nsegment a\n rotations y\n{ONE}endsegment\n");
     let e = refusal(&base);
     assert_eq!(e.line, 2);
-    assert!(e.message.contains("marker a_tip parent a position 0 0 -L endmarker"), "{e}");
+    assert!(
+        e.message
+            .contains("marker a_tip parent a position 0 0 -L endmarker"),
+        "{e}"
+    );
     let on_axis = format!("{base}marker knee\n parent a\n position 0 0 -0.7\nendmarker\nmarker side\n parent a\n position 0.1 0 -0.2\nendmarker\n");
     assert_eq!(biomod::read(&on_axis, "m").unwrap().segments[0].length, 0.7);
     let tip = format!("{on_axis}marker a_tip\n parent a\n position 0 0 -0.9\nendmarker\n");

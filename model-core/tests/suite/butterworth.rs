@@ -7,7 +7,10 @@ use model_core::numeric::butterworth::{winter_correction, zero_lag_lowpass, Biqu
 use serde_json::Value;
 
 fn fixture() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/butterworth_scipy.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/butterworth_scipy.json"
+    );
     serde_json::from_str(&std::fs::read_to_string(path).expect("fixture")).expect("json")
 }
 
@@ -21,7 +24,10 @@ fn floats(v: &Value) -> Vec<f64> {
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -49,8 +55,16 @@ fn frequency_response_at_three_frequencies_equals_scipy_freqz() {
         .zip(floats(&f["gain"]["corrected"]))
         .enumerate()
     {
-        assert!((single.gain(freqs[i], 100.0) - s).abs() < 1e-14, "{} Hz", freqs[i]);
-        assert!((corrected.gain(freqs[i], 100.0) - c).abs() < 1e-14, "{} Hz", freqs[i]);
+        assert!(
+            (single.gain(freqs[i], 100.0) - s).abs() < 1e-14,
+            "{} Hz",
+            freqs[i]
+        );
+        assert!(
+            (corrected.gain(freqs[i], 100.0) - c).abs() < 1e-14,
+            "{} Hz",
+            freqs[i]
+        );
     }
 }
 
@@ -93,19 +107,32 @@ fn filtfilt_has_zero_lag_on_a_sine() {
     let bq = Biquad::lowpass_corrected(6.0, fs, 2).unwrap();
     let y = bq.filtfilt(&x).unwrap();
     let g2 = bq.gain(f0, fs).powi(2);
-    let err = (500..1500).map(|k| (y[k] - g2 * x[k]).abs()).fold(0.0, f64::max);
+    let err = (500..1500)
+        .map(|k| (y[k] - g2 * x[k]).abs())
+        .fold(0.0, f64::max);
     assert!(err < 1e-9, "{err}");
     // the single causal pass lags
     let z = bq.filter(&x);
-    let lag_err = (500..1500).map(|k| (z[k] - bq.gain(f0, fs) * x[k]).abs()).fold(0.0, f64::max);
+    let lag_err = (500..1500)
+        .map(|k| (z[k] - bq.gain(f0, fs) * x[k]).abs())
+        .fold(0.0, f64::max);
     assert!(lag_err > 0.1);
 }
 
 #[test]
 fn bad_cutoff_and_short_signal_are_errors() {
-    assert!(matches!(Biquad::lowpass_corrected(50.0, 100.0, 2), Err(FilterError::Cutoff { .. })));
-    assert!(matches!(Biquad::lowpass_corrected(0.0, 100.0, 2), Err(FilterError::Cutoff { .. })));
-    assert!(matches!(zero_lag_lowpass(&[1.0; 9], 6.0, 100.0), Err(FilterError::TooShort { .. })));
+    assert!(matches!(
+        Biquad::lowpass_corrected(50.0, 100.0, 2),
+        Err(FilterError::Cutoff { .. })
+    ));
+    assert!(matches!(
+        Biquad::lowpass_corrected(0.0, 100.0, 2),
+        Err(FilterError::Cutoff { .. })
+    ));
+    assert!(matches!(
+        zero_lag_lowpass(&[1.0; 9], 6.0, 100.0),
+        Err(FilterError::TooShort { .. })
+    ));
     let flat = zero_lag_lowpass(&[2.5; 40], 6.0, 100.0).unwrap();
     assert!(flat.iter().all(|v| (v - 2.5).abs() < 1e-13));
 }

@@ -111,7 +111,12 @@ fn check_states(hip_accelerating: bool) {
         for j in 0..n {
             let err = (ne[j] - lag[j]).abs() / scale;
             worst = worst.max(err);
-            assert!(err < 1e-10, "case {case}, joint {j}: NE {} vs Lagrangian {}", ne[j], lag[j]);
+            assert!(
+                err < 1e-10,
+                "case {case}, joint {j}: NE {} vs Lagrangian {}",
+                ne[j],
+                lag[j]
+            );
         }
     }
     eprintln!("worst relative difference NE vs Lagrangian: {worst:e}");
@@ -145,8 +150,18 @@ const SHANK: [(f64, f64, f64); 2] = [(0.55, 0.9, -0.6), (0.08, 1.8, 0.4)];
 /// Max |moment - closed form| over the samples at `rate` Hz (N m), hip and knee.
 fn closed_form_error(rate: f64) -> f64 {
     let links = [
-        Link { length_m: 0.42, mass_kg: 7.5, com_m: 0.18, inertia_cm_kgm2: 0.12 },
-        Link { length_m: 0.43, mass_kg: 3.4, com_m: 0.19, inertia_cm_kgm2: 0.05 },
+        Link {
+            length_m: 0.42,
+            mass_kg: 7.5,
+            com_m: 0.18,
+            inertia_cm_kgm2: 0.12,
+        },
+        Link {
+            length_m: 0.43,
+            mass_kg: 3.4,
+            com_m: 0.19,
+            inertia_cm_kgm2: 0.05,
+        },
     ];
     let g = 9.80665;
     let n = (rate * 1.0) as usize + 1;
@@ -155,11 +170,18 @@ fn closed_form_error(rate: f64) -> f64 {
     let th2: Vec<(f64, f64, f64)> = t.iter().map(|&x| sines(x, &SHANK, -0.2)).collect();
     let leg = LegAngles {
         side: Side::Right,
-        angles: vec![th1.iter().map(|x| x.0).collect(), th2.iter().map(|x| x.0).collect()],
+        angles: vec![
+            th1.iter().map(|x| x.0).collect(),
+            th2.iter().map(|x| x.0).collect(),
+        ],
         hip: None,
         lengths_m: vec![0.42, 0.43],
     };
-    let body = Body { mass_kg: 70.0, gravity: g, links: links.to_vec() };
+    let body = Body {
+        mass_kg: 70.0,
+        gravity: g,
+        links: links.to_vec(),
+    };
     let phases = vec![Phase::Swing; n];
     let frames = leg_frames(&leg, &t, rate, &body, &phases, &vec![None; n]);
     // Closed form (paper Eq. 28-29 with I about the joints).
@@ -171,7 +193,8 @@ fn closed_form_error(rate: f64) -> f64 {
     for k in 0..n {
         let ((q1, w1, a1), (q2, w2, a2)) = (th1[k], th2[k]);
         let d = q1 - q2;
-        let q_1 = (i1 + m2 * l1 * l1) * a1 + m2 * l1 * c2 * d.cos() * a2
+        let q_1 = (i1 + m2 * l1 * l1) * a1
+            + m2 * l1 * c2 * d.cos() * a2
             + m2 * l1 * c2 * d.sin() * w2 * w2
             + (m1 * c1 + m2 * l1) * g * q1.sin();
         let q_2 = m2 * l1 * c2 * d.cos() * a1 + i2 * a2 - m2 * l1 * c2 * d.sin() * w1 * w1
@@ -198,7 +221,10 @@ fn angles_give_the_closed_form_moments_to_second_order() {
     assert!(e1 < 1e-2, "{e1}");
     for (a, b) in [(e1, e2), (e2, e4)] {
         let ratio = a / b;
-        assert!((3.6..4.4).contains(&ratio), "halving the step divided the error by {ratio}");
+        assert!(
+            (3.6..4.4).contains(&ratio),
+            "halving the step divided the error by {ratio}"
+        );
     }
 }
 

@@ -11,19 +11,27 @@
 
 use model_core::analysis::inverse_dynamics::body::body_rows;
 use model_core::analysis::inverse_dynamics::cycles::Side;
-use model_core::analysis::inverse_dynamics::recording::{analyse, Analysis, MarkerMap, Recording, Request};
+use model_core::analysis::inverse_dynamics::recording::{
+    analyse, Analysis, MarkerMap, Recording, Request,
+};
 use model_core::analysis::inverse_dynamics::FilterSpec;
 use model_core::data::bsp::{BspTable, Individual, Sex};
 use model_core::data::c3d::C3d;
 use model_core::model::chain::STANDARD_GRAVITY;
 
 fn trial() -> C3d {
-    C3d::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/treadmill_walking.c3d")).expect("trial")
+    C3d::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/treadmill_walking.c3d"
+    ))
+    .expect("trial")
 }
 
 fn analysis(c3d: &C3d) -> Analysis {
-    let legs: Vec<(Side, MarkerMap)> =
-        [Side::Left, Side::Right].into_iter().map(|s| (s, MarkerMap::hbm2(s))).collect();
+    let legs: Vec<(Side, MarkerMap)> = [Side::Left, Side::Right]
+        .into_iter()
+        .map(|s| (s, MarkerMap::hbm2(s)))
+        .collect();
     let wanted: Vec<(String, String)> = legs
         .iter()
         .flat_map(|(_, m)| m.labels().map(|l| ("marker".to_string(), l.to_string())))
@@ -32,7 +40,9 @@ fn analysis(c3d: &C3d) -> Analysis {
     let individual = Individual::new(1.7197, 55.326, Sex::Male).unwrap();
     let request = Request {
         legs,
-        filter: FilterSpec { cutoff_hz: Some(6.0) },
+        filter: FilterSpec {
+            cutoff_hz: Some(6.0),
+        },
         max_gap: 10,
         body: body_rows(&individual, BspTable::Winter).unwrap(),
         gravity: STANDARD_GRAVITY,
@@ -63,8 +73,16 @@ fn the_trial_has_eleven_and_ten_swings_and_a_treadmill_plane() {
     // feet on one plate cannot be separated)
     for leg in &a.legs {
         let with = leg.stances.iter().filter(|s| s.plate.is_some()).count();
-        eprintln!("{}: {} of {} stances with plates", leg.side.name(), with, leg.stances.len());
-        assert!(leg.stances.iter().all(|s| s.plate.is_some() != s.note.is_some()));
+        eprintln!(
+            "{}: {} of {} stances with plates",
+            leg.side.name(),
+            with,
+            leg.stances.len()
+        );
+        assert!(leg
+            .stances
+            .iter()
+            .all(|s| s.plate.is_some() != s.note.is_some()));
         assert!(with >= 3);
     }
     eprintln!(
@@ -80,8 +98,13 @@ fn swing_moments_correlate_with_the_recording_systems_own() {
     let c3d = trial();
     let a = analysis(&c3d);
     for (leg, prefix) in a.legs.iter().zip(["L", "R"]) {
-        for (joint, ours) in [("Hip", &leg.frames.hip_moment_nm_per_kg), ("Knee", &leg.frames.knee_moment_nm_per_kg)] {
-            let theirs = c3d.point_component(&format!("{prefix}{joint}Moment"), 0).unwrap();
+        for (joint, ours) in [
+            ("Hip", &leg.frames.hip_moment_nm_per_kg),
+            ("Knee", &leg.frames.knee_moment_nm_per_kg),
+        ] {
+            let theirs = c3d
+                .point_component(&format!("{prefix}{joint}Moment"), 0)
+                .unwrap();
             let (mut x, mut y) = (Vec::new(), Vec::new());
             for k in 0..leg.frames.len() {
                 if leg.frames.phase[k] == "swing" {
@@ -92,7 +115,10 @@ fn swing_moments_correlate_with_the_recording_systems_own() {
                 }
             }
             let r = correlation(&x, &y);
-            eprintln!("{prefix}{joint}Moment vs limb, swing, {} frames: r = {r:.3}", x.len());
+            eprintln!(
+                "{prefix}{joint}Moment vs limb, swing, {} frames: r = {r:.3}",
+                x.len()
+            );
             // Plug-in Gait's sagittal moment is positive for extension at hip and knee,
             // limb's for flexion: the correlation is strongly negative. (It is not -1:
             // Plug-in Gait works in 3D with joint centres and a moving pelvis.)

@@ -69,7 +69,9 @@ impl ClosedForm {
     }
 
     fn mass(&self, q: &[f64]) -> DMatrix<f64> {
-        DMatrix::from_fn(self.n(), self.n(), |i, j| self.mu(i, j) * (q[i] - q[j]).cos())
+        DMatrix::from_fn(self.n(), self.n(), |i, j| {
+            self.mu(i, j) * (q[i] - q[j]).cos()
+        })
     }
 
     fn energy(&self, q: &[f64], w: &[f64]) -> f64 {
@@ -183,7 +185,10 @@ fn closed_form_samples(cf: &ClosedForm, x0: &[f64], t_end: f64, dt: f64) -> Vec<
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 fn weld(joint: usize, at: f64) -> JointStop {
@@ -222,7 +227,10 @@ fn a_joint_welded_straight_moves_as_the_merged_chain_of_n_minus_1_segments() {
         let reduced = [x[0], x[1], x[3], x[4]];
         worst = worst.max(max_abs_diff(&reduced, w));
         // The welded segments stay one body.
-        assert!((x[2] - x[1]).abs() < 1e-12 && (x[5] - x[4]).abs() < 1e-12, "t = {t}");
+        assert!(
+            (x[2] - x[1]).abs() < 1e-12 && (x[5] - x[4]).abs() < 1e-12,
+            "t = {t}"
+        );
     }
     eprintln!("ankle welded straight: max |x - x_merged| = {worst:.2e}");
     assert!(worst < 1e-8, "{worst}");
@@ -368,7 +376,10 @@ fn locks_conserve_the_free_momenta_and_energy_between_impacts() {
         run.energy.max_drift,
     );
     assert!(impacts.iter().any(|l| l.joint == 1) && impacts.iter().any(|l| l.joint == 2));
-    assert!(impacts.iter().any(|l| l.locked_after.len() == 2), "both at once");
+    assert!(
+        impacts.iter().any(|l| l.locked_after.len() == 2),
+        "both at once"
+    );
     let scale = run.energy.scale_j;
     for lock in impacts {
         let im = &lock.impact;
@@ -395,7 +406,10 @@ fn locks_conserve_the_free_momenta_and_energy_between_impacts() {
             .collect();
         let dwv = DVector::from_column_slice(&dw);
         let carnot = 0.5 * dwv.dot(&(cf.mass(q) * &dwv));
-        assert!((im.energy_lost_j() - carnot).abs() <= 1e-9 * scale, "{lock:?}");
+        assert!(
+            (im.energy_lost_j() - carnot).abs() <= 1e-9 * scale,
+            "{lock:?}"
+        );
     }
     // Energy between impacts: the closed form's H of the samples against H just after
     // the last impact before them.
@@ -413,7 +427,9 @@ fn locks_conserve_the_free_momenta_and_energy_between_impacts() {
     assert!(worst < 1e-8, "{worst}");
     assert!(run.energy.max_drift < 1e-8);
     // The energy only falls through impacts.
-    assert!(impacts.iter().all(|l| l.impact.energy_lost_j() >= -1e-12 * scale));
+    assert!(impacts
+        .iter()
+        .all(|l| l.impact.energy_lost_j() >= -1e-12 * scale));
 }
 
 fn bulgarian() -> PaperLeg {
@@ -427,7 +443,12 @@ fn the_knee_as_a_joint_stop_agrees_with_the_two_segment_knee_policy() {
     let leg = bulgarian();
     // The paper's Figure 4 state: straight and about to hyperextend; and a flexed one.
     for x0 in [
-        [0.05 * std::f64::consts::PI, 0.05 * std::f64::consts::PI, 0.1, 0.1],
+        [
+            0.05 * std::f64::consts::PI,
+            0.05 * std::f64::consts::PI,
+            0.1,
+            0.1,
+        ],
         [0.4, 0.1, -0.5, 2.0],
     ] {
         let base = SimulationOptions::default().with_method(tight());
@@ -452,7 +473,9 @@ fn the_knee_as_a_joint_stop_agrees_with_the_two_segment_knee_policy() {
         for (a, b) in old.locks.iter().zip(&new.joint_locks) {
             assert!((a.t_s - b.t_s).abs() < 1e-8, "{} {}", a.t_s, b.t_s);
             assert!((a.energy_lost_j - b.impact.energy_lost_j()).abs() < 1e-8);
-            assert!((a.impact.angular_momentum_before - b.impact.free_momenta_before[0]).abs() < 1e-7);
+            assert!(
+                (a.impact.angular_momentum_before - b.impact.free_momenta_before[0]).abs() < 1e-7
+            );
         }
         for (a, b) in old.unlocks.iter().zip(&new.joint_unlocks) {
             assert!((a.t_s - b.t_s).abs() < 1e-8, "{} {}", a.t_s, b.t_s);
@@ -472,8 +495,14 @@ fn the_knee_as_a_joint_stop_agrees_with_the_two_segment_knee_policy() {
             &base.clone().with_stop(JointStop::knee(StopAction::Stop)),
         )
         .unwrap();
-        let (RunEnd::KneeStop { t_s: a }, RunEnd::JointStop { t_s: b, joint, upper }) =
-            (old.end, new.end)
+        let (
+            RunEnd::KneeStop { t_s: a },
+            RunEnd::JointStop {
+                t_s: b,
+                joint,
+                upper,
+            },
+        ) = (old.end, new.end)
         else {
             panic!("{:?} {:?}", old.end, new.end)
         };
@@ -496,14 +525,20 @@ fn bad_stops_are_refused_with_typed_errors() {
     };
     let knee = JointStop::knee(StopAction::Lock);
     let e = run(JointStop { joint: 3, ..knee }).unwrap_err();
-    assert!(matches!(e, SimulateError::InvalidStop { joint: 3, .. }), "{e}");
+    assert!(
+        matches!(e, SimulateError::InvalidStop { joint: 3, .. }),
+        "{e}"
+    );
     let e = run(JointStop {
         lower_rad: 0.1,
         upper_rad: -0.1,
         ..knee
     })
     .unwrap_err();
-    assert!(matches!(e, SimulateError::InvalidStop { .. }) && e.is_input_error(), "{e}");
+    assert!(
+        matches!(e, SimulateError::InvalidStop { .. }) && e.is_input_error(),
+        "{e}"
+    );
     // The knee starts flexed by 0.2 rad: outside [0.25, 1].
     let e = run(JointStop {
         lower_rad: -1.0,
@@ -511,10 +546,16 @@ fn bad_stops_are_refused_with_typed_errors() {
         ..knee
     })
     .unwrap_err();
-    assert!(matches!(e, SimulateError::OutsideRange { joint: 1, .. }), "{e}");
+    assert!(
+        matches!(e, SimulateError::OutsideRange { joint: 1, .. }),
+        "{e}"
+    );
     let two = SimulationOptions::default()
         .with_stop(knee)
-        .with_stop(JointStop { upper_rad: 1.0, ..knee });
+        .with_stop(JointStop {
+            upper_rad: 1.0,
+            ..knee
+        });
     assert!(simulate(&model, &x0, 1.0, &two).is_err());
     let both = SimulationOptions::default()
         .with_knee(KneePolicy::Stop)

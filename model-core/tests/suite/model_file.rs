@@ -75,7 +75,12 @@ fn the_four_shipped_models_parse_and_validate() {
         ["paper-leg", "leg-with-foot", "arm", "paper-leg-knee-damper"]
     );
     for (name, segments, joints, labels) in [
-        ("paper-leg", vec!["thigh", "shank"], vec![], vec!["hip", "knee"]),
+        (
+            "paper-leg",
+            vec!["thigh", "shank"],
+            vec![],
+            vec!["hip", "knee"],
+        ),
         (
             "leg-with-foot",
             vec!["thigh", "shank", "foot"],
@@ -591,12 +596,20 @@ fn a_bad_joint_range_is_refused_at_its_value_with_the_allowed_form() {
     assert!(e[0].starts_with("leg.toml:19:18: the range of joint `knee` is empty or inverted: the lower bound 0 rad must be below the upper bound -1.5707963267948966 rad; write `range = [\"-90deg\", \"0deg\"]`"), "{}", e[0]);
     let e = errors(&with("\"-90deg..0deg\""));
     assert_eq!(e.len(), 1, "{e:?}");
-    assert!(e[0].starts_with("leg.toml:19:9: `range` of joint `knee` is an array of two angles"), "{}", e[0]);
+    assert!(
+        e[0].starts_with("leg.toml:19:9: `range` of joint `knee` is an array of two angles"),
+        "{}",
+        e[0]
+    );
     let e = errors(&with("[\"1deg\"]"));
     assert!(e[0].contains("has 1 values; it has two"), "{}", e[0]);
     let e = errors(&with("[\"1 m\", 2.0]"));
     assert_eq!(e.len(), 1, "{e:?}");
-    assert!(e[0].starts_with("leg.toml:19:10: the lower bound in `range` of joint `knee`"), "{}", e[0]);
+    assert!(
+        e[0].starts_with("leg.toml:19:10: the lower bound in `range` of joint `knee`"),
+        "{}",
+        e[0]
+    );
 }
 
 #[test]
@@ -613,7 +626,15 @@ fn the_step_point_names_a_joint_below_the_first() {
     let e = errors(&named("step_point = \"toe\""));
     assert_eq!(e, ["leg.toml:3:14: `step_point`: `toe` is not a joint of model `leg`; allowed: `knee`, `ankle` (or leave `step_point` out for the chain's distal end)"]);
     let e = errors(&named("step_point = \"thigh_joint\""));
-    assert!(e[0].contains("`thigh_joint` is the chain's first joint, where the leg starts"), "{}", e[0]);
+    assert!(
+        e[0].contains("`thigh_joint` is the chain's first joint, where the leg starts"),
+        "{}",
+        e[0]
+    );
     let e = errors(&named("step_point = 2"));
-    assert!(e[0].starts_with("leg.toml:3:14: `step_point` names the joint"), "{}", e[0]);
+    assert!(
+        e[0].starts_with("leg.toml:3:14: `step_point` names the joint"),
+        "{}",
+        e[0]
+    );
 }

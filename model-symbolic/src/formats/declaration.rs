@@ -959,7 +959,10 @@ impl<S: Clone> Checker<S> {
         let (range, extra) = decl.range.split_first()?;
         let name = &decl.name.text;
         for more in extra {
-            self.push(&more.key, format!("`range` is given twice in joint `{name}`"));
+            self.push(
+                &more.key,
+                format!("`range` is given twice in joint `{name}`"),
+            );
         }
         let (lower, upper) = (range.lower.number(), range.upper.number());
         let form = match self.notation {
@@ -1012,16 +1015,29 @@ impl<S: Clone> Checker<S> {
         match found {
             Some(k) if k >= 1 => Some(k),
             _ => {
-                let allowed = labels.iter().skip(1).map(|l| format!("`{l}`")).collect::<Vec<_>>();
+                let allowed = labels
+                    .iter()
+                    .skip(1)
+                    .map(|l| format!("`{l}`"))
+                    .collect::<Vec<_>>();
                 let why = if found == Some(0) {
-                    format!("`{}` is the chain's first joint, where the leg starts", name.text)
+                    format!(
+                        "`{}` is the chain's first joint, where the leg starts",
+                        name.text
+                    )
                 } else {
-                    format!("`{}` is not a joint of model `{}`", name.text, decl.name.text)
+                    format!(
+                        "`{}` is not a joint of model `{}`",
+                        name.text, decl.name.text
+                    )
                 };
                 let allowed = if allowed.is_empty() {
                     "this chain has one segment, so it has no joint below its first; leave `step_point` out (the step point is then the chain's distal end)".to_string()
                 } else {
-                    format!("allowed: {} (or leave `step_point` out for the chain's distal end)", allowed.join(", "))
+                    format!(
+                        "allowed: {} (or leave `step_point` out for the chain's distal end)",
+                        allowed.join(", ")
+                    )
                 };
                 self.push(&name.at, format!("`step_point`: {why}; {allowed}"));
                 None

@@ -26,8 +26,13 @@ use std::path::{Path, PathBuf};
 const SKIPPED_TOP: [&str; 4] = ["target", ".git", "report", ".venv"];
 /// Deeper paths that a `.gitignore` excludes (the peer benchmark's own build directory;
 /// the SciPy comparison's virtual environment, which `benches/scipy/.gitignore`
-/// excludes). A directory ignored elsewhere must be added here.
-const SKIPPED_PATHS: [&str; 2] = ["benches/peers/target", "benches/scipy/.venv"];
+/// excludes; the Python package's own build directory). A directory ignored elsewhere
+/// must be added here.
+const SKIPPED_PATHS: [&str; 3] = [
+    "benches/peers/target",
+    "benches/scipy/.venv",
+    "model-py/target",
+];
 /// File-name endings that `.gitignore` excludes anywhere.
 const SKIPPED_SUFFIXES: [&str; 2] = [".snap.new", ".pending-snap"];
 

@@ -275,8 +275,7 @@ pub fn curve(t: &[f64], y: &[Option<f64>], strides: &[Stride]) -> Option<CycleCu
             if n < 2 {
                 0.0
             } else {
-                (rows.iter().map(|r| (r[p] - mean[p]).powi(2)).sum::<f64>() / (n - 1) as f64)
-                    .sqrt()
+                (rows.iter().map(|r| (r[p] - mean[p]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
             }
         })
         .collect();

@@ -12,8 +12,8 @@ use super::newton_euler::Link;
 use super::sagittal::{self, GroundSeries, LegStances, Plane, StancePlate};
 use super::signal::{bridge_gaps, sample_at};
 use super::{
-    angles_from_points, filter_series, leg_frames, phases_for, Body, FilterSpec, Frames,
-    IdError, LegPoints, CYCLE_KEYS,
+    angles_from_points, filter_series, leg_frames, phases_for, Body, FilterSpec, Frames, IdError,
+    LegPoints, CYCLE_KEYS,
 };
 use crate::data::c3d::C3d;
 use crate::data::force_plate::{plates, PlateError};
@@ -259,9 +259,10 @@ pub fn analyse(rec: &Recording, request: &Request) -> Result<Analysis, IdError> 
             if filtered.contains_key(label) {
                 continue;
             }
-            let raw = rec.markers.get(label).ok_or_else(|| IdError::Plane(format!(
-                "marker `{label}` was not read"
-            )))?;
+            let raw = rec
+                .markers
+                .get(label)
+                .ok_or_else(|| IdError::Plane(format!("marker `{label}` was not read")))?;
             let mut axes: [Vec<f64>; 3] = [0, 1, 2].map(|a| raw.iter().map(|p| p[a]).collect());
             let mut count = 0;
             for x in axes.iter_mut() {
@@ -323,8 +324,17 @@ pub fn analyse(rec: &Recording, request: &Request) -> Result<Analysis, IdError> 
     let (t_first, t_last) = (t[0], t[rec.frames - 1]);
     let mut stance_legs = Vec::new();
     for side in [Side::Left, Side::Right] {
-        let events: Vec<Event> = rec.events.iter().filter(|e| e.side == side).copied().collect();
-        let map = request.legs.iter().find(|(s, _)| *s == side).map(|(_, m)| m);
+        let events: Vec<Event> = rec
+            .events
+            .iter()
+            .filter(|e| e.side == side)
+            .copied()
+            .collect();
+        let map = request
+            .legs
+            .iter()
+            .find(|(s, _)| *s == side)
+            .map(|(_, m)| m);
         if events.is_empty() && map.is_none() {
             continue;
         }
@@ -352,13 +362,19 @@ pub fn analyse(rec: &Recording, request: &Request) -> Result<Analysis, IdError> 
     let mut loads = Vec::new();
     let mut assignments = Vec::new();
     for (side, _) in &request.legs {
-        let i = stance_legs.iter().position(|l| l.side == *side).unwrap_or(0);
+        let i = stance_legs
+            .iter()
+            .position(|l| l.side == *side)
+            .unwrap_or(0);
         loads.push(all_loads[i].clone());
         assignments.push(all_assignments[i].clone());
     }
     let mut notes: Vec<String> = Vec::new();
     if grounds.is_empty() {
-        notes.push("no force plates: stance is left out; swing, which has no external load, is computed".into());
+        notes.push(
+            "no force plates: stance is left out; swing, which has no external load, is computed"
+                .into(),
+        );
     }
     let mut legs = Vec::new();
     for (li, (side, map)) in request.legs.iter().enumerate() {
@@ -380,11 +396,18 @@ pub fn analyse(rec: &Recording, request: &Request) -> Result<Analysis, IdError> 
         ];
         let leg_points = LegPoints {
             side: *side,
-            points: [pts(&map.hip), pts(&map.knee), pts(&map.ankle), pts(&map.toe)],
+            points: [
+                pts(&map.hip),
+                pts(&map.knee),
+                pts(&map.ankle),
+                pts(&map.toe),
+            ],
             lengths_m,
         };
         let angles = angles_from_points(&leg_points);
-        let links: Vec<Link> = (0..3).map(|s| request.body.rows[s].link(lengths_m[s])).collect();
+        let links: Vec<Link> = (0..3)
+            .map(|s| request.body.rows[s].link(lengths_m[s]))
+            .collect();
         let body = Body {
             mass_kg: request.body.mass_kg,
             gravity: request.gravity,
@@ -392,7 +415,12 @@ pub fn analyse(rec: &Recording, request: &Request) -> Result<Analysis, IdError> 
         };
         let phases = phases_for(&rec.events, *side, &t)?;
         let frames = leg_frames(&angles, &t, rec.rate_hz, &body, &phases, &loads[li]);
-        let events: Vec<Event> = rec.events.iter().filter(|e| e.side == *side).copied().collect();
+        let events: Vec<Event> = rec
+            .events
+            .iter()
+            .filter(|e| e.side == *side)
+            .copied()
+            .collect();
         let strides = cycles::strides(&events)
             .into_iter()
             .filter(|s| s.start_s >= t_first && s.end_s <= t_last)
@@ -600,7 +628,12 @@ pub fn analyse_angles(
     }
     let mut angles = vec![
         table.hip.clone(),
-        table.hip.iter().zip(&table.knee).map(|(h, k)| h - k).collect::<Vec<f64>>(),
+        table
+            .hip
+            .iter()
+            .zip(&table.knee)
+            .map(|(h, k)| h - k)
+            .collect::<Vec<f64>>(),
     ];
     let mut lengths = vec![body.table_lengths_m[0], body.table_lengths_m[1]];
     if let Some(ankle) = &table.ankle {

@@ -48,7 +48,11 @@ pub struct Plane {
 }
 
 fn axis_name(axis: usize, sign: f64) -> String {
-    format!("{}{}", if sign >= 0.0 { '+' } else { '-' }, ['X', 'Y', 'Z'][axis])
+    format!(
+        "{}{}",
+        if sign >= 0.0 { '+' } else { '-' },
+        ['X', 'Y', 'Z'][axis]
+    )
 }
 
 fn unit_axis(axis: usize, sign: f64) -> [f64; 3] {
@@ -84,7 +88,11 @@ pub fn find_plane(
     let hip = hips[0];
     let (first, last) = (hip[0], hip[hip.len() - 1]);
     let travel = [0, 1, 2].map(|a| last[a] - first[a]);
-    let travel_h = horizontal.iter().map(|&a| travel[a].powi(2)).sum::<f64>().sqrt();
+    let travel_h = horizontal
+        .iter()
+        .map(|&a| travel[a].powi(2))
+        .sum::<f64>()
+        .sqrt();
     let (dir, from) = if travel_h > OVERGROUND_TRAVEL_M {
         (
             travel,
@@ -189,7 +197,11 @@ pub fn ground_from_plate(
     let vertical: Vec<f64> = (0..n)
         .map(|j| dot([f[0][j], f[1][j], f[2][j]], plane.up))
         .collect();
-    let loaded: Vec<f64> = vertical.iter().copied().filter(|v| v.abs() > 50.0).collect();
+    let loaded: Vec<f64> = vertical
+        .iter()
+        .copied()
+        .filter(|v| v.abs() > 50.0)
+        .collect();
     let reversed = !loaded.is_empty() && loaded.iter().sum::<f64>() < 0.0;
     let sign = if reversed { -1.0 } else { 1.0 };
     let mut force = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -230,12 +242,7 @@ pub struct StancePlate {
 }
 
 /// The plate nearest the foot at `t` among the loaded ones.
-fn nearest_plate(
-    grounds: &[GroundSeries],
-    plane: &Plane,
-    foot: [f64; 3],
-    t: f64,
-) -> Option<usize> {
+fn nearest_plate(grounds: &[GroundSeries], plane: &Plane, foot: [f64; 3], t: f64) -> Option<usize> {
     grounds
         .iter()
         .enumerate()

@@ -51,12 +51,23 @@ pub fn bridge_gaps(x: &mut [f64], max_gap: usize) -> Result<usize, Gap> {
         let (a, b) = (first - 1, last + 1);
         let (xa, xb) = (x[a], x[b]);
         let slope = |i: usize, j: usize| (x[j] - x[i]) / (j as f64 - i as f64);
-        let ma = if a >= 1 && !x[a - 1].is_nan() { slope(a - 1, a) } else { slope(a, b) };
-        let mb = if b + 1 < n && !x[b + 1].is_nan() { slope(b, b + 1) } else { slope(a, b) };
+        let ma = if a >= 1 && !x[a - 1].is_nan() {
+            slope(a - 1, a)
+        } else {
+            slope(a, b)
+        };
+        let mb = if b + 1 < n && !x[b + 1].is_nan() {
+            slope(b, b + 1)
+        } else {
+            slope(a, b)
+        };
         let h = (b - a) as f64;
         for (i, v) in x.iter_mut().enumerate().take(b).skip(first) {
             let s = (i - a) as f64 / h;
-            let (h00, h10) = (2.0 * s.powi(3) - 3.0 * s * s + 1.0, s.powi(3) - 2.0 * s * s + s);
+            let (h00, h10) = (
+                2.0 * s.powi(3) - 3.0 * s * s + 1.0,
+                s.powi(3) - 2.0 * s * s + s,
+            );
             let (h01, h11) = (-2.0 * s.powi(3) + 3.0 * s * s, s.powi(3) - s * s);
             *v = h00 * xa + h10 * h * ma + h01 * xb + h11 * h * mb;
         }
@@ -100,7 +111,11 @@ pub fn sample_at(x: &[f64], t0: f64, rate: f64, t: f64) -> f64 {
     }
     let i = s.floor() as usize;
     if i + 1 >= x.len() {
-        return if i + 1 == x.len() && (s - i as f64) < 1e-9 { x[i] } else { f64::NAN };
+        return if i + 1 == x.len() && (s - i as f64) < 1e-9 {
+            x[i]
+        } else {
+            f64::NAN
+        };
     }
     let f = s - i as f64;
     x[i] * (1.0 - f) + x[i + 1] * f
