@@ -3,12 +3,13 @@
 //! int (tau_h^2 + tau_k^2) dt over a stride, with their peaks, RMS and work, and the
 //! defect of re-simulating them.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE};
-use crate::joints::{parse_actuate, Joints};
+use crate::joints::{parse_actuate, parse_range, Joints};
 use crate::model_source::{
     load_description, refuse_population_flags, ModelArgs, RuntimeModel, MODEL_FILE_INERTIA,
 };
@@ -20,7 +21,7 @@ use model_core::control::sweep::{
 };
 use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlError, ControlOptions, ControlStatus,
-    ControlTarget, KneeRange, SwingSolution, DEFAULT_NODES,
+    ControlTarget, JointRange, KneeRange, SwingSolution, DEFAULT_NODES, MAX_SEGMENTS,
 };
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
@@ -63,12 +64,35 @@ pub struct ControlArgs {
     /// Number of values of --sweep, ends included.
     #[arg(long, default_value_t = 11)]
     pub steps: usize,
-    /// Actuated joints: `hip` or `hip,knee` (the others carry no torque).
+    /// Target amplitude A of theta1, with unit (e.g. 20deg): the generic target, with
+    /// --period, instead of --step-length and --cadence.
+    #[arg(long)]
+    pub amplitude: Option<String>,
+    /// Target period of the stride, with unit (e.g. 1.1s), with --amplitude.
+    #[arg(long)]
+    pub period: Option<String>,
+    /// The joint that ends the leg of a step (L_leg is the summed length of the
+    /// segments above it); overrides the model's `step_point`; default the distal end.
+    #[arg(long, value_name = "JOINT")]
+    pub step_point: Option<String>,
+    /// Actuated joints by the model's names: `hip`, `hip,knee`, `hip,knee,ankle`, or
+    /// `all` (the others carry no torque). Unnamed joints are `<segment>_joint`.
     #[arg(long, default_value = "hip")]
     pub actuate: String,
-    /// Allowed knee flexion theta1 - theta2.
+    /// Allowed knee flexion theta1 - theta2, for the joint named `knee` (the second
+    /// joint of a two-segment chain): `free` is knee in [-90 deg, 90 deg] of
+    /// theta2 - theta1, `no-hyperextension` theta2 - theta1 in [-90 deg, 0].
     #[arg(long, value_enum, default_value = "free")]
     pub knee: KneeName,
+    /// Range of a joint's relative angle theta_j - theta_(j-1), any joint, actuated or
+    /// not (a path constraint), e.g. knee=-90deg..0deg or ankle=60deg..120deg;
+    /// repeatable; overrides the model file's `range` and --knee.
+    #[arg(long, value_name = "JOINT=LOW..HIGH", allow_hyphen_values = true)]
+    pub range: Vec<String>,
+    /// Starts of the solver: the slow mode, then with the knee flexed by 20 deg more
+    /// each; the lowest optimal effort is kept (local minima). In [1, 10].
+    #[arg(long, default_value_t = 2)]
+    pub starts: usize,
     /// Amplitude from the step length: `paper` (L1 + L2) sin(2A) or `chord` 2 (L1 + L2) sin(A).
     #[arg(long, value_enum, default_value = "paper")]
     pub step_definition: AmplitudeName,
@@ -93,16 +117,53 @@ pub struct ControlArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// The actuation named by `--actuate`, the names resolved against the model's joints.
-fn parse_actuation(spec: &str, joints: &Joints) -> CliResult<Actuation> {
-    match parse_actuate(spec, joints)?.as_slice() {
-        [true, false] => Ok(Actuation::Hip),
-        [true, true] => Ok(Actuation::HipKnee),
-        _ => Err(CliError::input(format!(
-            "--actuate {spec}: allowed values are `{0}` and `{0},{1}`",
-            joints.labels[0], joints.labels[1]
-        ))),
+/// The joints `--actuate` names, by index, proximal first, and the legacy actuation
+/// of a two-segment leg (the hip, or the hip and the knee) that reports show.
+fn parse_actuation(spec: &str, joints: &Joints) -> CliResult<(Vec<usize>, Actuation)> {
+    let flags = parse_actuate(spec, joints)?;
+    let actuation = match flags.as_slice() {
+        [true, true] => Actuation::HipKnee,
+        _ => Actuation::Hip,
+    };
+    Ok((
+        flags.iter().enumerate().filter(|(_, a)| **a).map(|(j, _)| j).collect(),
+        actuation,
+    ))
+}
+
+/// The ranges of the joints' relative angles: the model's, then `--knee` for the joint
+/// named `knee` (the second of a two-segment chain; `free` by default only where the
+/// model declares none), then each `--range`.
+fn parse_ranges(args: &ControlArgs, joints: &Joints) -> CliResult<Vec<Option<(f64, f64)>>> {
+    let mut ranges = joints.ranges.clone();
+    let knee = joints
+        .labels
+        .iter()
+        .position(|l| l == "knee")
+        .or((joints.len() == 2).then_some(1));
+    let knee_given = crate::given::was_given("knee");
+    let flexion = match args.knee {
+        KneeName::Free => KneeRange::FREE,
+        KneeName::NoHyperextension => KneeRange::NO_HYPEREXTENSION,
+    };
+    match knee {
+        Some(k) if knee_given || ranges[k].is_none() => {
+            ranges[k] = Some((-flexion.upper_rad + 0.0, -flexion.lower_rad + 0.0));
+        }
+        Some(_) => {}
+        None if knee_given => {
+            return Err(CliError::input(format!(
+                "--knee applies to a joint named `knee`; this model's joints are {}: give the range with --range JOINT=LOW..HIGH",
+                joints.names_text()
+            )))
+        }
+        None => {}
     }
+    for spec in &args.range {
+        let (k, range) = parse_range(spec, joints)?;
+        ranges[k] = Some(range);
+    }
+    Ok(ranges)
 }
 
 /// A step length with unit (m), for `flag`.
@@ -198,15 +259,102 @@ fn parse_target(args: &ControlArgs, sweep: Option<&SweepSpec>) -> CliResult<Cont
 
 /// The solver's options from the flags.
 fn parse_options(args: &ControlArgs, joints: &Joints) -> CliResult<ControlOptions> {
-    Ok(ControlOptions {
-        actuation: parse_actuation(&args.actuate, joints)?,
-        knee: match args.knee {
-            KneeName::Free => KneeRange::FREE,
-            KneeName::NoHyperextension => KneeRange::NO_HYPEREXTENSION,
+    let (actuated, actuation) = parse_actuation(&args.actuate, joints)?;
+    let ranges = parse_ranges(args, joints)?;
+    // The knee's flexion as reports of a two-segment leg show it.
+    let knee = match ranges.get(1).copied().flatten() {
+        Some((lo, hi)) if joints.len() == 2 => KneeRange {
+            lower_rad: -hi + 0.0,
+            upper_rad: -lo + 0.0,
         },
+        _ => KneeRange::FREE,
+    };
+    if !(1..=10).contains(&args.starts) {
+        return Err(CliError::input(format!(
+            "--starts {} is out of range: it must be a whole number in [1, 10]",
+            args.starts
+        )));
+    }
+    Ok(ControlOptions {
+        actuation,
+        knee,
         nodes: args.nodes,
+        actuated_joints: Some(actuated),
+        joint_ranges: Some(
+            ranges
+                .iter()
+                .enumerate()
+                .filter_map(|(joint, r)| {
+                    r.map(|(lower_rad, upper_rad)| JointRange {
+                        joint,
+                        lower_rad,
+                        upper_rad,
+                    })
+                })
+                .collect(),
+        ),
+        leg_segments: joints.step_point_segment(args.step_point.as_deref())?,
+        starts: args.starts,
         ..ControlOptions::default()
     })
+}
+
+/// `--amplitude A --period T` as the step length and cadence of the same stride for a
+/// leg of `leg_m` (m): cadence 2 * 60 s / T, step L sin(2A) (the paper's definition,
+/// A <= 45 deg) or 2 L sin(A) (chord, A up to 90 deg).
+fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlTarget>> {
+    let (a, t) = match (&args.amplitude, &args.period) {
+        (None, None) => return Ok(None),
+        (Some(a), Some(t)) => (a, t),
+        _ => {
+            return Err(CliError::input(
+                "--amplitude and --period go together (the amplitude of theta1 and the stride's period)",
+            ))
+        }
+    };
+    for (flag, given) in [
+        ("--step-length", args.step_length.is_some()),
+        ("--cadence", args.cadence.is_some()),
+        ("--sweep", args.sweep.is_some()),
+    ] {
+        if given {
+            return Err(CliError::input(format!(
+                "{flag} cannot be given with --amplitude and --period (the same target in other words)"
+            )));
+        }
+    }
+    let amplitude = units::parse_angle(a).map_err(|e| CliError::input(format!("--amplitude: {e}")))?;
+    let period = units::parse_time(t).map_err(|e| CliError::input(format!("--period: {e}")))?;
+    if !(amplitude > 0.0 && amplitude < std::f64::consts::FRAC_PI_2) {
+        return Err(CliError::input(format!(
+            "--amplitude {a} is out of range: it must be above 0 and below 90 deg"
+        )));
+    }
+    if !(period > 0.0 && period.is_finite()) {
+        return Err(CliError::input(format!(
+            "--period {t} is out of range: it must be above 0 s"
+        )));
+    }
+    let paper = amplitude <= std::f64::consts::FRAC_PI_4;
+    Ok(Some(ControlTarget {
+        step_length_m: if paper {
+            leg_m * (2.0 * amplitude).sin()
+        } else {
+            2.0 * leg_m * amplitude.sin()
+        },
+        cadence_steps_per_min: 2.0 * 60.0 / period,
+        definition: if paper {
+            AmplitudeDefinition::Paper
+        } else {
+            AmplitudeDefinition::Chord
+        },
+    }))
+}
+
+/// The leg length of a step: the summed length of the segments above the step point.
+fn leg_length(chain: &ChainParameters, options: &ControlOptions) -> f64 {
+    let k = options.leg_segments.unwrap_or(chain.segments.len());
+    chain.segments[..k].iter().map(|s| s.length).sum()
 }
 
 /// Refuses output paths with the wrong extension before any work.
@@ -270,17 +418,31 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
         .as_deref()
         .map(|s| parse_sweep(s, args.steps))
         .transpose()?;
-    let target = parse_target(args, sweep.as_ref())?;
     if let Some(model) = &args.model.model {
         refuse_population_flags()?;
         let description = load_description(model)?;
-        // The report's columns are the hip's and the knee's of a two-segment leg.
-        description.require_segments(2, "limb control")?;
-        let options = parse_options(args, &description.joints())?;
-        let spec = description
+        let joints = description.joints();
+        if !(1..=MAX_SEGMENTS).contains(&joints.len()) {
+            return Err(CliError::input(format!(
+                "limb control takes a chain of 1 to {MAX_SEGMENTS} segments; model `{}` has {}",
+                description.name,
+                joints.len()
+            )));
+        }
+        let options = parse_options(args, &joints)?;
+        let leg_m = leg_length(&description.chain_parameters()?, &options);
+        let target = match amplitude_target(args, leg_m)? {
+            Some(t) => t,
+            None => parse_target(args, sweep.as_ref())?,
+        };
+        let mut spec = description
             .spec
             .clone()
-            .with_torque_inputs_at(options.actuation.joints());
+            .with_torque_inputs_at(&options.actuated());
+        // The inputs carry the model's joint names (a declared joint keeps its own).
+        for joint in &mut spec.joints {
+            joint.name = joints.labels[joint.segment].clone();
+        }
         let leg = RuntimeModel::new(&spec, &description.values).map_err(|e| {
             CliError::input(format!(
                 "model `{}` ({}): {e}",
@@ -288,12 +450,18 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
             ))
         })?;
         let labels = (description.name.as_str(), MODEL_FILE_INERTIA);
-        return solve(args, &leg, labels, &target, sweep.as_ref(), &options);
+        return solve(args, &leg, labels, &target, sweep.as_ref(), &options, &joints);
     }
-    let options = parse_options(args, &Joints::paper_leg())?;
-    let leg = DrivenLeg::from_chain(&chain(args)?)?;
+    let joints = Joints::paper_leg();
+    let options = parse_options(args, &joints)?;
+    let chain = chain(args)?;
+    let target = match amplitude_target(args, leg_length(&chain, &options))? {
+        Some(t) => t,
+        None => parse_target(args, sweep.as_ref())?,
+    };
+    let leg = DrivenLeg::from_chain(&chain)?;
     let labels = (population_label(args), args.data.inertia.as_str());
-    solve(args, &leg, labels, &target, sweep.as_ref(), &options)
+    solve(args, &leg, labels, &target, sweep.as_ref(), &options, &joints)
 }
 
 /// Solves for `leg` (the stride, or the sweep when `sweep` is given) and reports it
@@ -305,22 +473,28 @@ fn solve<M: Driven>(
     target: &ControlTarget,
     sweep: Option<&SweepSpec>,
     options: &ControlOptions,
+    joints: &Joints,
 ) -> CliResult<i32> {
     let (population, inertia) = labels;
     if let Some(spec) = sweep {
-        return run_sweep(args, leg, labels, target, spec, options);
+        return run_sweep(args, leg, labels, target, spec, options, joints);
     }
     let solution = solve_swing(leg, target, options).map_err(control_error)?;
     let context = Context {
         population,
         inertia,
         target,
+        joints,
+        options,
     };
+    if solution.status == ControlStatus::Optimal {
+        warn_hyperextension(&solution, joints, options);
+    }
     // A stride that is not the optimum is no result to keep: its files are not written.
     let optimal = solution.status == ControlStatus::Optimal;
     if optimal {
         if let Some(out) = &args.out {
-            write_atomic_with(out, |w| write_csv(w, &solution))?;
+            write_atomic_with(out, |w| write_csv(w, &solution, joints))?;
         }
         if let Some(plot) = &args.plot {
             write_plot(plot, &context, &solution)?;
@@ -354,6 +528,42 @@ struct Context<'a> {
     population: &'a str,
     inertia: &'a str,
     target: &'a ControlTarget,
+    joints: &'a Joints,
+    options: &'a ControlOptions,
+}
+
+/// How far past straight a free knee may go before the report warns (rad): 10 deg.
+const HYPEREXTENSION_WARNING_RAD: f64 = 0.174_532_925_199_432_95;
+
+/// Warns on stderr when the joint named `knee` (the second of a two-segment chain),
+/// allowed to hyperextend, does so by more than 10 deg in the optimum: the least
+/// effort of a pendulum-like leg swings the shank past straight, which a human knee
+/// cannot (its extension stops at about 0 deg).
+fn warn_hyperextension(s: &SwingSolution, joints: &Joints, options: &ControlOptions) {
+    let Some(k) = joints
+        .labels
+        .iter()
+        .position(|l| l == "knee")
+        .or((joints.len() == 2).then_some(1))
+    else {
+        return;
+    };
+    let allowed = options
+        .ranges(joints.len())
+        .iter()
+        .find(|r| r.joint == k)
+        .map_or(f64::INFINITY, |r| r.upper_rad);
+    let worst = s
+        .samples
+        .iter()
+        .map(|x| x.state[k] - x.state[k - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    if allowed > HYPEREXTENSION_WARNING_RAD && worst > HYPEREXTENSION_WARNING_RAD {
+        eprintln!(
+            "limb: warning: this optimum hyperextends the knee by up to {:.1} deg (theta2 - theta1 above 0): no human knee straightens past about 0 deg, so this stride is not human; --knee no-hyperextension forbids it",
+            worst.to_degrees()
+        );
+    }
 }
 
 /// The stride's samples as columns.
@@ -372,47 +582,67 @@ impl Columns {
         let col = |f: &dyn Fn(&model_core::control::SwingSample) -> f64| {
             s.samples.iter().map(f).collect::<Vec<f64>>()
         };
+        // Any chain: the first two segments' (zero where the chain has one).
+        let dof = s.initial_state.len() / 2;
+        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
         Columns {
             t: col(&|x| x.t_s),
             theta1: col(&|x| x.state[0]),
-            theta2: col(&|x| x.state[1]),
-            omega1: col(&|x| x.state[2]),
-            omega2: col(&|x| x.state[3]),
-            hip: col(&|x| x.torques_nm[0]),
-            knee: col(&|x| x.torques_nm[1]),
+            theta2: col(&|x| if dof > 1 { x.state[1] } else { 0.0 }),
+            omega1: col(&|x| x.state[dof]),
+            omega2: col(&|x| if dof > 1 { x.state[dof + 1] } else { 0.0 }),
+            hip: col(&|x| at(&x.torques_nm, 0)),
+            knee: col(&|x| at(&x.torques_nm, 1)),
         }
     }
 }
 
-fn write_csv(w: &mut dyn Write, s: &SwingSolution) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "t_s,theta1_rad,theta2_rad,omega1_rad_s,omega2_rad_s,hip_nm,knee_nm"
-    )?;
+/// The torque columns' names: `hip_nm`, `knee_nm` on a two-segment chain (as before
+/// joints had names), else `<joint>_nm`.
+fn torque_columns(joints: &Joints) -> Vec<String> {
+    if joints.len() == 2 {
+        return vec!["hip_nm".into(), "knee_nm".into()];
+    }
+    joints.labels.iter().map(|l| format!("{l}_nm")).collect()
+}
+
+fn write_csv(w: &mut dyn Write, s: &SwingSolution, joints: &Joints) -> std::io::Result<()> {
+    let dof = joints.len();
+    let mut header = vec!["t_s".to_string()];
+    header.extend((1..=dof).map(|i| format!("theta{i}_rad")));
+    header.extend((1..=dof).map(|i| format!("omega{i}_rad_s")));
+    header.extend(torque_columns(joints));
+    writeln!(w, "{}", header.join(","))?;
     for x in &s.samples {
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{}",
-            x.t_s, x.state[0], x.state[1], x.state[2], x.state[3], x.torques_nm[0], x.torques_nm[1]
-        )?;
+        let mut row = vec![x.t_s.to_string()];
+        row.extend(x.state.iter().map(f64::to_string));
+        row.extend(x.torques_nm.iter().map(f64::to_string));
+        writeln!(w, "{}", row.join(","))?;
     }
     Ok(())
 }
 
 fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution) -> CliResult {
     let cols = Columns::of(s);
-    let mut series = vec![Series {
-        label: "hip torque",
-        x: &cols.t,
-        y: &cols.hip,
-    }];
-    if s.joint("knee").is_some() {
-        series.push(Series {
-            label: "knee torque",
+    // One curve per actuated joint, by the model's name (`hip torque`, `ankle torque`).
+    let curves: Vec<(String, Vec<f64>)> = s
+        .joints
+        .iter()
+        .map(|j| {
+            (
+                format!("{} torque", c.joints.labels[j.joint]),
+                s.samples.iter().map(|p| p.torques_nm[j.joint]).collect(),
+            )
+        })
+        .collect();
+    let series: Vec<Series> = curves
+        .iter()
+        .map(|(label, y)| Series {
+            label,
             x: &cols.t,
-            y: &cols.knee,
-        });
-    }
+            y,
+        })
+        .collect();
     let title = format!(
         "Minimum-effort swing ({}): {:.2} m at {:.0} steps/min, {}",
         c.population,
@@ -452,8 +682,18 @@ struct ControlJson<'a> {
     max_collocation_residual: f64,
     nodes: usize,
     discretisation: &'static str,
-    actuate: &'static str,
+    actuate: String,
     knee_flexion_range_rad: [f64; 2],
+    /// Every joint, actuated or not, in the model's words.
+    joints: Vec<JointJson>,
+    /// The ranges imposed on the joints' relative angles theta_j - theta_(j-1).
+    joint_ranges: Vec<RangeJson>,
+    /// The leg length of a step (m) and the joint that ends it (`null`: the distal end).
+    leg_length_m: f64,
+    step_point: Option<String>,
+    /// Starts of the solver, and how many distinct optima they reached.
+    starts: usize,
+    distinct_optima: usize,
     step_length_m: f64,
     cadence_steps_per_min: f64,
     step_definition: &'static str,
@@ -462,11 +702,34 @@ struct ControlJson<'a> {
 }
 
 #[derive(Serialize)]
+struct JointJson {
+    name: String,
+    actuated: bool,
+    effort_n2m2s: f64,
+    peak_nm: f64,
+    rms_nm: f64,
+    positive_work_j: f64,
+    negative_work_j: f64,
+}
+
+#[derive(Serialize)]
+struct RangeJson {
+    name: String,
+    lower_rad: f64,
+    upper_rad: f64,
+}
+
+#[derive(Serialize)]
 struct State {
     theta1_rad: f64,
-    theta2_rad: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    theta2_rad: Option<f64>,
     omega1_rad_s: f64,
-    omega2_rad_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    omega2_rad_s: Option<f64>,
+    /// theta3_rad, omega3_rad_s, .. of a longer chain.
+    #[serde(flatten)]
+    more: BTreeMap<String, f64>,
 }
 
 #[derive(Serialize)]
@@ -478,6 +741,11 @@ struct Samples {
     omega2_rad_s: Vec<f64>,
     hip_nm: Vec<f64>,
     knee_nm: Vec<f64>,
+    /// Each joint's torque by its name (N m).
+    torque_nm: BTreeMap<String, Vec<f64>>,
+    /// theta3_rad, omega3_rad_s, .. of a longer chain.
+    #[serde(flatten)]
+    more: BTreeMap<String, Vec<f64>>,
 }
 
 /// The blocking constraint or the failure's reason.
@@ -498,7 +766,56 @@ impl<'a> ControlJson<'a> {
             j.map(f).unwrap_or(0.0)
         };
         let x = &s.initial_state;
+        let dof = x.len() / 2;
         let cols = Columns::of(s);
+        let labels = &c.joints.labels;
+        let mut more_state = BTreeMap::new();
+        let mut more_samples = BTreeMap::new();
+        for i in 2..dof {
+            more_state.insert(format!("theta{}_rad", i + 1), x[i]);
+            more_state.insert(format!("omega{}_rad_s", i + 1), x[dof + i]);
+            more_samples.insert(
+                format!("theta{}_rad", i + 1),
+                s.samples.iter().map(|p| p.state[i]).collect(),
+            );
+            more_samples.insert(
+                format!("omega{}_rad_s", i + 1),
+                s.samples.iter().map(|p| p.state[dof + i]).collect(),
+            );
+        }
+        let torque_nm = labels
+            .iter()
+            .enumerate()
+            .map(|(j, l)| (l.clone(), s.samples.iter().map(|p| p.torques_nm[j]).collect()))
+            .collect();
+        let joints = labels
+            .iter()
+            .enumerate()
+            .map(|(j, l)| {
+                let e = s.joints.iter().find(|e| e.joint == j);
+                let g = |f: fn(&model_core::control::JointEffort) -> f64| e.map(f).unwrap_or(0.0);
+                JointJson {
+                    name: l.clone(),
+                    actuated: e.is_some(),
+                    effort_n2m2s: g(|e| e.effort_n2m2s),
+                    peak_nm: g(|e| e.peak_nm),
+                    rms_nm: g(|e| e.rms_nm),
+                    positive_work_j: g(|e| e.positive_work_j),
+                    negative_work_j: g(|e| e.negative_work_j),
+                }
+            })
+            .collect();
+        let joint_ranges = c
+            .options
+            .ranges(dof)
+            .iter()
+            .map(|r| RangeJson {
+                name: labels[r.joint].clone(),
+                lower_rad: r.lower_rad,
+                upper_rad: r.upper_rad,
+            })
+            .collect();
+        let step_point = c.options.leg_segments.map(|k| labels[k].clone());
         ControlJson {
             status: s.status.name(),
             period_s: s.period_s,
@@ -511,9 +828,10 @@ impl<'a> ControlJson<'a> {
             knee_positive_work_j: get(knee, |j| j.positive_work_j),
             initial_state: State {
                 theta1_rad: x[0],
-                theta2_rad: x[1],
-                omega1_rad_s: x[2],
-                omega2_rad_s: x[3],
+                theta2_rad: (dof > 1).then(|| x[1]),
+                omega1_rad_s: x[dof],
+                omega2_rad_s: (dof > 1).then(|| x[dof + 1]),
+                more: more_state,
             },
             samples: Samples {
                 t_s: cols.t,
@@ -523,6 +841,8 @@ impl<'a> ControlJson<'a> {
                 omega2_rad_s: cols.omega2,
                 hip_nm: cols.hip,
                 knee_nm: cols.knee,
+                torque_nm,
+                more: more_samples,
             },
             defect_rad: s.defect_rad,
             solve_ms: s.solve_ms,
@@ -537,25 +857,69 @@ impl<'a> ControlJson<'a> {
             max_collocation_residual: s.max_collocation_residual,
             nodes: s.nodes,
             discretisation: s.discretisation,
-            actuate: s.actuation.name(),
+            actuate: actuated_names(s, c.joints),
             knee_flexion_range_rad: [s.knee.lower_rad, s.knee.upper_rad],
             step_length_m: c.target.step_length_m,
             cadence_steps_per_min: c.target.cadence_steps_per_min,
             step_definition: c.target.definition.name(),
             population: c.population,
             inertia: c.inertia,
+            joints,
+            joint_ranges,
+            leg_length_m: s.leg_length_m,
+            step_point,
+            starts: s.starts,
+            distinct_optima: s.distinct_optima,
         }
     }
 }
 
+/// The actuated joints' names, comma-separated: `hip`, `hip,knee`, `hip,knee,ankle`.
+fn actuated_names(s: &SwingSolution, joints: &Joints) -> String {
+    s.joints
+        .iter()
+        .map(|j| joints.labels[j.joint].as_str())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// The ranges in words: `knee flexion within [0 deg, 90 deg]` for the knee of a
+/// two-segment leg (as before), else `knee in [-90 deg, 0 deg], ankle in [60 deg,
+/// 120 deg]` of theta_j - theta_(j-1).
+fn ranges_text(c: &Context<'_>, s: &SwingSolution) -> String {
+    let dof = c.joints.len();
+    let ranges = c.options.ranges(dof);
+    if dof == 2 && ranges.len() == 1 && ranges[0].joint == 1 {
+        return format!(
+            "knee flexion within [{:.0} deg, {:.0} deg]",
+            s.knee.lower_rad.to_degrees(),
+            s.knee.upper_rad.to_degrees()
+        );
+    }
+    if ranges.is_empty() {
+        return "no joint ranges".to_string();
+    }
+    let each: Vec<String> = ranges
+        .iter()
+        .map(|r| {
+            format!(
+                "{} in [{:.0} deg, {:.0} deg]",
+                c.joints.labels[r.joint],
+                r.lower_rad.to_degrees() + 0.0,
+                r.upper_rad.to_degrees() + 0.0
+            )
+        })
+        .collect();
+    format!("joint ranges (theta_j - theta_(j-1)) {}", each.join(", "))
+}
+
 fn render(c: &Context<'_>, s: &SwingSolution) -> String {
     let mut out = format!(
-        "Minimum-effort periodic swing: {}, inertia {}, actuated {}, knee flexion within [{:.0} deg, {:.0} deg]\n",
+        "Minimum-effort periodic swing: {}, inertia {}, actuated {}, {}\n",
         c.population,
         c.inertia,
-        s.actuation.name(),
-        s.knee.lower_rad.to_degrees(),
-        s.knee.upper_rad.to_degrees()
+        actuated_names(s, c.joints),
+        ranges_text(c, s)
     );
     out.push_str(&format!(
         "target: step length {:.4} m ({} definition), cadence {:.3} steps/min\n\n",
@@ -579,8 +943,13 @@ fn render(c: &Context<'_>, s: &SwingSolution) -> String {
         s.amplitude_rad,
         s.amplitude_rad.to_degrees()
     ));
+    let sum = if c.joints.len() == 2 {
+        "tau_h^2 + tau_k^2"
+    } else {
+        "sum_j u_j^2"
+    };
     out.push_str(&format!(
-        "effort J = int (tau_h^2 + tau_k^2) dt = {:.6} N^2 m^2 s\n",
+        "effort J = int ({sum}) dt = {:.6} N^2 m^2 s\n",
         s.effort_n2m2s
     ));
     for j in &s.joints {
@@ -590,10 +959,12 @@ fn render(c: &Context<'_>, s: &SwingSolution) -> String {
         ));
     }
     let x = &s.initial_state;
-    out.push_str(&format!(
-        "initial state: theta1 = {:.6} rad, theta2 = {:.6} rad, omega1 = {:.6} rad/s, omega2 = {:.6} rad/s\n",
-        x[0], x[1], x[2], x[3]
-    ));
+    let dof = x.len() / 2;
+    let state: Vec<String> = (0..dof)
+        .map(|i| format!("theta{} = {:.6} rad", i + 1, x[i]))
+        .chain((0..dof).map(|i| format!("omega{} = {:.6} rad/s", i + 1, x[dof + i])))
+        .collect();
+    out.push_str(&format!("initial state: {}\n", state.join(", ")));
     out.push_str(&format!(
         "defect: the torque re-simulated with DOP853 from the initial state departs from the optimised angles by at most {:.3e} rad\n",
         s.defect_rad
@@ -601,6 +972,12 @@ fn render(c: &Context<'_>, s: &SwingSolution) -> String {
     out.push_str(&format!(
         "solve: {} SQP iterations ({} Clarabel iterations), {:.1} ms; {}, {} intervals\n",
         s.iterations, s.qp_iterations, s.solve_ms, s.discretisation, s.nodes
+    ));
+    out.push_str(&format!(
+        "starts: {} ({} distinct optim{}; the lowest effort kept)\n",
+        s.starts,
+        s.distinct_optima,
+        if s.distinct_optima == 1 { "um" } else { "a" }
     ));
     out
 }
@@ -623,12 +1000,15 @@ fn run_sweep<M: Driven>(
     base: &ControlTarget,
     spec: &SweepSpec,
     options: &ControlOptions,
+    joints: &Joints,
 ) -> CliResult<i32> {
     let result = sweep_swing(leg, base, spec, options).map_err(control_error)?;
     let context = Context {
         population,
         inertia,
         target: base,
+        joints,
+        options,
     };
     if let Some(out) = &args.out {
         write_atomic_with(out, |w| write_sweep_csv(w, &result))?;

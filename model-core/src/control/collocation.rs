@@ -27,6 +27,7 @@
 //! **Effort** by Simpson's rule on the same points:
 //! J = sum_k h/6 (|u_L|^2 + 4 |u_M|^2 + |u_R|^2), N^2 m^2 s.
 
+use super::problem::JointRange;
 use crate::model::driven::Driven;
 
 /// The transcription of one stride of `model`.
@@ -46,14 +47,15 @@ pub(crate) struct Transcription<'a, D: ?Sized> {
     pub h: f64,
     /// Amplitude A (rad).
     pub amplitude: f64,
-    /// Knee flexion range (rad).
-    pub knee: (f64, f64),
+    /// The joints' ranges of their relative angles (rad).
+    pub ranges: Vec<JointRange>,
 }
 
 impl<D: ?Sized> Clone for Transcription<'_, D> {
     fn clone(&self) -> Self {
         Transcription {
             actuated: self.actuated.clone(),
+            ranges: self.ranges.clone(),
             ..*self
         }
     }
@@ -64,8 +66,8 @@ impl<D: ?Sized> Clone for Transcription<'_, D> {
 pub(crate) enum BoundKind {
     /// -A <= theta1 <= A.
     Thigh,
-    /// knee_lo <= theta1 - theta2 <= knee_hi.
-    Knee,
+    /// The range of `ranges[r]`: lower <= theta_j - theta_{j-1} <= upper.
+    Joint(usize),
 }
 
 /// The linear inequality rows G z <= g of the bounds, sparse by row.
@@ -297,7 +299,9 @@ impl<'a, D: Driven + ?Sized> Transcription<'a, D> {
     }
 
     /// The linear bounds G z <= g: -A <= theta1 <= A at every point but the three
-    /// where theta1 is fixed (0, T/2, T), and the knee flexion range at every point.
+    /// where theta1 is fixed (0, T/2, T), and each joint's range at every point (for
+    /// the knee the rows of its flexion theta1 - theta2 <= -lower, then
+    /// theta2 - theta1 <= upper).
     pub fn bounds(&self) -> Bounds {
         let b = self.block();
         let mut rows = Vec::new();
@@ -314,12 +318,19 @@ impl<'a, D: Driven + ?Sized> Transcription<'a, D> {
                 rhs.push(self.amplitude);
                 kind.push(BoundKind::Thigh);
             }
-            rows.push(vec![(t1, 1.0), (t1 + 1, -1.0)]);
-            rhs.push(self.knee.1);
-            kind.push(BoundKind::Knee);
-            rows.push(vec![(t1, -1.0), (t1 + 1, 1.0)]);
-            rhs.push(-self.knee.0);
-            kind.push(BoundKind::Knee);
+            for (r, range) in self.ranges.iter().enumerate() {
+                // phi_j = theta_j - theta_{j-1}, theta_{-1} = 0.
+                let phi: Vec<(usize, f64)> = match range.joint {
+                    0 => vec![(t1, 1.0)],
+                    j => vec![(t1 + j - 1, -1.0), (t1 + j, 1.0)],
+                };
+                rows.push(phi.iter().map(|&(v, a)| (v, -a)).collect());
+                rhs.push(-range.lower_rad);
+                kind.push(BoundKind::Joint(r));
+                rows.push(phi);
+                rhs.push(range.upper_rad);
+                kind.push(BoundKind::Joint(r));
+            }
         }
         Bounds { rows, rhs, kind }
     }

@@ -25,7 +25,7 @@ use serde::Serialize;
 
 pub use problem::{
     amplitude_rad, period_s, Actuation, AmplitudeDefinition, ControlError, ControlOptions,
-    ControlTarget, KneeRange, WarmStart, DEFAULT_NODES,
+    ControlTarget, JointRange, KneeRange, WarmStart, DEFAULT_NODES, MAX_SEGMENTS,
 };
 pub use solution::{ControlStatus, JointEffort, SwingSample};
 
@@ -73,6 +73,14 @@ pub struct SwingSolution {
     pub actuation: Actuation,
     /// The knee flexion range (rad).
     pub knee: KneeRange,
+    /// Starts of the SQP (the lowest optimal effort kept).
+    pub starts: usize,
+    /// How many distinct optima the starts reached (efforts apart by more than 1e-6
+    /// relative).
+    pub distinct_optima: usize,
+    /// The leg length of a step: the summed length of the segments above the step
+    /// point (m).
+    pub leg_length_m: f64,
     /// The solution as a start for a neighbouring problem (a sweep).
     #[serde(skip)]
     pub warm_start: WarmStart,
@@ -97,19 +105,17 @@ pub fn solve_swing<D: Driven + ?Sized>(
     problem::check_options(options)?;
     let period = period_s(target.cadence_steps_per_min)?;
     let dof = model.dof();
-    if dof < 2 {
-        return Err(ControlError::Chain { dof });
-    }
+    problem::check_joints(options, dof)?;
     let mut lengths = vec![0.0; dof];
     model.segment_lengths(&mut lengths);
+    let leg_segments = options.leg_segments.unwrap_or(dof);
     let amplitude = amplitude_rad(
         target.step_length_m,
-        lengths[0] + lengths[1],
+        lengths[..leg_segments].iter().sum(),
         target.definition,
     )?;
     let actuated = options
-        .actuation
-        .joints()
+        .actuated()
         .iter()
         .map(|&j| {
             model
@@ -133,43 +139,58 @@ pub fn solve_swing<D: Driven + ?Sized>(
         intervals: options.nodes,
         h: period / options.nodes as f64,
         amplitude,
-        knee: (options.knee.lower_rad, options.knee.upper_rad),
+        ranges: options.ranges(dof),
     };
-    let start = match &options.warm_start {
-        Some(w) => warm(&tr, w, period)?,
-        None => slow_mode_start(&tr, period)?,
+    let starts = match &options.warm_start {
+        Some(w) => vec![warm(&tr, w, period)?],
+        None => {
+            let slow = slow_mode_start(&tr, period)?;
+            (0..options.starts)
+                .map(|k| flexed_start(&tr, &slow, k))
+                .collect()
+        }
     };
     let clock = Instant::now();
-    let free = KneeRange::FREE;
-    let narrower = tr.knee.0 > free.lower_rad || tr.knee.1 < free.upper_rad;
-    let (start, mut iterations, mut qp_iterations) = if narrower && options.warm_start.is_none() {
-        // A narrower knee range from the free knee's optimum: the slow mode's stride
-        // lies far outside it, and its linearisation then leads the SQP astray.
-        let wide = Transcription {
-            knee: (free.lower_rad, free.upper_rad),
-            ..tr.clone()
+    let mut best: Option<Attempt> = None;
+    let (mut iterations, mut qp_iterations) = (0, 0);
+    let mut optima: Vec<f64> = Vec::new();
+    for start in starts {
+        let attempt = solve_from(&tr, start, options);
+        iterations += attempt.iterations;
+        qp_iterations += attempt.qp_iterations;
+        let optimal = attempt.sqp.end == SqpEnd::Converged;
+        if optimal {
+            let e = attempt.sqp.effort;
+            if !optima
+                .iter()
+                .any(|o| (o - e).abs() <= DISTINCT_OPTIMA * o.abs().max(e.abs()).max(1e-12))
+            {
+                optima.push(e);
+            }
+        }
+        let better = match &best {
+            None => true,
+            Some(b) => {
+                let b_optimal = b.sqp.end == SqpEnd::Converged;
+                optimal && (!b_optimal || attempt.sqp.effort < b.sqp.effort)
+            }
         };
-        let first = sqp::solve(&wide, start, options.max_iterations, options.tolerance);
-        (first.z, first.iterations, first.qp_iterations)
-    } else {
-        (start, 0, 0)
-    };
-    let sqp = sqp::solve(&tr, start, options.max_iterations, options.tolerance);
-    // Staged, the reason speaks of the second stage; `iterations` counts both.
-    let staged = narrower && options.warm_start.is_none();
-    let first_stage = iterations;
-    iterations += sqp.iterations;
-    qp_iterations += sqp.qp_iterations;
+        if better {
+            best = Some(attempt);
+        }
+    }
+    let best = best.expect("at least one start");
     let solve_ms = clock.elapsed().as_secs_f64() * 1e3;
+    let sqp = best.sqp;
     let status = match sqp.end {
         SqpEnd::Converged => ControlStatus::Optimal,
         SqpEnd::Infeasible(constraint) => ControlStatus::Infeasible { constraint },
-        SqpEnd::Failed(reason) if staged => ControlStatus::Failed {
-            reason: format!(
-                "with the knee range, after {first_stage} SQP iterations without it: {reason}"
-            ),
+        SqpEnd::Failed(reason) => ControlStatus::Failed {
+            reason: match best.stage {
+                Some(note) => format!("{note}: {reason}"),
+                None => reason,
+            },
         },
-        SqpEnd::Failed(reason) => ControlStatus::Failed { reason },
     };
     let z = &sqp.z;
     let defect_rad = solution::resimulation_defect(&tr, z).unwrap_or(f64::NAN);
@@ -190,12 +211,162 @@ pub fn solve_swing<D: Driven + ?Sized>(
         discretisation: DISCRETISATION,
         actuation: options.actuation,
         knee: options.knee,
+        starts: if options.warm_start.is_some() {
+            1
+        } else {
+            options.starts
+        },
+        distinct_optima: optima.len(),
+        leg_length_m: lengths[..leg_segments].iter().sum(),
         warm_start: WarmStart {
             period_s: period,
             amplitude_rad: amplitude,
             variables: sqp.z,
         },
     })
+}
+
+/// Two optima are distinct when their efforts differ by more than this, relative.
+const DISTINCT_OPTIMA: f64 = 1e-6;
+
+/// The steps of the homotopy on the joint ranges, from the widened ranges to the
+/// problem's, when the direct solve from the widened optimum fails.
+const HOMOTOPY_STEPS: usize = 8;
+
+/// One start's solve, its SQP iterations over all its stages.
+struct Attempt {
+    sqp: sqp::SqpResult,
+    iterations: usize,
+    qp_iterations: u32,
+    /// Which stage the result comes from when it is not the direct one.
+    stage: Option<String>,
+}
+
+/// Each range widened to contain [-90 deg, 90 deg], the free knee of the paper's leg.
+fn widened(ranges: &[JointRange]) -> Vec<JointRange> {
+    let free = KneeRange::FREE;
+    ranges
+        .iter()
+        .map(|r| JointRange {
+            joint: r.joint,
+            lower_rad: r.lower_rad.min(free.lower_rad),
+            upper_rad: r.upper_rad.max(free.upper_rad),
+        })
+        .collect()
+}
+
+/// Solves from `start`: directly when no range is narrower than the free knee's or a
+/// warm start is given; else first with the ranges widened (a start on the slow mode
+/// lies far outside a narrow range, and its linearisation then leads the SQP astray),
+/// then with the problem's ranges from that optimum, and if that fails by a homotopy
+/// that narrows the ranges in [`HOMOTOPY_STEPS`] equal steps, each solved from the last
+/// (a continuation on the bounds: Allgower & Georg, *Introduction to Numerical
+/// Continuation Methods*, 2003, Chapter 1).
+fn solve_from<D: Driven + ?Sized>(
+    tr: &Transcription<'_, D>,
+    start: Vec<f64>,
+    options: &ControlOptions,
+) -> Attempt {
+    let (max_it, tol) = (options.max_iterations, options.tolerance);
+    let wide_ranges = widened(&tr.ranges);
+    let narrower = wide_ranges != tr.ranges;
+    if !narrower || options.warm_start.is_some() {
+        let sqp = sqp::solve(tr, start, max_it, tol);
+        return Attempt {
+            iterations: sqp.iterations,
+            qp_iterations: sqp.qp_iterations,
+            sqp,
+            stage: None,
+        };
+    }
+    let wide = Transcription {
+        ranges: wide_ranges.clone(),
+        ..tr.clone()
+    };
+    let first = sqp::solve(&wide, start, max_it, tol);
+    let (mut iterations, mut qp_iterations) = (first.iterations, first.qp_iterations);
+    let first_stage = iterations;
+    let direct = sqp::solve(tr, first.z.clone(), max_it, tol);
+    iterations += direct.iterations;
+    qp_iterations += direct.qp_iterations;
+    if !matches!(direct.end, SqpEnd::Failed(_)) || first.end != SqpEnd::Converged {
+        return Attempt {
+            sqp: direct,
+            iterations,
+            qp_iterations,
+            stage: Some(format!(
+                "with the joint ranges, after {first_stage} SQP iterations with them widened"
+            )),
+        };
+    }
+    let mut z = first.z;
+    for step in 1..=HOMOTOPY_STEPS {
+        let s = step as f64 / HOMOTOPY_STEPS as f64;
+        let ranges = wide_ranges
+            .iter()
+            .zip(&tr.ranges)
+            .map(|(w, r)| JointRange {
+                joint: r.joint,
+                lower_rad: w.lower_rad + s * (r.lower_rad - w.lower_rad),
+                upper_rad: w.upper_rad + s * (r.upper_rad - w.upper_rad),
+            })
+            .collect();
+        let stage = Transcription {
+            ranges,
+            ..tr.clone()
+        };
+        let result = sqp::solve(&stage, z, max_it, tol);
+        iterations += result.iterations;
+        qp_iterations += result.qp_iterations;
+        if step == HOMOTOPY_STEPS || result.end != SqpEnd::Converged {
+            return Attempt {
+                sqp: result,
+                iterations,
+                qp_iterations,
+                stage: Some(format!(
+                    "in step {step} of {HOMOTOPY_STEPS} of the homotopy narrowing the joint ranges"
+                )),
+            };
+        }
+        z = result.z;
+    }
+    unreachable!("the homotopy returns at its last step")
+}
+
+/// Start `k` of [`ControlOptions::starts`]: the slow mode with the knee (joint 1)
+/// flexed by k x 20 deg more, the distal segments turning with the shank; and, for
+/// every range that does not contain the straight joint (a foot at right angles to
+/// the shank), the joint turned to its range's middle with the segments beyond it.
+fn flexed_start<D: Driven + ?Sized>(
+    tr: &Transcription<'_, D>,
+    slow: &[f64],
+    k: usize,
+) -> Vec<f64> {
+    let mut z = slow.to_vec();
+    let b = tr.block();
+    let mut offsets = vec![0.0; tr.dof];
+    if tr.dof >= 2 {
+        let flex = -(k as f64) * 20f64.to_radians();
+        for o in offsets.iter_mut().skip(1) {
+            *o += flex;
+        }
+    }
+    for r in &tr.ranges {
+        if r.joint >= 1 && !(r.lower_rad <= 0.0 && 0.0 <= r.upper_rad) {
+            let x0 = &slow[..tr.dof];
+            let phi = x0[r.joint] - x0[r.joint - 1] + offsets[r.joint] - offsets[r.joint - 1];
+            let turn = 0.5 * (r.lower_rad + r.upper_rad) - phi;
+            for o in offsets.iter_mut().skip(r.joint) {
+                *o += turn;
+            }
+        }
+    }
+    for p in 0..tr.points() {
+        for (i, o) in offsets.iter().enumerate() {
+            z[p * b + i] += o;
+        }
+    }
+    z
 }
 
 /// The start on the free leg's slow normal mode: q(t) = A v cos(W t), W = 2 pi / T,

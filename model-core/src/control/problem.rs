@@ -95,6 +95,31 @@ impl KneeRange {
     };
 }
 
+/// The allowed range of joint j's relative angle phi_j = theta_j - theta_{j-1} (rad;
+/// theta_0 = 0, so joint 0's is theta1 itself), a path constraint of the stride at every
+/// collocation point (docs/conventions.md "Joint names"). For the knee (joint 1) phi_1 =
+/// theta2 - theta1 is minus the flexion of [`KneeRange`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointRange {
+    /// The joint (0 = the first, at the pivot).
+    pub joint: usize,
+    /// Lower end (rad).
+    pub lower_rad: f64,
+    /// Upper end (rad).
+    pub upper_rad: f64,
+}
+
+impl JointRange {
+    /// The knee's range of phi_1 = theta2 - theta1 equal to the flexion range `knee`.
+    pub fn of_knee(knee: &KneeRange) -> JointRange {
+        JointRange {
+            joint: 1,
+            lower_rad: -knee.upper_rad,
+            upper_rad: -knee.lower_rad,
+        }
+    }
+}
+
 impl Default for KneeRange {
     fn default() -> Self {
         KneeRange::FREE
@@ -135,6 +160,47 @@ pub struct ControlOptions {
     /// mode: must have the same number of nodes and actuated joints.
     #[serde(skip)]
     pub warm_start: Option<WarmStart>,
+    /// The actuated joints by index, proximal first, for any chain; `None` takes
+    /// [`ControlOptions::actuation`] (the hip, or the hip and the knee).
+    #[serde(default)]
+    pub actuated_joints: Option<Vec<usize>>,
+    /// The ranges of the joints' relative angles, any joint; `None` takes
+    /// [`ControlOptions::knee`] as the knee's (joint 1) range.
+    #[serde(default)]
+    pub joint_ranges: Option<Vec<JointRange>>,
+    /// The segments above the step point, whose summed length is the leg length of a
+    /// step; `None` for all of them (the step point at the chain's distal end).
+    #[serde(default)]
+    pub leg_segments: Option<usize>,
+    /// Starts of the SQP without a warm start (at least 1): the slow mode, then the
+    /// slow mode with the knee flexed by 20 deg, then by 40 deg, ..; the lowest
+    /// optimal effort is kept.
+    #[serde(default = "one")]
+    pub starts: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl ControlOptions {
+    /// The actuated joints by index, proximal first.
+    pub fn actuated(&self) -> Vec<usize> {
+        match &self.actuated_joints {
+            Some(j) => j.clone(),
+            None => self.actuation.joints().to_vec(),
+        }
+    }
+
+    /// The joint ranges the problem imposes on a chain of `dof` segments: the given
+    /// ones, or the knee's when the chain has a knee.
+    pub fn ranges(&self, dof: usize) -> Vec<JointRange> {
+        match &self.joint_ranges {
+            Some(r) => r.clone(),
+            None if dof >= 2 => vec![JointRange::of_knee(&self.knee)],
+            None => Vec::new(),
+        }
+    }
 }
 
 impl Default for ControlOptions {
@@ -146,6 +212,10 @@ impl Default for ControlOptions {
             max_iterations: 100,
             tolerance: 1e-9,
             warm_start: None,
+            actuated_joints: None,
+            joint_ranges: None,
+            leg_segments: None,
+            starts: 1,
         }
     }
 }
@@ -209,10 +279,27 @@ pub enum ControlError {
         name: String,
         actuation: &'static str,
     },
-    /// The model has fewer than two segments (the problem is that of a thigh and a
-    /// shank) or a different number of segment lengths than its degrees of freedom.
-    #[error("the control problem needs a chain of at least two segments, the model has {dof}")]
+    /// The model has no segment, or more than [`MAX_SEGMENTS`].
+    #[error("the control problem needs a chain of 1 to 6 segments, the model has {dof}")]
     Chain { dof: usize },
+    /// A joint index (actuated or ranged) beyond the chain, or the step point.
+    #[error("{what} = {value} is out of range: the chain has {dof} joints (0 to {})", dof.saturating_sub(1))]
+    Joint {
+        what: &'static str,
+        value: usize,
+        dof: usize,
+    },
+    /// A joint's range is not a proper interval within a half turn.
+    #[error("the range of joint {joint} [{lower_deg} deg, {upper_deg} deg] is {reason}: it needs lower < upper within [-180 deg, 180 deg]")]
+    JointRange {
+        joint: usize,
+        lower_deg: f64,
+        upper_deg: f64,
+        reason: &'static str,
+    },
+    /// No joint is actuated, or a joint twice.
+    #[error("the actuated joints {joints:?} must be at least one, each once")]
+    Actuated { joints: Vec<usize> },
     /// A warm start that does not fit the problem.
     #[error("warm start has {found} variables, the problem needs {expected}")]
     WarmStart { expected: usize, found: usize },
@@ -220,6 +307,9 @@ pub enum ControlError {
     #[error("cannot initialise from the slow mode: {0}")]
     Modes(#[from] ModesError),
 }
+
+/// The most segments the control problem takes.
+pub const MAX_SEGMENTS: usize = 6;
 
 /// The stride's period T = 2 * 60 s / cadence (s), cadence in steps/min.
 pub fn period_s(cadence_steps_per_min: f64) -> Result<f64, ControlError> {
@@ -313,7 +403,73 @@ pub fn check_options(options: &ControlOptions) -> Result<(), ControlError> {
             allowed: "a number in (0, 1e-2)",
         });
     }
-    check_knee(&options.knee)
+    check_knee(&options.knee)?;
+    if let Some(ranges) = &options.joint_ranges {
+        for r in ranges {
+            check_knee(&KneeRange {
+                lower_rad: r.lower_rad,
+                upper_rad: r.upper_rad,
+            })
+            .map_err(|e| match e {
+                ControlError::KneeRange {
+                    lower_deg,
+                    upper_deg,
+                    reason,
+                } => ControlError::JointRange {
+                    joint: r.joint,
+                    lower_deg,
+                    upper_deg,
+                    reason,
+                },
+                other => other,
+            })?;
+        }
+    }
+    if options.starts == 0 || options.starts > 10 {
+        return Err(ControlError::Option {
+            field: "starts",
+            value: options.starts as f64,
+            allowed: "a whole number in [1, 10]",
+        });
+    }
+    let actuated = options.actuated();
+    let mut sorted = actuated.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if actuated.is_empty() || sorted.len() != actuated.len() {
+        return Err(ControlError::Actuated { joints: actuated });
+    }
+    Ok(())
+}
+
+/// Checks the joint indices of the options against a chain of `dof` segments.
+pub fn check_joints(options: &ControlOptions, dof: usize) -> Result<(), ControlError> {
+    if dof == 0 || dof > MAX_SEGMENTS {
+        return Err(ControlError::Chain { dof });
+    }
+    let beyond = |what, value: usize| {
+        (value >= dof).then_some(ControlError::Joint { what, value, dof })
+    };
+    for j in options.actuated() {
+        if let Some(e) = beyond("actuated joint", j) {
+            return Err(e);
+        }
+    }
+    for r in options.ranges(dof) {
+        if let Some(e) = beyond("ranged joint", r.joint) {
+            return Err(e);
+        }
+    }
+    if let Some(k) = options.leg_segments {
+        if k == 0 || k > dof {
+            return Err(ControlError::Joint {
+                what: "leg segments",
+                value: k,
+                dof,
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

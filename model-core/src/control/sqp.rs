@@ -74,6 +74,8 @@ enum QpOutcome {
     Step {
         d: Vec<f64>,
         lambda: Vec<f64>,
+        /// The bound rows' multipliers (>= 0).
+        mu: Vec<f64>,
         /// Sum of the elastic slacks: the bounds' violation the step leaves.
         slack: f64,
         iterations: u32,
@@ -117,11 +119,24 @@ fn worst_bound<D: Driven + ?Sized>(
     let (amount, r) = worst;
     let point = bounds.rows[r][0].0 / tr.block();
     let what = match bounds.kind[r] {
-        BoundKind::Knee => format!(
-            "knee flexion within [{:.1} deg, {:.1} deg]",
-            tr.knee.0.to_degrees(),
-            tr.knee.1.to_degrees()
-        ),
+        BoundKind::Joint(k) => {
+            let range = &tr.ranges[k];
+            let name = tr.model.joint_name(range.joint);
+            match (range.joint, name) {
+                (1, None | Some("knee")) => format!(
+                    "knee flexion within [{:.1} deg, {:.1} deg]",
+                    -range.upper_rad.to_degrees() + 0.0,
+                    -range.lower_rad.to_degrees() + 0.0
+                ),
+                (j, name) => format!(
+                    "joint `{}` (theta{} - theta{j}) within [{:.1} deg, {:.1} deg]",
+                    name.map_or_else(|| format!("joint {j}"), str::to_string),
+                    j + 1,
+                    range.lower_rad.to_degrees(),
+                    range.upper_rad.to_degrees()
+                ),
+            }
+        }
         BoundKind::Thigh => format!(
             "thigh within [-A, A] = [{:.2} deg, {:.2} deg]",
             -tr.amplitude.to_degrees(),
@@ -155,6 +170,7 @@ pub(crate) fn solve<D: Driven + ?Sized>(
     let mut qp_iterations = 0;
     let mut trial = vec![0.0; nv];
     let mut c_trial = Vec::with_capacity(neq);
+    let mut multipliers: Option<(Vec<f64>, Vec<f64>)> = None;
     let result = |z: Vec<f64>, end, iterations, qp_iterations, c: &[f64]| SqpResult {
         effort: tr.effort(&z),
         max_defect: c.iter().fold(0.0f64, |m, v| m.max(v.abs())),
@@ -168,14 +184,37 @@ pub(crate) fn solve<D: Driven + ?Sized>(
         tr.defect_jacobian(&z, &mut scratch, &mut jac);
         tr.effort_gradient(&z, &mut grad);
         let hessian = hessian_blocks(tr);
-        let (d, new_lambda, slack) = match qp(tr, &z, &c, &jac, &grad, &hessian, &bounds, elastic) {
+        // Optimal already? The first-order conditions at z with the last QP's
+        // multipliers, checked before another QP: near zero effort that QP is nearly
+        // singular and may fail at a point that is the solution.
+        if let Some((lambda, mu)) = &multipliers {
+            let max_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if max_c <= tol
+                && violation(&bounds, &z) <= tol
+                && kkt_holds(&bounds, &z, &jac, &grad, lambda, mu, tr.effort(&z))
+            {
+                return result(z, SqpEnd::Converged, iteration - 1, qp_iterations, &c);
+            }
+        }
+        let mut outcome = qp(tr, &z, &c, &jac, &grad, &hessian, &bounds, elastic, 1.0);
+        if let QpOutcome::Failed(_) = outcome {
+            // Scaled so that the objective's gradient is of order one: a near-zero
+            // effort makes the unscaled QP's objective tiny beside its constraints.
+            let g = grad.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if g > 0.0 && (g < 1e-2 || g > 1e2) {
+                outcome = qp(tr, &z, &c, &jac, &grad, &hessian, &bounds, elastic, 1.0 / g);
+            }
+        }
+        let (d, new_lambda, slack) = match outcome {
             QpOutcome::Step {
                 d,
                 lambda,
+                mu,
                 slack,
                 iterations,
             } => {
                 qp_iterations += iterations;
+                multipliers = Some((lambda.clone(), mu));
                 (d, lambda, slack)
             }
             QpOutcome::Infeasible => {
@@ -292,6 +331,47 @@ pub(crate) fn solve<D: Driven + ?Sized>(
     )
 }
 
+/// The relative tolerance of the first-order (KKT) conditions in [`kkt_holds`].
+const KKT_TOL: f64 = 1e-7;
+
+/// Whether z (meeting the defects and bounds) satisfies the first-order conditions of
+/// the transcribed problem with the multipliers lambda (defects) and mu (bounds,
+/// >= 0): the Lagrangian's gradient grad J + C^T lambda + G^T mu vanishes to
+/// [`KKT_TOL`] relative to its largest term, and complementarity sum mu_r (g_r - G_r z)
+/// is below [`KKT_TOL`] times the effort (Nocedal & Wright, *Numerical Optimization*,
+/// 2nd ed., Theorem 12.1).
+fn kkt_holds(
+    bounds: &Bounds,
+    z: &[f64],
+    jac: &Triplets,
+    grad: &[f64],
+    lambda: &[f64],
+    mu: &[f64],
+    effort: f64,
+) -> bool {
+    let mut r = grad.to_vec();
+    let mut ct = vec![0.0; grad.len()];
+    for ((&i, &j), &v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+        ct[j] += v * lambda[i];
+    }
+    let mut gt = vec![0.0; grad.len()];
+    let mut complementarity = 0.0;
+    for (row, (cols, g)) in bounds.rows.iter().zip(&bounds.rhs).enumerate() {
+        let m = mu[row].max(0.0);
+        let gz: f64 = cols.iter().map(|&(j, a)| a * z[j]).sum();
+        complementarity += m * (g - gz).max(0.0);
+        for &(j, a) in cols {
+            gt[j] += a * m;
+        }
+    }
+    let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for ((ri, ci), gi) in r.iter_mut().zip(&ct).zip(&gt) {
+        *ri += ci + gi;
+    }
+    let scale = norm(grad).max(norm(&ct)).max(norm(&gt));
+    norm(&r) <= KKT_TOL * scale && complementarity <= KKT_TOL * effort.max(f64::MIN_POSITIVE)
+}
+
 /// The QP's Hessian, point by point (block x block each): the effort's, 2 w_p on
 /// each torque, exact, and zero on the states.
 fn hessian_blocks<D: Driven + ?Sized>(tr: &Transcription<'_, D>) -> Vec<f64> {
@@ -327,6 +407,8 @@ fn quadratic_form<D: Driven + ?Sized>(tr: &Transcription<'_, D>, h: &[f64], d: &
 /// The bounds are imposed elastically, G (z + d) <= g + t with the penalty
 /// `elastic` sum t in the objective, so that a QP always has a point meeting the bounds'
 /// rows (an Sl1QP, Fletcher, *Practical Methods of Optimization*, 2nd ed., Section 12.4).
+/// The objective is multiplied by `scale` (the step is unchanged; the multipliers are
+/// returned unscaled).
 #[allow(clippy::too_many_arguments)]
 fn qp<D: Driven + ?Sized>(
     tr: &Transcription<'_, D>,
@@ -337,6 +419,7 @@ fn qp<D: Driven + ?Sized>(
     hessian: &[f64],
     bounds: &Bounds,
     elastic: f64,
+    scale: f64,
 ) -> QpOutcome {
     let nv = tr.variables();
     let nb = bounds.rows.len();
@@ -353,14 +436,14 @@ fn qp<D: Driven + ?Sized>(
                 if v != 0.0 {
                     pi.push(p * b + i);
                     pj.push(p * b + j);
-                    pv.push(v);
+                    pv.push(scale * v);
                 }
             }
         }
     }
     let pm = CscMatrix::new_from_triplets(nx, nx, pi, pj, pv);
-    let mut q = grad.to_vec();
-    q.resize(nx, elastic);
+    let mut q: Vec<f64> = grad.iter().map(|g| scale * g).collect();
+    q.resize(nx, scale * elastic);
     // A: the equality rows, then the elastic bounds, then t >= 0.
     let (mut ai, mut aj, mut av) = (jac.rows.clone(), jac.cols.clone(), jac.vals.clone());
     let mut rhs: Vec<f64> = c.iter().map(|v| -v).collect();
@@ -413,7 +496,8 @@ fn qp<D: Driven + ?Sized>(
     }
     QpOutcome::Step {
         d: sol.x[..nv].to_vec(),
-        lambda: sol.z[..neq].to_vec(),
+        lambda: sol.z[..neq].iter().map(|l| l / scale).collect(),
+        mu: sol.z[neq..neq + nb].iter().map(|m| m / scale).collect(),
         slack: sol.x[nv..].iter().map(|t| t.max(0.0)).sum(),
         iterations: sol.iterations,
     }

@@ -7,6 +7,7 @@ mod asymmetry;
 mod bilateral;
 mod bsp;
 mod chaos;
+mod control_chain;
 mod control_leg;
 mod control_linear;
 mod control_sweep;
