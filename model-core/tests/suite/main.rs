@@ -9,6 +9,7 @@ mod biomod;
 mod bsp;
 mod butterworth;
 mod chaos;
+mod control_chain;
 mod control_leg;
 mod control_linear;
 mod control_sweep;
