@@ -170,7 +170,7 @@ pub fn run(args: &GaitArgs) -> CliResult {
         Some(m) => compute_model(args, m)?,
     };
     let table = match &loaded {
-        None => crate::cmd::stops::JointTable::default_for(run.segment_lengths_m.len()),
+        None => crate::cmd::stops::default_for(run.segment_lengths_m.len()),
         Some(m) => crate::cmd::stops::table_of(&m.description),
     };
     for line in crate::cmd::stops::event_lines(&run, &table) {

@@ -283,7 +283,7 @@ impl RunArgs {
     /// Everything a run of `leg` needs, validated: the state has one angle and rate
     /// per segment of `leg`.
     pub fn setup_with<M: Dynamics>(&self, leg: M) -> CliResult<RunSetup<M>> {
-        let table = crate::cmd::stops::JointTable::default_for(leg.dof());
+        let table = crate::cmd::stops::default_for(leg.dof());
         self.setup_for(leg, &table)
     }
 
@@ -292,10 +292,10 @@ impl RunArgs {
     pub fn setup_for<M: Dynamics>(
         &self,
         leg: M,
-        table: &crate::cmd::stops::JointTable,
+        table: &crate::joints::Joints,
     ) -> CliResult<RunSetup<M>> {
         let (knee, stops) =
-            crate::cmd::stops::resolve(self.knee_policy(), &self.stops.stops, table)?;
+            crate::cmd::stops::resolve(self.knee_policy(), &self.stops, table)?;
         let mut options = SimulationOptions::default()
             .with_method(self.method()?)
             .with_knee(knee);

@@ -145,7 +145,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         write_plot(plot, &args.run.population, &run, samples)?;
     }
     eprintln!("{}", summary(&run));
-    let table = crate::cmd::stops::JointTable::default_for(run.segment_lengths_m.len());
+    let table = crate::cmd::stops::default_for(run.segment_lengths_m.len());
     for line in crate::cmd::stops::event_lines(&run, &table) {
         eprintln!("{line}");
     }

@@ -7,6 +7,7 @@
 
 use crate::error::{CliError, CliResult};
 use clap::Args;
+use crate::joints::{parse_range, Joints};
 use model_core::simulate::{JointStop, KneePolicy, RunEnd, Simulation, StopAction};
 
 /// The `--stop` option.
@@ -21,70 +22,65 @@ pub struct StopArgs {
     /// hyperextension (theta2 - theta1 <= 0).
     #[arg(long = "stop", value_name = "JOINT=lock|stop")]
     pub stops: Vec<String>,
+    /// The range of a joint's relative angle theta_j - theta_{j-1} for its --stop,
+    /// JOINT=LO..HI with angle units (repeatable; e.g. --range ankle=-30deg..20deg);
+    /// replaces the model file's `range` of that joint.
+    #[arg(long = "range", value_name = "JOINT=LO..HI", allow_hyphen_values = true)]
+    pub ranges: Vec<String>,
 }
 
-/// The joints of a chain as the stops see them: each joint's name and its range on the
-/// relative angle (rad), proximal first (joint 0 the hip).
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointTable {
-    /// Names, one per joint.
-    pub names: Vec<String>,
-    /// [lo, hi] (rad) where the model or --range gives one.
-    pub ranges: Vec<Option<(f64, f64)>>,
+/// The joints of a model file: its labels and declared ranges.
+pub fn table_of(description: &crate::model_source::ModelDescription) -> Joints {
+    description.joints()
 }
 
-impl JointTable {
-    /// The joints of a chain of `n` segments named `names` (one per joint), without
-    /// ranges.
-    pub fn named(names: Vec<String>) -> Self {
-        let ranges = vec![None; names.len()];
-        JointTable { names, ranges }
+/// The joints of a chain of `n` segments the commands build themselves: the paper's
+/// leg (`hip`, `knee`) for two; `joint1`, `joint2`, ... otherwise (a model file names
+/// its own, see [`table_of`]).
+pub fn default_for(n: usize) -> Joints {
+    if n == 2 {
+        return Joints::paper_leg();
     }
-
-    /// The paper's leg and any chain whose joints the model does not name: `hip`,
-    /// `knee`, then `joint3`, `joint4`, ...
-    pub fn default_for(n: usize) -> Self {
-        JointTable::named(
-            (0..n)
-                .map(|j| match j {
-                    0 => "hip".to_string(),
-                    1 => "knee".to_string(),
-                    _ => format!("joint{}", j + 1),
-                })
-                .collect(),
-        )
-    }
-
-    /// The name of joint `j`.
-    pub fn name(&self, j: usize) -> &str {
-        self.names.get(j).map_or("?", String::as_str)
-    }
-
-    fn index_of(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+    Joints {
+        labels: (1..=n).map(|j| format!("joint{j}")).collect(),
+        ranges: vec![None; n],
+        step_point: None,
     }
 }
 
-/// The joints of a model file: its names, and the default names where it gives none.
-pub fn table_of(description: &crate::model_source::ModelDescription) -> JointTable {
-    JointTable::default_for(description.dof())
+/// The name of joint `j` in `joints`.
+fn name(joints: &Joints, j: usize) -> &str {
+    joints.labels.get(j).map_or("?", String::as_str)
 }
 
 /// The knee policy and joint stops of a run of a chain with joints `table`, from
-/// `--knee` (`knee`) and `--stop` (`specs`). Without `--stop` on a two-segment chain
+/// `--knee` (`knee`), `--stop` and `--range` (`args`; a --range replaces the joint's
+/// declared range). Without `--stop` on a two-segment chain
 /// `--knee` stays the two-segment knee policy (its outputs unchanged); otherwise
 /// `--knee lock|stop` becomes the stop of the joint named `knee` with no
 /// hyperextension, and the policy `ignore`.
 pub fn resolve(
     knee: KneePolicy,
-    specs: &[String],
-    table: &JointTable,
+    args: &StopArgs,
+    table: &Joints,
 ) -> CliResult<(KneePolicy, Vec<JointStop>)> {
-    let n = table.names.len();
+    let n = table.len();
+    let specs = &args.stops;
+    let mut ranges = table.ranges.clone();
+    for spec in &args.ranges {
+        let (j, range) = parse_range(spec, table)?;
+        ranges[j] = Some(range);
+    }
     if specs.is_empty() && (knee == KneePolicy::Ignore || n == 2) {
+        if let Some(spec) = args.ranges.first() {
+            return Err(CliError::input(format!(
+                "--range {spec} applies to the joints of --stop (or --knee beyond two segments), and none is given: add --stop JOINT=lock or JOINT=stop"
+            )));
+        }
         return Ok((knee, Vec::new()));
     }
-    let known = || table.names.join(", ");
+    let known = || table.names_text();
+    let index_of = |name: &str| table.labels.iter().position(|l| l == name);
     let mut stops: Vec<JointStop> = Vec::with_capacity(specs.len() + 1);
     for spec in specs {
         let (name, action) = spec.split_once('=').ok_or_else(|| {
@@ -97,7 +93,7 @@ pub fn resolve(
         let action: StopAction = action
             .parse()
             .map_err(|e| CliError::input(format!("--stop {spec}: {e}")))?;
-        let joint = table.index_of(name).ok_or_else(|| {
+        let joint = index_of(name).ok_or_else(|| {
             CliError::input(format!(
                 "--stop {spec}: the model has no joint `{name}`; its joints are {}",
                 known()
@@ -108,7 +104,7 @@ pub fn resolve(
                 "--stop {spec}: joint `{name}` has a stop already; give one per joint"
             )));
         }
-        let (lower_rad, upper_rad) = match (table.ranges[joint], name) {
+        let (lower_rad, upper_rad) = match (ranges[joint], name) {
             (Some(r), _) => r,
             (None, "knee") => (f64::NEG_INFINITY, 0.0),
             (None, _) => {
@@ -129,7 +125,7 @@ pub fn resolve(
             KneePolicy::Lock => StopAction::Lock,
             _ => StopAction::Stop,
         };
-        let joint = table.index_of("knee").ok_or_else(|| {
+        let joint = index_of("knee").ok_or_else(|| {
             CliError::input(format!(
                 "--knee {knee} is the stop of a joint named `knee`, and the model's joints are {}: give --stop JOINT=lock or JOINT=stop",
                 known()
@@ -156,7 +152,7 @@ const EVENT_LINES: usize = 12;
 /// The stderr lines of a run's joint stops: how a `stop` ended it, and its locks and
 /// unlocks (the first few in full, the count of the rest), each naming the joint by
 /// `table` with the time and the state there.
-pub fn event_lines(run: &Simulation, table: &JointTable) -> Vec<String> {
+pub fn event_lines(run: &Simulation, table: &Joints) -> Vec<String> {
     let list = |v: &[f64]| {
         v.iter()
             .map(|a| format!("{a:.6}"))
@@ -172,7 +168,7 @@ pub fn event_lines(run: &Simulation, table: &JointTable) -> Vec<String> {
             l.t_s,
             format!(
                 "limb: joint `{}` locked at t = {} s at its {} bound {} rad: theta = ({}) rad, omega = ({}) rad/s after the impact, {:.6} J lost",
-                table.name(l.joint),
+                name(table, l.joint),
                 l.t_s,
                 side(l.upper),
                 l.bound_rad,
@@ -188,7 +184,7 @@ pub fn event_lines(run: &Simulation, table: &JointTable) -> Vec<String> {
             u.t_s,
             format!(
                 "limb: joint `{}` unlocked at t = {} s{}: theta = ({}) rad, omega = ({}) rad/s",
-                table.name(u.joint),
+                name(table, u.joint),
                 u.t_s,
                 if u.immediate {
                     " (at the impact: its stop would have to pull)"
@@ -216,9 +212,9 @@ pub fn event_lines(run: &Simulation, table: &JointTable) -> Vec<String> {
         let n = run.final_state.len() / 2;
         lines.push(format!(
             "limb: joint `{}` reached its {} bound at t = {t_s} s and --stop {}=stop ended the run there: theta = ({}) rad, omega = ({}) rad/s",
-            table.name(joint),
+            name(table, joint),
             side(upper),
-            table.name(joint),
+            name(table, joint),
             list(&run.final_state[..n]),
             list(&run.final_state[n..])
         ));
@@ -230,42 +226,57 @@ pub fn event_lines(run: &Simulation, table: &JointTable) -> Vec<String> {
 mod tests {
     use super::*;
 
-    fn table() -> JointTable {
-        let mut t = JointTable::named(vec!["hip".into(), "knee".into(), "ankle".into()]);
-        t.ranges[2] = Some((-0.5, 0.3));
-        t
+    fn table() -> Joints {
+        Joints {
+            labels: vec!["hip".into(), "knee".into(), "ankle".into()],
+            ranges: vec![None, None, Some((-0.5, 0.3))],
+            step_point: None,
+        }
+    }
+
+    fn stops(specs: &[&str]) -> StopArgs {
+        StopArgs {
+            stops: specs.iter().map(|s| s.to_string()).collect(),
+            ranges: Vec::new(),
+        }
     }
 
     #[test]
     fn stops_take_the_joint_range_and_the_knee_defaults_to_no_hyperextension() {
-        let specs = ["ankle=lock".to_string(), "knee=stop".to_string()];
-        let (policy, stops) = resolve(KneePolicy::Ignore, &specs, &table()).unwrap();
+        let (policy, got) =
+            resolve(KneePolicy::Ignore, &stops(&["ankle=lock", "knee=stop"]), &table()).unwrap();
         assert_eq!(policy, KneePolicy::Ignore);
-        assert_eq!(
-            stops,
-            [
-                JointStop {
-                    joint: 2,
-                    lower_rad: -0.5,
-                    upper_rad: 0.3,
-                    action: StopAction::Lock
-                },
-                JointStop::knee(StopAction::Stop)
-            ]
-        );
+        let ankle = JointStop {
+            joint: 2,
+            lower_rad: -0.5,
+            upper_rad: 0.3,
+            action: StopAction::Lock,
+        };
+        assert_eq!(got, [ankle, JointStop::knee(StopAction::Stop)]);
+        // --range replaces the declared range.
+        let mut args = stops(&["ankle=lock"]);
+        args.ranges = vec!["ankle=-0.25rad..0.5rad".to_string()];
+        let (_, got) = resolve(KneePolicy::Ignore, &args, &table()).unwrap();
+        assert_eq!((got[0].lower_rad, got[0].upper_rad), (-0.25, 0.5));
+        args.stops.clear();
+        assert!(resolve(KneePolicy::Ignore, &args, &table()).is_err());
     }
 
     #[test]
     fn knee_is_a_shorthand_beyond_two_segments_and_unchanged_for_two() {
-        let (policy, stops) = resolve(KneePolicy::Lock, &[], &table()).unwrap();
-        assert_eq!((policy, stops), (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)]));
-        let two = JointTable::default_for(2);
+        let got = resolve(KneePolicy::Lock, &stops(&[]), &table()).unwrap();
+        assert_eq!(got, (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)]));
+        let two = default_for(2);
         assert_eq!(
-            resolve(KneePolicy::Lock, &[], &two).unwrap(),
+            resolve(KneePolicy::Lock, &stops(&[]), &two).unwrap(),
             (KneePolicy::Lock, vec![])
         );
-        let arm = JointTable::named(vec!["shoulder".into(), "elbow".into(), "wrist".into()]);
-        let e = resolve(KneePolicy::Stop, &[], &arm).unwrap_err();
+        let arm = Joints {
+            labels: vec!["shoulder".into(), "elbow".into(), "wrist".into()],
+            ranges: vec![None; 3],
+            step_point: None,
+        };
+        let e = resolve(KneePolicy::Stop, &stops(&[]), &arm).unwrap_err();
         assert!(e.message.contains("shoulder, elbow, wrist"), "{}", e.message);
     }
 
@@ -277,12 +288,11 @@ mod tests {
             ("ankle", "give JOINT=lock or JOINT=stop"),
             ("hip=lock", "joint `hip` has no range"),
         ] {
-            let e = resolve(KneePolicy::Ignore, &[spec.to_string()], &table()).unwrap_err();
+            let e = resolve(KneePolicy::Ignore, &stops(&[spec]), &table()).unwrap_err();
             assert_eq!(e.code, crate::error::EXIT_BAD_INPUT);
             assert!(e.message.contains(says), "{spec}: {}", e.message);
         }
-        let twice = ["ankle=lock".to_string(), "ankle=stop".to_string()];
-        assert!(resolve(KneePolicy::Ignore, &twice, &table()).is_err());
-        assert!(resolve(KneePolicy::Lock, &["knee=lock".to_string()], &table()).is_err());
+        assert!(resolve(KneePolicy::Ignore, &stops(&["ankle=lock", "ankle=stop"]), &table()).is_err());
+        assert!(resolve(KneePolicy::Lock, &stops(&["knee=lock"]), &table()).is_err());
     }
 }

@@ -78,15 +78,21 @@ impl Recorder<'_> {
         joint: usize,
     ) -> Phase {
         let moment = self.holding_moments(model, t, x, locks)[joint];
+        self.unlocked(t, joint, moment, x, false);
+        let held = self.settle(model, t, x, locks.without(joint));
+        Phase::chain(held, x.to_vec())
+    }
+
+    /// Records the unlock of `joint` at `t` (s) with holding moment `moment` (N m) in
+    /// the full state `x`; `immediate` at the instant of an impact.
+    fn unlocked(&mut self, t: f64, joint: usize, moment: f64, x: &[f64], immediate: bool) {
         self.joint_unlocks.push(JointUnlockEvent {
             t_s: t,
             joint,
             holding_moment_n_m: moment,
             state: x[..2 * self.n].to_vec(),
-            immediate: false,
+            immediate,
         });
-        let held = self.settle(model, t, x, locks.without(joint));
-        Phase::chain(held, x.to_vec())
     }
 
     /// The holding moment (N m) of each joint of `locks` at `t` (s), full state `x`;
@@ -125,13 +131,7 @@ impl Recorder<'_> {
             if mu > 0.0 {
                 break;
             }
-            self.joint_unlocks.push(JointUnlockEvent {
-                t_s: t,
-                joint: j,
-                holding_moment_n_m: mu,
-                state: x[..2 * self.n].to_vec(),
-                immediate: true,
-            });
+            self.unlocked(t, j, mu, x, true);
             locks = locks.without(j);
         }
         locks
