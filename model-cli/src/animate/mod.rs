@@ -103,6 +103,17 @@ impl AnimateArgs {
     }
 }
 
+impl Request {
+    /// Refuses, before the run, a GIF of a motion lasting `duration` (s) that would
+    /// have more than [`MAX_FRAMES`] frames.
+    pub fn check_duration(&self, duration: f64) -> CliResult {
+        if self.format == Format::Gif {
+            frame_times(0.0, duration, self.fps, self.speed)?;
+        }
+        Ok(())
+    }
+}
+
 /// The format named by a path's extension (`.gif` or `.html`, any case).
 fn format_of(path: &Path) -> CliResult<Format> {
     match path
@@ -324,10 +335,11 @@ pub fn write(request: &Request, motion: &Motion) -> CliResult {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn line(t: Vec<f64>) -> Motion {
+    /// A one-segment chain whose end moves along y = -1 with x = t.
+    pub(crate) fn line(t: Vec<f64>) -> Motion {
         let points = t.iter().map(|&t| vec![[0.0, 0.0], [t, -1.0]]).collect();
         Motion {
             title: String::new(),

@@ -273,20 +273,8 @@ mod tests {
 
     #[test]
     fn the_reach_view_puts_the_root_at_the_centre() {
-        let m = Motion {
-            title: String::new(),
-            t: vec![0.0, 1.0],
-            points: vec![vec![[0.0, 0.0], [0.0, -1.0]]; 2],
-            segments: vec!["a".into()],
-            roles: vec![super::super::Role::Stance],
-            angles: vec![],
-            torques: vec![],
-            ground: None,
-            strikes: vec![],
-            trail: 1,
-            looped: false,
-            view: ViewRule::Reach(2.0),
-        };
+        let mut m = super::super::tests::line(vec![0.0, 1.0]);
+        m.view = ViewRule::Reach(2.0);
         let v = View::of(&m);
         assert_eq!(v.pixel([0.0, 0.0]), [200.0, 200.0]);
         // The reach ends MARGIN px inside the edge.

@@ -135,6 +135,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     }
     // Validate everything before creating any file: a bad argument leaves nothing behind.
     let setup = args.run.setup()?;
+    check_animation(args, setup.t_end)?;
     let dt = sample_interval(args)?;
     let elements = args.elements.parse(setup.t_end)?;
     let driven = elements.map(|e| driven_setup(&args.run, &e)).transpose()?;
@@ -174,6 +175,7 @@ pub fn run_model<M: Driven>(
 ) -> CliResult {
     refuse_population_flags()?;
     let setup = args.run.setup_with(&loaded.model)?;
+    check_animation(args, setup.t_end)?;
     let dt = sample_interval(args)?;
     let schedule = model_schedule(loaded, &args.elements, setup.t_end)?;
     let chain: Chain<'_, M, M> = match &schedule {
@@ -287,6 +289,14 @@ fn stdout_writer() -> Box<dyn Write + Send> {
         }
     }
     Box::new(std::io::BufWriter::new(std::io::stdout()))
+}
+
+/// Refuses, before the run, an --animate GIF of `t_end` s with too many frames.
+fn check_animation(args: &SimulateArgs, t_end: f64) -> CliResult {
+    match args.animate.request()? {
+        Some(request) => request.check_duration(t_end),
+        None => Ok(()),
+    }
 }
 
 /// Writes --animate (when given) of the samples: the chain of `model` named `names`.

@@ -264,6 +264,19 @@ fn bad_animate_flags_are_refused_before_any_file_is_written() {
             "--speed",
         ),
         (vec!["simulate", "--out", csv, "--fps", "10"], "--fps"),
+        // 1000 s at 30 fps is 30 000 frames, over the 20 000 a GIF may have.
+        (
+            vec![
+                "simulate",
+                "--out",
+                csv,
+                "--t-end",
+                "1000s",
+                "--animate",
+                gif,
+            ],
+            "--fps",
+        ),
         (
             vec![
                 "simulate",

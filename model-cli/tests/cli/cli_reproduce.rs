@@ -44,12 +44,28 @@ fn reproduce_writes_a_report_matching_the_library() {
     ] {
         assert!(md.contains(heading), "report lacks {heading}");
     }
-    // Every figure it links exists and is SVG.
+    // Every figure it links exists and is SVG, or an animated GIF.
+    let mut gifs = Vec::new();
     for line in md.lines().filter(|l| l.starts_with("![")) {
-        let file = &line[line.find('(').unwrap() + 1..line.len() - 1];
-        let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
-        assert!(svg.starts_with("<svg"));
+        let file = &line[line.rfind('(').unwrap() + 1..line.len() - 1];
+        let bytes = std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        if file.ends_with(".gif") {
+            assert!(bytes.starts_with(b"GIF89a"), "{file}");
+            gifs.push(file.to_string());
+        } else {
+            assert!(bytes.starts_with(b"<svg"), "{file}");
+        }
     }
+    // The Figure 5 swing (20 s), the Section 8 stride and the paper walker; Figure 5's
+    // 20 s at 30 frames per second is 600 frames.
+    assert_eq!(gifs.len(), 3, "{gifs:?}");
+    let figure5 = std::fs::File::open(dir.join("figures/figure5-swing.gif")).unwrap();
+    let mut decoder = gif::DecodeOptions::new().read_info(figure5).unwrap();
+    let mut frames = 0;
+    while decoder.read_next_frame().unwrap().is_some() {
+        frames += 1;
+    }
+    assert_eq!(frames, 600);
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();

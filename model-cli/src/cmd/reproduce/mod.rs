@@ -1,8 +1,9 @@
 //! `limb reproduce`: the paper's study end to end, for all four populations and both
-//! inertia conventions, as a self-contained Markdown report with SVG figures and a JSON
-//! file of every number in it. The study itself, its numbers and its verdicts, is
+//! inertia conventions, as a self-contained Markdown report with SVG figures, GIFs of
+//! three of its motions, and a JSON file of every number in it. The study itself, its numbers and its verdicts, is
 //! `model_core::study`; this command renders it and writes the files.
 
+mod animations;
 mod json;
 mod markdown;
 
@@ -50,7 +51,10 @@ pub fn render(study: &Reproduction) -> CliResult<Report> {
 /// Runs the command.
 pub fn run(args: &ReproduceArgs) -> CliResult {
     let started = std::time::Instant::now();
-    let report = render(&reproduce()?)?;
+    let study = reproduce()?;
+    let mut report = render(&study)?;
+    let animations = animations::render(&study)?;
+    report.markdown.push_str(&animations::section(&animations));
     let dir = &args.out_dir;
     std::fs::create_dir_all(dir.join("figures")).map_err(|e| {
         CliError::input(format!(
@@ -61,6 +65,9 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     for (name, svg) in &report.figures {
         write_atomic(&dir.join(name), svg.as_bytes())?;
     }
+    for a in &animations {
+        write_atomic(&dir.join(&a.file), &a.gif)?;
+    }
     write_atomic(
         &dir.join("report.json"),
         json_text(&report.data)?.as_bytes(),
@@ -68,9 +75,10 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     let path = dir.join("report.md");
     write_atomic(&path, report.markdown.as_bytes())?;
     println!(
-        "limb: wrote {} ({} figures, report.json) in {:.2} s",
+        "limb: wrote {} ({} figures, {} animations, report.json) in {:.2} s",
         path.display(),
         report.figures.len(),
+        animations.len(),
         started.elapsed().as_secs_f64()
     );
     Ok(())
