@@ -310,3 +310,61 @@ fn bad_animate_flags_are_refused_before_any_file_is_written() {
         );
     }
 }
+
+/// What `walk --animate` draws, `Walking::stride_samples` and `Walking::points`,
+/// against the mechanics: between impacts a passive walker's energy H is conserved,
+/// the legs keep their length, and the stride ends with the swing foot on the slope
+/// (the heel strike, theta1 + theta2 = 0) in the state the stride map reports.
+#[test]
+fn walker_strides_drawn_conserve_energy_and_end_with_the_foot_on_the_slope() {
+    use model_core::walk::{builtin_walker, find_gaits, GaitSearch};
+    for (name, slope) in [("compass", 3f64.to_radians()), ("kneed", 0.0504)] {
+        let walker = builtin_walker(name, slope).unwrap().unwrap();
+        let gait = find_gaits(walker.as_ref(), &GaitSearch::default())
+            .into_iter()
+            .next()
+            .expect("a gait");
+        let samples = walker.stride_samples(&gait.z, 0.01).unwrap();
+        let (t_end, x_end) = samples.last().unwrap();
+        assert!((t_end - gait.step_period).abs() < 1e-9, "{name}: {t_end}");
+        // The stride map's state just before the strike (a kneed walker's with the
+        // locked shank at the thigh's angle and rate, as the samples have it).
+        let before = &gait.stride.before;
+        assert_eq!(x_end.len(), before.len());
+        for (a, b) in x_end.iter().zip(before) {
+            assert!((a - b).abs() < 1e-9, "{name}: {x_end:?} vs {before:?}");
+        }
+        let foot = *walker.points(x_end).last().unwrap();
+        assert!(
+            foot[1].abs() < 1e-9,
+            "{name}: swing foot {foot:?} off the slope"
+        );
+        // Energy: conserved by the flow; a kneed walker loses some once, at the plastic
+        // knee lock inside the stride.
+        let leg = walker.leg_length();
+        let h: Vec<f64> = samples.iter().map(|(_, x)| walker.energy(x)).collect();
+        let scale = h[0].abs().max(1.0);
+        let jumps: Vec<f64> = h
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .filter(|d| d.abs() > 1e-8 * scale)
+            .collect();
+        let allowed = if name == "kneed" { 1 } else { 0 };
+        assert_eq!(jumps.len(), allowed, "{name}: energy jumps {jumps:?}");
+        assert!(
+            jumps.iter().all(|d| *d < 0.0),
+            "{name}: an impact added energy"
+        );
+        for (_, x) in &samples {
+            let p = walker.points(x);
+            let stance = (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]);
+            let swing_end = p[p.len() - 1];
+            let swing_reach = (swing_end[0] - p[1][0]).hypot(swing_end[1] - p[1][1]);
+            assert!((stance - leg).abs() < 1e-12, "{name}: stance leg {stance}");
+            assert!(
+                swing_reach <= leg + 1e-12,
+                "{name}: swing leg {swing_reach}"
+            );
+        }
+    }
+}
