@@ -2,7 +2,7 @@
 //! GIF's frame count against duration x fps, its first and last frames against the
 //! trajectory's end points mapped by the documented view (docs/animation.md), the HTML
 //! page's size, and the flags' refusals. The page in a real browser is
-//! `tests/browser.rs`.
+//! `model-cli/tests/browser.rs`.
 
 use crate::common::{limb, scratch};
 use std::path::Path;
