@@ -132,10 +132,12 @@ where
     DB::ErrorType: 'static,
 {
     let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()));
-    draw_panel_in(area, caption, x_desc, y_desc, series, points, (x0, x1))
+    draw_panel_in(area, caption, x_desc, y_desc, series, points, (x0, x1), &[])
 }
 
-/// [`draw_panel`] over the abscissae `(x0, x1)` (a range shared by stacked panels).
+/// [`draw_panel`] over the abscissae `(x0, x1)` (a range shared by stacked panels),
+/// with `markers` drawn as large points over the curves (events such as heel strikes).
+#[allow(clippy::too_many_arguments)]
 fn draw_panel_in<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     caption: &str,
@@ -144,17 +146,28 @@ fn draw_panel_in<DB: DrawingBackend>(
     series: &[Series],
     points: bool,
     (x0, x1): (f64, f64),
+    markers: &[Series],
 ) -> CliResult
 where
     DB::ErrorType: 'static,
 {
-    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()));
+    let all: Vec<Series> = series
+        .iter()
+        .chain(markers)
+        .map(|s| Series {
+            label: s.label,
+            x: s.x,
+            y: s.y,
+        })
+        .collect();
+    let series = &all[..series.len()];
+    let (y0, y1) = range(all.iter().flat_map(|s| s.y.iter().copied()));
     let (w_px, h_px) = area.dim_in_pixel();
     let data_w = (w_px as f64 - Y_LABEL_PX - 2.0 * MARGIN_PX).max(1.0);
     let data_h = (h_px as f64 - X_LABEL_PX - CAPTION_PX - 2.0 * MARGIN_PX).max(1.0);
-    let (lw, lh) = legend_px(series);
+    let (lw, lh) = legend_px(&all);
     let (position, y1) = legend_place(
-        series,
+        &all,
         (x0, x1),
         (y0, y1),
         (lw / data_w, lh / data_h),
@@ -196,6 +209,19 @@ where
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
+    }
+    for (k, m) in all[series.len()..].iter().enumerate() {
+        let colour = COLOURS[(series.len() + k) % COLOURS.len()];
+        let data =
+            m.x.iter()
+                .copied()
+                .zip(m.y.iter().copied())
+                .filter(|(x, y)| x.is_finite() && y.is_finite());
+        chart
+            .draw_series(data.map(|(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .map_err(plot_err)?
+            .label(m.label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
     }
     chart
         .configure_series_labels()
@@ -292,8 +318,8 @@ pub fn stacked(
         root.fill(&WHITE).map_err(plot_err)?;
         let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
         let (upper, lower) = root.split_vertically(360);
-        draw_panel_in(&upper, top.0, x_desc, top.1, top.2, false, x)?;
-        draw_panel_in(&lower, bottom.0, x_desc, bottom.1, bottom.2, false, x)?;
+        draw_panel_in(&upper, top.0, x_desc, top.1, top.2, false, x, &[])?;
+        draw_panel_in(&lower, bottom.0, x_desc, bottom.1, bottom.2, false, x, &[])?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
@@ -371,6 +397,34 @@ pub fn line_plot(
         let root = SVGBackend::with_string(&mut svg, (720, 460)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         draw_panel(&root, title, x_desc, y_desc, series, points)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// [`side_by_side`] with `markers` drawn as large points in the right panel (e.g. the
+/// heel strikes on a phase portrait). Returns SVG text.
+pub fn side_by_side_marked(
+    title: &str,
+    left: (&str, &str, &str, &[Series]),
+    right: (&str, &str, &str, &[Series]),
+    markers: &[Series],
+) -> CliResult<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        let (l, r) = root.split_horizontally(560);
+        draw_panel(&l, left.0, left.1, left.2, left.3, false)?;
+        let x = range(
+            right
+                .3
+                .iter()
+                .chain(markers)
+                .flat_map(|s| s.x.iter().copied()),
+        );
+        draw_panel_in(&r, right.0, right.1, right.2, right.3, false, x, markers)?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)

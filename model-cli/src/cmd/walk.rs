@@ -5,7 +5,8 @@
 use super::walk_sweep;
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
 use crate::meta::{self, json_with_meta, Meta};
-use crate::output::print_stdout;
+use crate::output::{check_writable, print_stdout, write_atomic};
+use crate::plot::{side_by_side_marked, Series};
 use crate::walker_source::WalkerSource;
 use clap::Args;
 use model_core::data::units;
@@ -43,9 +44,14 @@ pub struct WalkArgs {
     /// Strides per slope of --sweep, the first half discarded as transient (default 300).
     #[arg(long, value_name = "N", requires = "sweep")]
     pub strides: Option<usize>,
-    /// Write the bifurcation diagram of --sweep as SVG.
-    #[arg(long, value_name = "FILE.svg", requires = "sweep")]
+    /// Write an SVG: at one --slope the gait (stance and swing angles over a stride and
+    /// the phase portrait with the heel strikes marked); with --sweep the bifurcation
+    /// diagram.
+    #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<std::path::PathBuf>,
+    /// Angles in degrees (rates in deg/s) in the gait plot of one --slope.
+    #[arg(long)]
+    pub degrees: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -180,7 +186,6 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
     for (flag, given) in [
         ("--steps", args.steps.is_some()),
         ("--strides", args.strides.is_some()),
-        ("--plot", args.plot.is_some()),
     ] {
         if given {
             return Err(CliError::input(format!(
@@ -196,9 +201,24 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
             "--slope {slope_text}: a passive walker needs a downhill slope, 0 < slope < 90deg"
         )));
     }
+    if let Some(plot) = &args.plot {
+        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return Err(CliError::input(format!(
+                "--plot {} must name an .svg file",
+                plot.display()
+            )));
+        }
+        check_writable(plot).map_err(|e| CliError::input(format!("--plot: {e}")))?;
+    }
     let source = WalkerSource::open(&args.model)?;
     let walker = source.at_slope(slope)?;
     let gaits = find_gaits(walker.as_ref(), &GaitSearch::default());
+    if let (Some(plot), Some(gait)) = (&args.plot, gaits.iter().find(|g| g.stable).or(gaits.first())) {
+        let svg = gait_figure(&args.model, walker.as_ref(), gait, args.degrees)?;
+        write_atomic(plot, svg.as_bytes())?;
+    } else if args.plot.is_some() {
+        eprintln!("limb: --plot not written: no gait on this slope");
+    }
     let names = walker.state_names();
     let status = if gaits.is_empty() { "no_gait" } else { "ok" };
     let out = JsonWalk {
@@ -231,6 +251,62 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
     } else {
         EXIT_OK
     })
+}
+
+/// The gait as a picture: (a) the stance and swing angles over one stride, (b) their
+/// phase portrait with the states just before and just after the heel strike marked.
+fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) -> CliResult<String> {
+    let z = &gait.z;
+    let dt = gait.step_period / 400.0;
+    let (t, x) = match walker.stride_samples(z, dt) {
+        Some(r) => r.map_err(|e| CliError::failure(format!("cannot draw the gait: {e}")))?,
+        None => {
+            return Err(CliError::input(format!(
+                "--plot at one --slope draws straight-legged walkers only (simplest, compass or a straight-legged walker file); walker {model} has knees"
+            )))
+        }
+    };
+    let k = if degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
+    let col = |i: usize| x.iter().map(|s| k * s[i]).collect::<Vec<f64>>();
+    let (stance, swing, w_stance, w_swing) = (col(0), col(1), col(2), col(3));
+    let before = &gait.stride.before;
+    let after = &gait.after_strike;
+    let strike_before = ([k * before[0], k * before[1]], [k * before[2], k * before[3]]);
+    let strike_after = ([k * after[0], k * after[1]], [k * after[2], k * after[3]]);
+    let (a, r) = if degrees { ("deg", "deg/s") } else { ("rad", "rad/s") };
+    let time = if walker.dimensionless() { "t [sqrt(L/g)]" } else { "t [s]" };
+    let rate = if walker.dimensionless() { format!("omega [{a}/sqrt(L/g)]") } else { format!("omega [{r}]") };
+    let title = format!(
+        "{model} walker on a slope of {:.4} rad: one stride ({}, period {:.4})",
+        walker.slope(),
+        if gait.stable { "stable" } else { "unstable" },
+        gait.step_period
+    );
+    side_by_side_marked(
+        &title,
+        (
+            "(a) angles over a stride",
+            time,
+            &format!("angle from the slope normal [{a}]"),
+            &[
+                Series { label: "stance leg (theta1)", x: &t, y: &stance },
+                Series { label: "swing leg (theta2)", x: &t, y: &swing },
+            ],
+        ),
+        (
+            "(b) phase portrait",
+            &format!("theta [{a}]"),
+            &rate,
+            &[
+                Series { label: "stance leg", x: &stance, y: &w_stance },
+                Series { label: "swing leg", x: &swing, y: &w_swing },
+            ],
+        ),
+        &[
+            Series { label: "just before heel strike", x: &strike_before.0, y: &strike_before.1 },
+            Series { label: "just after heel strike", x: &strike_after.0, y: &strike_after.1 },
+        ],
+    )
 }
 
 fn render(model: &str, out: &JsonWalk) -> String {

@@ -94,7 +94,8 @@ fn set_ups_a_run_cannot_take_are_usage_errors() {
         ],
         "hyperextended",
     );
-    for flag in [["--steps", "5"], ["--strides", "10"], ["--plot", "w.svg"]] {
+    // (--plot at one slope draws the gait, issue 23.)
+    for flag in [["--steps", "5"], ["--strides", "10"]] {
         let walk = ["walk", "--model", "simplest", "--slope", "0.01rad"];
         refused(&[&walk[..], &flag[..]].concat(), flag[0]);
     }

@@ -217,10 +217,16 @@ fn simulate_json_names_the_unit_of_every_number_and_records_the_run() {
     assert_eq!(meta["model"]["segments"][0]["mass_kg"], 11.0);
 }
 
+/// A number no other call in this process gets, for scratch directories' names.
+fn unique() -> usize {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Runs `first` (which prints JSON), then `limb CMD --from-meta` on its output after
 /// `between` ran, and checks the two are the same bytes but for the date.
 fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
-    let dir = scratch(&format!("from-meta-{}", first[0]));
+    let dir = scratch(&format!("from-meta-{}-{}", first[0], unique()));
     let (code, out, err) = limb(first);
     assert!(code == 0 || code == 3, "{err}");
     check_meta_and_units(&out, first[0]);
@@ -291,7 +297,7 @@ fn strip_wall_time(text: &str) -> String {
 
 /// [`rerun_is_identical`] for outputs with wall times in them.
 fn rerun_is_identical_but_for_wall_time(first: &[&str], between: impl FnOnce()) {
-    let dir = scratch(&format!("from-meta-wall-{}", first[0]));
+    let dir = scratch(&format!("from-meta-wall-{}-{}", first[0], unique()));
     let (code, out, err) = limb(first);
     assert!(code == 0 || code == 3, "{err}");
     check_meta_and_units(&out, first[0]);
@@ -358,5 +364,32 @@ fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
     numeric_keys(&v, "", &mut keys);
     for (k, parent) in keys {
         assert!(v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(), "{k}");
+    }
+}
+
+#[test]
+fn walk_at_one_slope_draws_the_gait_with_its_heel_strikes() {
+    let dir = scratch("walk-gait-plot");
+    let svg = dir.join("gait.svg");
+    let (code, _, err) = limb(&["walk", "--model", "compass", "--slope", "3deg", "--plot", svg.to_str().unwrap(), "--degrees"]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in ["stance leg (theta1)", "swing leg (theta2)", "just before heel strike", "just after heel strike", "angle from the slope normal [deg]", "omega [deg/s]"] {
+        assert!(text.contains(label), "missing {label}");
+    }
+    let (code, _, err) = limb(&["walk", "--model", "compass", "--slope", "3deg", "--plot", dir.join("g.png").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains(".svg"), "{err}");
+}
+
+#[test]
+fn control_plot_shows_the_angles_over_the_torques() {
+    let dir = scratch("control-two-panels");
+    let svg = dir.join("stride.svg");
+    let (code, _, err) = limb(&["control", "--step-length", "0.7m", "--cadence", "110/min", "--nodes", "20", "--plot", svg.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in ["(a) angles", "(b) joint torques", "theta1 (thigh)", "theta2 (shank)", "hip torque", "angle [rad]", "torque [N m]"] {
+        assert!(text.contains(label), "missing {label}");
     }
 }

@@ -46,6 +46,6 @@ pub use fixed_point::{find_gaits, Gait, GaitSearch};
 pub use kneed::{KneedConstants, KneedEquations, KneedStride};
 pub use kneed_runtime::KneedRuntimeWalker;
 pub use runtime::RuntimeWalker;
-pub use section::{SectionStep, StraightWalker, Walking};
-pub use stride::{stride, stride_with, Stride, StrideError};
+pub use section::{SectionStep, StraightWalker, StrideSamples, Walking};
+pub use stride::{stride, stride_samples, stride_with, Stride, StrideError};
 pub use sweep::{sweep, SlopePoint, SweepError, SweepOptions, SweepReport};

@@ -15,6 +15,9 @@ use crate::model::dynamics::Dynamics;
 
 use super::stride::StrideError;
 
+/// A sampled stride: the sample times (s, or units of sqrt(L/g)) and the full states.
+pub type StrideSamples = (Vec<f64>, Vec<Vec<f64>>);
+
 /// A straight-legged walker's equations: both legs one rigid segment, leg 1 the stance
 /// leg, state x = (theta1, theta2, omega1, omega2) (rad, rad/s) with theta_i from the
 /// slope normal, positive with the foot downhill of the hip (see
@@ -113,4 +116,10 @@ pub trait Walking: Sync {
     fn half_interleg_angle(&self, step: &SectionStep) -> f64;
     /// Total energy H of a full state (J; dimensionless units for dimensionless walkers).
     fn energy(&self, x: &[f64]) -> f64;
+    /// One stride from z sampled every `dt` (time units of the walker), for a picture of
+    /// the gait: the times and the full states, ending just before the strike; `None`
+    /// for a walker that does not sample its strides (the kneed walkers, so far).
+    fn stride_samples(&self, _z: &[f64], _dt: f64) -> Option<Result<StrideSamples, StrideError>> {
+        None
+    }
 }

@@ -19,10 +19,12 @@
 use std::f64::consts::FRAC_PI_2;
 
 use crate::integrate::variational::Variational;
-use crate::integrate::{integrate, Event, EventDetector, IntegrationError, Method, Options};
+use crate::integrate::{
+    integrate, Event, EventDetector, IntegrationError, Method, Observer, Options, Samples,
+};
 use crate::model::dynamics::{Dynamics, FirstOrder};
 
-use super::section::{SectionStep, StraightWalker, Walking};
+use super::section::{SectionStep, StraightWalker, StrideSamples, Walking};
 
 /// The integrator of a swing.
 pub const STRIDE_METHOD: Method = Method::Dop853 {
@@ -92,17 +94,40 @@ pub fn stride_with<W: StraightWalker + ?Sized>(
     if jacobian {
         let system = Variational::new(walker);
         let y0 = system.initial_state(x0);
-        swing(walker, &system, &y0, true)
+        swing(walker, &system, &y0, true, &mut ())
     } else {
-        swing(walker, &FirstOrder(walker), x0, false)
+        swing(walker, &FirstOrder(walker), x0, false, &mut ())
     }
 }
 
+/// One stride of `walker` from x0 (the state just after a strike), sampled every `dt`
+/// (s, or units of sqrt(L/g)) on a grid from t = 0, for a picture of the gait: the
+/// sample times and the states (theta1, theta2, omega1, omega2), the last one the
+/// state just before the strike, at the strike's time.
+pub fn stride_samples<W: StraightWalker + ?Sized>(
+    walker: &W,
+    x0: &[f64; 4],
+    dt: f64,
+) -> Result<StrideSamples, StrideError> {
+    let mut samples = Samples::every(dt)?.anchored_at(0.0);
+    let s = swing(walker, &FirstOrder(walker), x0, false, &mut samples)?;
+    let (mut t, mut x): (Vec<f64>, Vec<Vec<f64>>) = samples
+        .iter()
+        .filter(|(t, _)| *t < s.time)
+        .map(|(t, x)| (t, x.to_vec()))
+        .unzip();
+    t.push(s.time);
+    x.push(s.before.to_vec());
+    Ok((t, x))
+}
+
+/// The swing from y0 to the strike; `extra` sees the flow too (up to each stop).
 fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
     walker: &W,
     system: &S,
     y0: &[f64],
     with_jacobian: bool,
+    extra: &mut dyn Observer,
 ) -> Result<Stride, StrideError> {
     let options = Options::default();
     // Generous: a step of the shipped gaits takes about 4 sqrt(L/g).
@@ -113,7 +138,15 @@ fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
         Event::zero_of(0).falling().terminal(),
         Event::zero_of(2).rising().terminal(),
     ]);
-    let first = integrate(system, STRIDE_METHOD, 0.0, y0, limit, &options, &mut mid)?;
+    let first = integrate(
+        system,
+        STRIDE_METHOD,
+        0.0,
+        y0,
+        limit,
+        &options,
+        (&mut mid, &mut *extra),
+    )?;
     if !matches!(mid.hits().last(), Some(h) if h.event == 0) {
         return Err(StrideError::FellBack);
     }
@@ -130,7 +163,7 @@ fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
         &first.x,
         first.t + limit,
         &options,
-        &mut strike,
+        (&mut strike, &mut *extra),
     )?;
     let hit = match strike.hits().last() {
         Some(h) if h.event == 0 => h,
@@ -212,6 +245,9 @@ impl<W: StraightWalker> Walking for W {
     fn reduce(&self, x: &[f64]) -> Vec<f64> {
         vec![x[0], x[2], x[3]]
     }
+    fn stride_samples(&self, z: &[f64], dt: f64) -> Option<Result<StrideSamples, StrideError>> {
+        Some(stride_samples(self, &embed3(z), dt))
+    }
     /// The reduced map P_z(z) = R P(E z), with Jacobian R dP E (R drops theta2).
     fn step(&self, z: &[f64], jacobian: bool) -> Result<SectionStep, StrideError> {
         let s = stride_with(self, &embed3(z), jacobian)?;
@@ -261,5 +297,28 @@ impl<W: StraightWalker> Walking for W {
     }
     fn energy(&self, x: &[f64]) -> f64 {
         Dynamics::energy(self, &x[..2], &x[2..4])
+    }
+}
+
+#[cfg(test)]
+mod sample_tests {
+    use super::*;
+    use crate::walk::builtin_walker;
+
+    #[test]
+    fn a_sampled_stride_starts_at_x0_and_ends_at_the_strike_of_the_unsampled_one() {
+        let walker = builtin_walker("compass", 0.05).unwrap().unwrap();
+        let z = [0.27, -1.09, -0.38];
+        let stride = walker.step(&z, false).unwrap();
+        let (t, x) = walker.stride_samples(&z, 0.01).unwrap().unwrap();
+        assert_eq!(t[0], 0.0);
+        assert_eq!(x[0], walker.embed(&z));
+        // Every 10 ms up to the strike, which ends the samples at its own time.
+        assert!(t.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-12));
+        assert!((t[t.len() - 1] - stride.time).abs() < 1e-12);
+        let last = &x[x.len() - 1];
+        for (a, b) in last.iter().zip(&stride.before) {
+            assert!((a - b).abs() < 1e-9, "{last:?} vs {:?}", stride.before);
+        }
     }
 }
