@@ -326,7 +326,7 @@ pub fn stacked(
 }
 
 /// The paper's figure of a run: (a) theta1(t) and theta2(t), (b) the phase portrait
-/// theta against omega for both segments. Returns the SVG text.
+/// theta against omega for both segments (thigh and shank). Returns the SVG text.
 pub fn trajectory_figure(
     title: &str,
     t: &[f64],
@@ -335,53 +335,19 @@ pub fn trajectory_figure(
     omega1: &[f64],
     omega2: &[f64],
 ) -> CliResult<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
-        let (left, right) = root.split_horizontally(560);
-        draw_panel(
-            &left,
-            "(a) angles against time",
-            "t [s]",
-            "angle [rad]",
-            &[
-                Series {
-                    label: "theta1 (thigh)",
-                    x: t,
-                    y: theta1,
-                },
-                Series {
-                    label: "theta2 (shank)",
-                    x: t,
-                    y: theta2,
-                },
-            ],
-            false,
-        )?;
-        draw_panel(
-            &right,
-            "(b) phase portrait",
-            "theta [rad]",
-            "omega [rad/s]",
-            &[
-                Series {
-                    label: "thigh",
-                    x: theta1,
-                    y: omega1,
-                },
-                Series {
-                    label: "shank",
-                    x: theta2,
-                    y: omega2,
-                },
-            ],
-            false,
-        )?;
-        root.present().map_err(plot_err)?;
-    }
-    Ok(svg)
+    let segments = [
+        SegmentCurves {
+            name: "thigh",
+            theta: theta1,
+            omega: omega1,
+        },
+        SegmentCurves {
+            name: "shank",
+            theta: theta2,
+            omega: omega2,
+        },
+    ];
+    chain_figure(title, t, &segments, false)
 }
 
 /// A single-panel plot of lines (or points, for sections and scatter). Returns SVG text.
@@ -437,17 +403,19 @@ pub fn side_by_side(
     left: (&str, &str, &str, &[Series]),
     right: (&str, &str, &str, &[Series]),
 ) -> CliResult<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
-        let (l, r) = root.split_horizontally(560);
-        draw_panel(&l, left.0, left.1, left.2, left.3, false)?;
-        draw_panel(&r, right.0, right.1, right.2, right.3, false)?;
-        root.present().map_err(plot_err)?;
+    side_by_side_marked(title, left, right, &[])
+}
+
+/// Refuses, before any work, a `flag` path that does not name an .svg file or cannot
+/// be written.
+pub fn check_svg_path(flag: &str, path: &std::path::Path) -> CliResult {
+    if path.extension().and_then(|e| e.to_str()) != Some("svg") {
+        return Err(CliError::input(format!(
+            "{flag} {} must name an .svg file",
+            path.display()
+        )));
     }
-    Ok(svg)
+    crate::output::check_writable(path).map_err(|e| CliError::input(format!("{flag}: {e}")))
 }
 
 #[cfg(test)]

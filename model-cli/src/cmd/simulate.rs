@@ -261,13 +261,7 @@ pub fn run_model<M: Driven>(
 /// be written, before the run: so the trajectory is not written when its plot cannot be.
 fn check_plot_path(args: &SimulateArgs) -> CliResult {
     if let Some(plot) = &args.plot {
-        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(CliError::input(format!(
-                "--plot {} must name an .svg file",
-                plot.display()
-            )));
-        }
-        check_writable(plot).map_err(|e| CliError::input(format!("--plot: {e}")))?;
+        crate::plot::check_svg_path("--plot", plot)?;
     }
     if args.out != "-" {
         check_writable(Path::new(&args.out)).map_err(|e| CliError::input(format!("--out: {e}")))?;

@@ -5,7 +5,7 @@
 use super::walk_sweep;
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
 use crate::meta::{self, json_with_meta, Meta};
-use crate::output::{check_writable, print_stdout, write_atomic};
+use crate::output::{print_stdout, write_atomic};
 use crate::plot::{side_by_side_marked, Series};
 use crate::walker_source::WalkerSource;
 use clap::Args;
@@ -202,13 +202,7 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
         )));
     }
     if let Some(plot) = &args.plot {
-        if plot.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(CliError::input(format!(
-                "--plot {} must name an .svg file",
-                plot.display()
-            )));
-        }
-        check_writable(plot).map_err(|e| CliError::input(format!("--plot: {e}")))?;
+        crate::plot::check_svg_path("--plot", plot)?;
     }
     let source = WalkerSource::open(&args.model)?;
     let walker = source.at_slope(slope)?;

@@ -226,6 +226,11 @@ fn unique() -> usize {
 /// Runs `first` (which prints JSON), then `limb CMD --from-meta` on its output after
 /// `between` ran, and checks the two are the same bytes but for the date.
 fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
+    rerun_is_identical_with(|t| t.to_string(), first, between);
+}
+
+/// [`rerun_is_identical`] with `strip` blanking more than the date (a wall time).
+fn rerun_is_identical_with(strip: fn(&str) -> String, first: &[&str], between: impl FnOnce()) {
     let dir = scratch(&format!("from-meta-{}-{}", first[0], unique()));
     let (code, out, err) = limb(first);
     assert!(code == 0 || code == 3, "{err}");
@@ -235,7 +240,7 @@ fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
     between();
     let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
     assert_eq!(code2, code, "{err}");
-    assert_eq!(strip_date(&again), strip_date(&out), "the rerun differs");
+    assert_eq!(strip(&strip_date(&again)), strip(&strip_date(&out)), "the rerun differs");
 }
 
 #[test]
@@ -295,27 +300,9 @@ fn strip_wall_time(text: &str) -> String {
         .join("\n")
 }
 
-/// [`rerun_is_identical`] for outputs with wall times in them.
-fn rerun_is_identical_but_for_wall_time(first: &[&str], between: impl FnOnce()) {
-    let dir = scratch(&format!("from-meta-wall-{}-{}", first[0], unique()));
-    let (code, out, err) = limb(first);
-    assert!(code == 0 || code == 3, "{err}");
-    check_meta_and_units(&out, first[0]);
-    let recorded = dir.join("run.json");
-    std::fs::write(&recorded, &out).unwrap();
-    between();
-    let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
-    assert_eq!(code2, code, "{err}");
-    assert_eq!(
-        strip_wall_time(&strip_date(&again)),
-        strip_wall_time(&strip_date(&out)),
-        "the rerun differs"
-    );
-}
-
 #[test]
 fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
-    rerun_is_identical_but_for_wall_time(
+    rerun_is_identical_with(strip_wall_time, 
         &["control", "--step-length", "0.7m", "--cadence", "110/min", "--nodes", "20", "--json"],
         || {},
     );
@@ -324,7 +311,7 @@ fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
     let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/paper-leg.toml");
     std::fs::copy(shipped, &model).unwrap();
     let m = model.to_str().unwrap().to_string();
-    rerun_is_identical_but_for_wall_time(
+    rerun_is_identical_with(strip_wall_time, 
         &["control", "--model", &m, "--step-length", "0.6m", "--cadence", "100/min", "--nodes", "20", "--json"],
         || std::fs::remove_file(&model).unwrap(),
     );
