@@ -28,7 +28,11 @@ static RECORDED_FILES: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
 /// by, so that the same run records the same line wherever the binary lies).
 pub fn record_argv(argv: &[OsString]) {
     let argv = std::iter::once("limb".to_string())
-        .chain(argv.iter().skip(1).map(|a| a.to_string_lossy().into_owned()))
+        .chain(
+            argv.iter()
+                .skip(1)
+                .map(|a| a.to_string_lossy().into_owned()),
+        )
         .collect();
     let _ = ARGV.set(argv);
 }
@@ -36,7 +40,10 @@ pub fn record_argv(argv: &[OsString]) {
 /// The text of `path` as a `--from-meta` file recorded it, if it did.
 pub fn recorded_file(path: &str) -> Option<String> {
     let files = RECORDED_FILES.lock().ok()?;
-    files.iter().find(|(p, _)| p == path).map(|(_, t)| t.clone())
+    files
+        .iter()
+        .find(|(p, _)| p == path)
+        .map(|(_, t)| t.clone())
 }
 
 /// The text of a model or walker file named on the command line, for the meta: the
@@ -177,12 +184,34 @@ pub fn unit_of_key(key: &str) -> Option<&'static str> {
         "re" | "im" | "rtol" => return Some("1"),
         // The absolute tolerance bounds each state component in its own unit.
         "atol" => return Some("rad, rad/s (of each state component)"),
-        "iterations" | "qp_iterations" | "nodes" | "steps" | "starts" | "starts_reached"
-        | "swings" | "count" | "n" | "period" | "from_period" | "strides_per_slope"
-        | "transient_strides" | "integrations" | "accepted_steps" | "rejected_steps"
-        | "rhs_evaluations" | "points" | "raw_turning_points" | "max_swings"
-        | "swings_available" | "jacobian_evaluations" | "lu_decompositions" | "factor"
-        | "log_growth" | "relative_spread" | "initial_tangent" | "residual" => return Some("1"),
+        "iterations"
+        | "qp_iterations"
+        | "nodes"
+        | "steps"
+        | "starts"
+        | "starts_reached"
+        | "swings"
+        | "count"
+        | "n"
+        | "period"
+        | "from_period"
+        | "strides_per_slope"
+        | "transient_strides"
+        | "integrations"
+        | "accepted_steps"
+        | "rejected_steps"
+        | "rhs_evaluations"
+        | "points"
+        | "raw_turning_points"
+        | "max_swings"
+        | "swings_available"
+        | "jacobian_evaluations"
+        | "lu_decompositions"
+        | "factor"
+        | "log_growth"
+        | "relative_spread"
+        | "initial_tangent"
+        | "residual" => return Some("1"),
         "initial_state" | "final_state" => return Some("rad, rad/s (angles, then rates)"),
         _ => {}
     }
@@ -239,7 +268,10 @@ pub struct Units(Vec<(String, String)>);
 
 impl Units {
     /// The units of `keys` by [`unit_of_key`], `overrides` first.
-    pub fn of_keys<'a>(keys: impl IntoIterator<Item = &'a str>, overrides: &[(&str, &str)]) -> Units {
+    pub fn of_keys<'a>(
+        keys: impl IntoIterator<Item = &'a str>,
+        overrides: &[(&str, &str)],
+    ) -> Units {
         let mut u = Units::default();
         for k in keys {
             u.add(k, overrides);
@@ -449,7 +481,12 @@ pub fn expand_from_meta(argv: Vec<OsString>) -> CliResult<Vec<OsString>> {
         .iter()
         .map(|a| a.to_string_lossy().into_owned())
         .collect();
-    let Some(sub) = args.iter().skip(1).position(|a| !a.starts_with('-')).map(|p| p + 1) else {
+    let Some(sub) = args
+        .iter()
+        .skip(1)
+        .position(|a| !a.starts_with('-'))
+        .map(|p| p + 1)
+    else {
         return Ok(argv);
     };
     if !RERUNNABLE.contains(&args[sub].as_str()) {
@@ -461,9 +498,10 @@ pub fn expand_from_meta(argv: Vec<OsString>) -> CliResult<Vec<OsString>> {
     let mut i = 0;
     while i < rest.len() {
         if rest[i] == "--from-meta" {
-            file = Some(rest.get(i + 1).cloned().ok_or_else(|| {
-                CliError::input("--from-meta needs a JSON file written by limb")
-            })?);
+            file =
+                Some(rest.get(i + 1).cloned().ok_or_else(|| {
+                    CliError::input("--from-meta needs a JSON file written by limb")
+                })?);
             i += 2;
         } else if let Some(f) = rest[i].strip_prefix("--from-meta=") {
             file = Some(f.to_string());
@@ -479,10 +517,10 @@ pub fn expand_from_meta(argv: Vec<OsString>) -> CliResult<Vec<OsString>> {
     let command = &args[sub];
     let recorded = read_recorded(&file, command)?;
     let given = options(&given);
-    if let Some((name, tokens)) = given
-        .iter()
-        .find(|(n, _)| !n.as_ref().is_some_and(|n| OUTPUT_FLAGS.iter().any(|(f, _)| f == n)))
-    {
+    if let Some((name, tokens)) = given.iter().find(|(n, _)| {
+        !n.as_ref()
+            .is_some_and(|n| OUTPUT_FLAGS.iter().any(|(f, _)| f == n))
+    }) {
         return Err(CliError::input(format!(
             "--from-meta {file} reruns the recorded run; `{}` cannot change it (only the output options {} may be given)",
             name.as_ref().map_or_else(|| tokens.join(" "), |n| format!("--{n}")),
@@ -509,11 +547,14 @@ pub fn expand_from_meta(argv: Vec<OsString>) -> CliResult<Vec<OsString>> {
 fn read_recorded(file: &str, command: &str) -> CliResult<Vec<String>> {
     let bad = |why: String| CliError::input(format!("--from-meta {file}: {why}"));
     let text = std::fs::read_to_string(file).map_err(|e| bad(format!("cannot read it: {e}")))?;
-    let value: Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    let value: Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     let argv: Vec<String> = value["meta"]["command_line"]
         .as_array()
-        .map(|a| a.iter().filter_map(|s| s.as_str().map(String::from)).collect())
+        .map(|a| {
+            a.iter()
+                .filter_map(|s| s.as_str().map(String::from))
+                .collect()
+        })
         .ok_or_else(|| bad("it has no meta.command_line; was it written by limb?".into()))?;
     let sub = argv
         .iter()
@@ -593,12 +634,40 @@ mod tests {
         let recorded = json!({"meta": {"command_line": ["limb", "simulate", "--out", "a.json", "--t-end", "2s", "--format=json"]}});
         std::fs::write(&file, recorded.to_string()).unwrap();
         let f = file.to_str().unwrap();
-        let got = expand_from_meta(os(&["limb", "simulate", "--from-meta", f, "--out", "b.json"])).unwrap();
-        assert_eq!(got, os(&["limb", "simulate", "--t-end", "2s", "--format=json", "--out", "b.json"]));
-        let e = expand_from_meta(os(&["limb", "simulate", "--from-meta", f, "--t-end", "3s"])).unwrap_err();
-        assert!(e.message.contains("`--t-end` cannot change it"), "{}", e.message);
+        let got = expand_from_meta(os(&[
+            "limb",
+            "simulate",
+            "--from-meta",
+            f,
+            "--out",
+            "b.json",
+        ]))
+        .unwrap();
+        assert_eq!(
+            got,
+            os(&[
+                "limb",
+                "simulate",
+                "--t-end",
+                "2s",
+                "--format=json",
+                "--out",
+                "b.json"
+            ])
+        );
+        let e = expand_from_meta(os(&["limb", "simulate", "--from-meta", f, "--t-end", "3s"]))
+            .unwrap_err();
+        assert!(
+            e.message.contains("`--t-end` cannot change it"),
+            "{}",
+            e.message
+        );
         let e = expand_from_meta(os(&["limb", "control", "--from-meta", f])).unwrap_err();
-        assert!(e.message.contains("records a `limb simulate` run"), "{}", e.message);
+        assert!(
+            e.message.contains("records a `limb simulate` run"),
+            "{}",
+            e.message
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -39,8 +39,15 @@ const CAPTION_PX: f64 = 30.0;
 /// The size of the legend box in pixels (plotters' default layout of 13 px labels,
 /// with room to spare): rows of 18 px, a 40 px sample and about 7.5 px per character.
 fn legend_px(series: &[Series]) -> (f64, f64) {
-    let chars = series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
-    (40.0 + 7.5 * chars as f64 + 16.0, 18.0 * series.len() as f64 + 16.0)
+    let chars = series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    (
+        40.0 + 7.5 * chars as f64 + 16.0,
+        18.0 * series.len() as f64 + 16.0,
+    )
 }
 
 /// The corners a legend can take, in the order preferred among equally empty ones.
@@ -166,13 +173,7 @@ where
     let data_w = (w_px as f64 - Y_LABEL_PX - 2.0 * MARGIN_PX).max(1.0);
     let data_h = (h_px as f64 - X_LABEL_PX - CAPTION_PX - 2.0 * MARGIN_PX).max(1.0);
     let (lw, lh) = legend_px(&all);
-    let (position, y1) = legend_place(
-        &all,
-        (x0, x1),
-        (y0, y1),
-        (lw / data_w, lh / data_h),
-        points,
-    );
+    let (position, y1) = legend_place(&all, (x0, x1), (y0, y1), (lw / data_w, lh / data_h), points);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
         .margin(12)
@@ -447,12 +448,18 @@ mod tests {
         // A rising line from lower left to upper right leaves the other two corners.
         let s = [line(&[0.0, 1.0], &[0.0, 1.0])];
         let (corner, top) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2), false);
-        assert!(matches!(corner, SeriesLabelPosition::UpperLeft), "{corner:?}");
+        assert!(
+            matches!(corner, SeriesLabelPosition::UpperLeft),
+            "{corner:?}"
+        );
         assert_eq!(top, 1.0);
         // A falling one: upper right is free.
         let s = [line(&[0.0, 1.0], &[1.0, 0.0])];
         let (corner, _) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2), false);
-        assert!(matches!(corner, SeriesLabelPosition::UpperRight), "{corner:?}");
+        assert!(
+            matches!(corner, SeriesLabelPosition::UpperRight),
+            "{corner:?}"
+        );
     }
 
     #[test]
@@ -464,7 +471,10 @@ mod tests {
         // The top quarter of [0, top] lies above y = 1: top - 0.25 top >= 1.
         assert!((top - 4.0 / 3.0).abs() < 1e-12, "{top}");
         let (corner, grown) = legend_place(&s, (0.0, 1.0), (0.0, top), (0.3, 0.25), false);
-        assert!(matches!(corner, SeriesLabelPosition::UpperRight | SeriesLabelPosition::UpperLeft));
+        assert!(matches!(
+            corner,
+            SeriesLabelPosition::UpperRight | SeriesLabelPosition::UpperLeft
+        ));
         assert_eq!(grown, top, "the grown range leaves the top corners empty");
     }
 
@@ -481,7 +491,13 @@ mod tests {
             })
             .collect();
         let svg = chain_figure("three", &t, &segments, true).unwrap();
-        for label in ["theta1 (thigh)", "theta2 (shank)", "theta3 (foot)", "angle [deg]", "omega [deg/s]"] {
+        for label in [
+            "theta1 (thigh)",
+            "theta2 (shank)",
+            "theta3 (foot)",
+            "angle [deg]",
+            "omega [deg/s]",
+        ] {
             assert!(svg.contains(label), "missing {label}");
         }
     }

@@ -69,7 +69,9 @@ pub struct Bar(Option<ProgressBar>);
 impl Bar {
     /// A bar of `total` items of `unit` (e.g. "angles"), for `what` (e.g. "chaos sweep").
     pub fn new(total: u64, what: &str, unit: &str) -> Bar {
-        let template = format!("limb: {{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}");
+        let template = format!(
+            "limb: {{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}"
+        );
         Bar::styled(total, what, &template)
     }
 

@@ -12,8 +12,8 @@
 
 use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
-use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
 use crate::meta::{json_with_meta, Meta};
+use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
 use crate::output::{check_writable, print_stdout, write_atomic};
 use crate::plot::{line_plot, Series};
 use crate::render::method_text;

@@ -8,13 +8,12 @@ use std::path::{Path, PathBuf};
 
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_FAILURE, EXIT_OK, EXIT_UNREACHABLE};
+use crate::meta::{self, chain_model, json_with_meta, Meta};
 use crate::model_source::{
     load_description, refuse_population_flags, ModelArgs, RuntimeModel, MODEL_FILE_INERTIA,
 };
-use crate::meta::{self, chain_model, json_with_meta, Meta};
 use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{side_by_side, stacked, Series};
-use serde_json::json;
 use clap::{Args, ValueEnum};
 use model_core::control::sweep::{
     sweep_swing_with_progress, SweepPoint, SweepResult, SweepSpec, SweepVariable, FIT_ABOVE_PASSIVE,
@@ -28,6 +27,7 @@ use model_core::model::leg::DrivenLeg;
 use model_core::ChainParameters;
 use model_core::Driven;
 use serde::Serialize;
+use serde_json::json;
 
 /// The unit of the largest collocation residual: the defects of the angles and of the
 /// rates together.
@@ -322,8 +322,15 @@ pub fn run(args: &ControlArgs) -> CliResult<i32> {
     let leg = DrivenLeg::from_chain(&chain)?;
     let labels = (population_label(args), args.data.inertia.as_str());
     let source = match (&args.data.data, args.data.height.is_some()) {
-        (_, true) => format!("an individual by body-segment tables (--bsp {})", args.data.bsp),
-        (Some(path), false) => format!("population {} of the file {}", args.population, path.display()),
+        (_, true) => format!(
+            "an individual by body-segment tables (--bsp {})",
+            args.data.bsp
+        ),
+        (Some(path), false) => format!(
+            "population {} of the file {}",
+            args.population,
+            path.display()
+        ),
         (None, false) => format!("population {} of Table 1 of the paper", args.population),
     };
     let model = chain_model(
@@ -388,7 +395,9 @@ fn solve<M: Driven>(
     if optimal {
         if let Some(out) = &args.out {
             let comments = (!args.no_csv_meta).then(|| meta.csv_comments());
-            write_atomic_with(out, |w| write_csv(w, &solution, comments.as_deref(), args.degrees))?;
+            write_atomic_with(out, |w| {
+                write_csv(w, &solution, comments.as_deref(), args.degrees)
+            })?;
         }
         if let Some(plot) = &args.plot {
             write_plot(plot, &context, &solution, args.degrees)?;
@@ -467,7 +476,11 @@ fn write_csv(
     if let Some(c) = comments {
         w.write_all(c.as_bytes())?;
     }
-    let (a, r) = if degrees { ("deg", "deg_s") } else { ("rad", "rad_s") };
+    let (a, r) = if degrees {
+        ("deg", "deg_s")
+    } else {
+        ("rad", "rad_s")
+    };
     writeln!(
         w,
         "t_s,theta1_{a},theta2_{a},omega1_{r},omega2_{r},hip_nm,knee_nm"
@@ -529,7 +542,11 @@ fn write_plot(plot: &Path, c: &Context<'_>, s: &SwingSolution, degrees: bool) ->
         c.target.cadence_steps_per_min,
         s.status.name()
     );
-    let angle_desc = if degrees { "angle [deg]" } else { "angle [rad]" };
+    let angle_desc = if degrees {
+        "angle [deg]"
+    } else {
+        "angle [rad]"
+    };
     let svg = stacked(
         &title,
         "t [s]",

@@ -6,8 +6,8 @@ use crate::cmd::gait::{HalfPeriodName, StepName};
 use crate::cmd::run::initial_state_for;
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult, EXIT_UNREACHABLE};
-use crate::model_source::{load, refuse_population_flags, ModelArgs, MODEL_FILE_INERTIA};
 use crate::meta::{json_with_meta, Meta};
+use crate::model_source::{load, refuse_population_flags, ModelArgs, MODEL_FILE_INERTIA};
 use crate::output::print_stdout;
 use crate::render::stop_reason;
 use clap::Args;
@@ -210,8 +210,14 @@ pub fn run(args: &FitArgs) -> CliResult<i32> {
     if args.json {
         let json = FitJson::new(&outcome, &target, population, inertia, args.swings);
         let meta = Meta::new()
-            .with("model", serde_json::json!({"name": population, "inertia": inertia}))
-            .with("start", serde_json::json!({"theta_rad": &start[..2], "omega_rad_s": &start[2..]}))
+            .with(
+                "model",
+                serde_json::json!({"name": population, "inertia": inertia}),
+            )
+            .with(
+                "start",
+                serde_json::json!({"theta_rad": &start[..2], "omega_rad_s": &start[2..]}),
+            )
             .with(
                 "solver",
                 serde_json::json!({

@@ -6,8 +6,8 @@
 use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
-use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
 use crate::meta::{json_with_meta, Meta};
+use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
 use crate::output::print_stdout;
 use clap::{Args, ValueEnum};
 use model_core::gait::{GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition};
@@ -197,7 +197,10 @@ pub fn run(args: &GaitArgs) -> CliResult {
             report: &report,
         };
         let meta = Meta::new()
-            .with("model", serde_json::json!({"name": population, "inertia": inertia}))
+            .with(
+                "model",
+                serde_json::json!({"name": population, "inertia": inertia}),
+            )
             .initial_state(&run.initial_state)
             .integrator(&run.method, run.knee.as_str())
             .with("t_end_s", serde_json::json!(run.t_end_requested_s));

@@ -4,10 +4,10 @@
 
 use crate::data::{leg, select, DataArgs};
 use crate::error::{CliError, CliResult};
+use crate::meta::{json_with_meta, Meta};
 use crate::model_source::{
     load, refuse_population_flags, LoadedModel, ModelArgs, ModelDescription, MODEL_FILE_INERTIA,
 };
-use crate::meta::{json_with_meta, Meta};
 use crate::output::print_stdout;
 use crate::render::{percent, quantity};
 use clap::Args;
@@ -156,8 +156,8 @@ pub fn run(args: &ModesArgs) -> CliResult {
             .transpose()?;
         return print_stdout(&json_with_meta(
             &JsonModes {
-            populations,
-            individual,
+                populations,
+                individual,
             },
             &Meta::new(),
             &[],
@@ -240,8 +240,8 @@ fn run_model<M: Dynamics>(args: &ModesArgs, loaded: &LoadedModel<M>) -> CliResul
             .collect();
         return print_stdout(&json_with_meta(
             &JsonModes {
-            populations: vec![entry],
-            individual: None,
+                populations: vec![entry],
+                individual: None,
             },
             &Meta::new(),
             &[],

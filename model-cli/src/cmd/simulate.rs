@@ -15,7 +15,8 @@ use clap::{Args, ValueEnum};
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
 use model_core::simulate::{
-    column_names, csv_header_with_joints, joint_column_names, RunEnd, SampleRow, SampleSink, SampledTrajectory, Simulation, SinkError,
+    column_names, csv_header_with_joints, joint_column_names, RunEnd, SampleRow, SampleSink,
+    SampledTrajectory, Simulation, SinkError,
 };
 use model_core::{Driven, Dynamics};
 use serde_json::json;
@@ -97,11 +98,13 @@ fn csv_header(dof: usize, joints: &[String], degrees: bool) -> String {
     let columns: Vec<String> = header
         .trim_end()
         .split(',')
-        .map(|c| match (c.strip_suffix("_rad_s"), c.strip_suffix("_rad")) {
-            (Some(base), _) => format!("{base}_deg_s"),
-            (None, Some(base)) => format!("{base}_deg"),
-            _ => c.to_string(),
-        })
+        .map(
+            |c| match (c.strip_suffix("_rad_s"), c.strip_suffix("_rad")) {
+                (Some(base), _) => format!("{base}_deg_s"),
+                (None, Some(base)) => format!("{base}_deg"),
+                _ => c.to_string(),
+            },
+        )
         .collect();
     columns.join(",") + "\n"
 }
@@ -212,7 +215,14 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let meta = run_meta(&setup, dt, model);
     let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format, &meta)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
-        write_plot(plot, &args.run.population, &run, samples, &LEG_SEGMENTS.map(String::from), args.degrees)?;
+        write_plot(
+            plot,
+            &args.run.population,
+            &run,
+            samples,
+            &LEG_SEGMENTS.map(String::from),
+            args.degrees,
+        )?;
     }
     eprintln!("{}", summary(&run));
     warn_on_drift(&run);
@@ -367,9 +377,17 @@ fn population_source(run: &RunArgs) -> String {
         None => "Table 1 of the paper".to_string(),
     };
     if run.data.height.is_some() {
-        format!("an individual by body-segment tables (--bsp {}), inertia {}", run.data.bsp, run.data.inertia.as_str())
+        format!(
+            "an individual by body-segment tables (--bsp {}), inertia {}",
+            run.data.bsp,
+            run.data.inertia.as_str()
+        )
     } else {
-        format!("population {} of {table}, inertia {}", run.population, run.data.inertia.as_str())
+        format!(
+            "population {} of {table}, inertia {}",
+            run.population,
+            run.data.inertia.as_str()
+        )
     }
 }
 

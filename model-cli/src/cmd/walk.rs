@@ -12,8 +12,8 @@ use clap::Args;
 use model_core::data::units;
 use model_core::walk::stride::STRIDE_METHOD;
 use model_core::walk::{find_gaits, Gait, GaitSearch, Walking};
-use serde_json::json;
 use serde::Serialize;
+use serde_json::json;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -86,7 +86,10 @@ pub(crate) fn walk_meta(model: &str, walker: &dyn Walking) -> Meta {
                 "newton_max_iterations": search.max_iterations,
             }),
         )
-        .integrator(&STRIDE_METHOD, "the walker's own (heel strike; a kneed walker's knee locks)")
+        .integrator(
+            &STRIDE_METHOD,
+            "the walker's own (heel strike; a kneed walker's knee locks)",
+        )
 }
 
 /// The units of a walk's keys that depend on whether the walker is dimensionless.
@@ -102,7 +105,12 @@ pub(crate) fn walk_units(dimensionless: bool) -> Vec<(&'static str, &'static str
             ("gravity_m_s2", "g (1)"),
         ]
     } else {
-        vec![starts, ("step_period", "s"), ("step_length", "m"), ("speed", "m/s")]
+        vec![
+            starts,
+            ("step_period", "s"),
+            ("step_length", "m"),
+            ("speed", "m/s"),
+        ]
     }
 }
 
@@ -207,7 +215,10 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
     let source = WalkerSource::open(&args.model)?;
     let walker = source.at_slope(slope)?;
     let gaits = find_gaits(walker.as_ref(), &GaitSearch::default());
-    if let (Some(plot), Some(gait)) = (&args.plot, gaits.iter().find(|g| g.stable).or(gaits.first())) {
+    if let (Some(plot), Some(gait)) = (
+        &args.plot,
+        gaits.iter().find(|g| g.stable).or(gaits.first()),
+    ) {
         let svg = gait_figure(&args.model, walker.as_ref(), gait, args.degrees)?;
         write_atomic(plot, svg.as_bytes())?;
     } else if args.plot.is_some() {
@@ -260,16 +271,35 @@ fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) ->
             )))
         }
     };
-    let k = if degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
+    let k = if degrees {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    };
     let col = |i: usize| x.iter().map(|s| k * s[i]).collect::<Vec<f64>>();
     let (stance, swing, w_stance, w_swing) = (col(0), col(1), col(2), col(3));
     let before = &gait.stride.before;
     let after = &gait.after_strike;
-    let strike_before = ([k * before[0], k * before[1]], [k * before[2], k * before[3]]);
+    let strike_before = (
+        [k * before[0], k * before[1]],
+        [k * before[2], k * before[3]],
+    );
     let strike_after = ([k * after[0], k * after[1]], [k * after[2], k * after[3]]);
-    let (a, r) = if degrees { ("deg", "deg/s") } else { ("rad", "rad/s") };
-    let time = if walker.dimensionless() { "t [sqrt(L/g)]" } else { "t [s]" };
-    let rate = if walker.dimensionless() { format!("omega [{a}/sqrt(L/g)]") } else { format!("omega [{r}]") };
+    let (a, r) = if degrees {
+        ("deg", "deg/s")
+    } else {
+        ("rad", "rad/s")
+    };
+    let time = if walker.dimensionless() {
+        "t [sqrt(L/g)]"
+    } else {
+        "t [s]"
+    };
+    let rate = if walker.dimensionless() {
+        format!("omega [{a}/sqrt(L/g)]")
+    } else {
+        format!("omega [{r}]")
+    };
     let title = format!(
         "{model} walker on a slope of {:.4} rad: one stride ({}, period {:.4})",
         walker.slope(),
@@ -283,8 +313,16 @@ fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) ->
             time,
             &format!("angle from the slope normal [{a}]"),
             &[
-                Series { label: "stance leg (theta1)", x: &t, y: &stance },
-                Series { label: "swing leg (theta2)", x: &t, y: &swing },
+                Series {
+                    label: "stance leg (theta1)",
+                    x: &t,
+                    y: &stance,
+                },
+                Series {
+                    label: "swing leg (theta2)",
+                    x: &t,
+                    y: &swing,
+                },
             ],
         ),
         (
@@ -292,13 +330,29 @@ fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) ->
             &format!("theta [{a}]"),
             &rate,
             &[
-                Series { label: "stance leg", x: &stance, y: &w_stance },
-                Series { label: "swing leg", x: &swing, y: &w_swing },
+                Series {
+                    label: "stance leg",
+                    x: &stance,
+                    y: &w_stance,
+                },
+                Series {
+                    label: "swing leg",
+                    x: &swing,
+                    y: &w_swing,
+                },
             ],
         ),
         &[
-            Series { label: "just before heel strike", x: &strike_before.0, y: &strike_before.1 },
-            Series { label: "just after heel strike", x: &strike_after.0, y: &strike_after.1 },
+            Series {
+                label: "just before heel strike",
+                x: &strike_before.0,
+                y: &strike_before.1,
+            },
+            Series {
+                label: "just after heel strike",
+                x: &strike_after.0,
+                y: &strike_after.1,
+            },
         ],
     )
 }

@@ -201,7 +201,11 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
         let walker = source.at_slope(from)?;
         let meta = super::walk::walk_meta(request.model, walker.as_ref())
             .with("sweep", serde_json::json!({"from_rad": from, "to_rad": to, "steps": request.steps, "strides": request.strides}));
-        json_with_meta(&out, &meta, &super::walk::walk_units(walker.dimensionless()))?
+        json_with_meta(
+            &out,
+            &meta,
+            &super::walk::walk_units(walker.dimensionless()),
+        )?
     } else {
         render(&out, request.plot, wall_s)
     };

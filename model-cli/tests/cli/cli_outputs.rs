@@ -104,7 +104,14 @@ fn degrees_are_the_radians_times_180_over_pi_to_the_last_digit() {
     let (h_deg, r_deg) = csv(&std::fs::read_to_string(&deg).unwrap());
     assert_eq!(
         h_deg,
-        ["t_s", "theta1_deg", "theta2_deg", "omega1_deg_s", "omega2_deg_s", "energy_j"]
+        [
+            "t_s",
+            "theta1_deg",
+            "theta2_deg",
+            "omega1_deg_s",
+            "omega2_deg_s",
+            "energy_j"
+        ]
     );
     assert_eq!(r_rad.len(), 201);
     assert_eq!(r_rad.len(), r_deg.len());
@@ -114,7 +121,11 @@ fn degrees_are_the_radians_times_180_over_pi_to_the_last_digit() {
             if name.ends_with("_rad") || name.ends_with("_rad_s") {
                 // Both are printed as shortest round-trip decimals: the degree value
                 // read back is the radian value read back times 180/pi, to the bit.
-                assert_eq!(y, x * (180.0 / std::f64::consts::PI), "{name}: {x} rad, {y} deg");
+                assert_eq!(
+                    y,
+                    x * (180.0 / std::f64::consts::PI),
+                    "{name}: {x} rad, {y} deg"
+                );
             } else {
                 assert_eq!(a[k], b[k], "{name} is not an angle and stays as it is");
             }
@@ -126,7 +137,13 @@ fn degrees_are_the_radians_times_180_over_pi_to_the_last_digit() {
 fn csv_files_carry_their_meta_as_comments_unless_told_not_to() {
     let dir = scratch("csv-meta");
     let (with, without) = (dir.join("with.csv"), dir.join("without.csv"));
-    let (code, _, err) = limb(&["simulate", "--t-end", "0.1s", "--out", with.to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--t-end",
+        "0.1s",
+        "--out",
+        with.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let (code, _, err) = limb(&[
         "simulate",
@@ -139,8 +156,18 @@ fn csv_files_carry_their_meta_as_comments_unless_told_not_to() {
     assert_eq!(code, 0, "{err}");
     let with = std::fs::read_to_string(&with).unwrap();
     let without = std::fs::read_to_string(&without).unwrap();
-    for key in ["limb_version", "command_line", "model", "initial_state", "integrator", "date_utc"] {
-        assert!(with.contains(&format!("# {key}: ")), "no {key} line: {with}");
+    for key in [
+        "limb_version",
+        "command_line",
+        "model",
+        "initial_state",
+        "integrator",
+        "date_utc",
+    ] {
+        assert!(
+            with.contains(&format!("# {key}: ")),
+            "no {key} line: {with}"
+        );
     }
     assert!(without.starts_with("t_s,theta1_rad"), "{without}");
     let body = |t: &str| -> String {
@@ -160,7 +187,9 @@ fn csv_files_carry_their_meta_as_comments_unless_told_not_to() {
 /// (key, key of the object it is in).
 fn numeric_keys(v: &serde_json::Value, parent: &str, out: &mut Vec<(String, String)>) {
     fn numeric(v: &serde_json::Value) -> bool {
-        v.is_number() || v.as_array().is_some_and(|a| !a.is_empty() && a.iter().all(numeric))
+        v.is_number()
+            || v.as_array()
+                .is_some_and(|a| !a.is_empty() && a.iter().all(numeric))
     }
     match v {
         serde_json::Value::Object(map) => {
@@ -202,7 +231,9 @@ fn check_meta_and_units(text: &str, command: &str) -> serde_json::Value {
 
 #[test]
 fn simulate_json_names_the_unit_of_every_number_and_records_the_run() {
-    let (code, out, err) = limb(&["simulate", "--t-end", "0.5s", "--theta1", "20deg", "--format", "json"]);
+    let (code, out, err) = limb(&[
+        "simulate", "--t-end", "0.5s", "--theta1", "20deg", "--format", "json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v = check_meta_and_units(&out, "simulate");
     assert_eq!(v["units"]["theta1"], "rad");
@@ -240,13 +271,20 @@ fn rerun_is_identical_with(strip: fn(&str) -> String, first: &[&str], between: i
     between();
     let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
     assert_eq!(code2, code, "{err}");
-    assert_eq!(strip(&strip_date(&again)), strip(&strip_date(&out)), "the rerun differs");
+    assert_eq!(
+        strip(&strip_date(&again)),
+        strip(&strip_date(&out)),
+        "the rerun differs"
+    );
 }
 
 #[test]
 fn simulate_from_meta_reruns_the_paper_leg_byte_for_byte() {
     rerun_is_identical(
-        &["simulate", "--t-end", "1s", "--theta1", "15deg", "--method", "rk4", "--step", "2ms", "--format", "json"],
+        &[
+            "simulate", "--t-end", "1s", "--theta1", "15deg", "--method", "rk4", "--step", "2ms",
+            "--format", "json",
+        ],
         || {},
     );
 }
@@ -259,7 +297,19 @@ fn simulate_from_meta_rebuilds_a_model_file_that_is_gone() {
     std::fs::copy(shipped, &model).unwrap();
     let m = model.to_str().unwrap().to_string();
     rerun_is_identical(
-        &["simulate", "--model", &m, "--t-end", "1s", "--theta", "20deg,10deg,0deg", "--omega", "0rad/s,0rad/s,0rad/s", "--format", "json"],
+        &[
+            "simulate",
+            "--model",
+            &m,
+            "--t-end",
+            "1s",
+            "--theta",
+            "20deg,10deg,0deg",
+            "--omega",
+            "0rad/s,0rad/s,0rad/s",
+            "--format",
+            "json",
+        ],
         || std::fs::remove_file(&model).unwrap(),
     );
 }
@@ -280,9 +330,19 @@ fn from_meta_refuses_a_change_to_the_run_and_another_command() {
     assert!(err.contains("limb simulate"), "{err}");
     // Output options may change: CSV to a file instead of the recorded JSON.
     let csv_out = dir.join("again.csv");
-    let (code, _, err) = limb(&["simulate", "--from-meta", f, "--format", "csv", "--out", csv_out.to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--from-meta",
+        f,
+        "--format",
+        "csv",
+        "--out",
+        csv_out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert!(std::fs::read_to_string(&csv_out).unwrap().contains("\nt_s,theta1_rad"));
+    assert!(std::fs::read_to_string(&csv_out)
+        .unwrap()
+        .contains("\nt_s,theta1_rad"));
 }
 
 /// The text with the wall-clock numbers of a solve (`solve_ms`) blanked, which differ
@@ -302,27 +362,58 @@ fn strip_wall_time(text: &str) -> String {
 
 #[test]
 fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
-    rerun_is_identical_with(strip_wall_time, 
-        &["control", "--step-length", "0.7m", "--cadence", "110/min", "--nodes", "20", "--json"],
+    rerun_is_identical_with(
+        strip_wall_time,
+        &[
+            "control",
+            "--step-length",
+            "0.7m",
+            "--cadence",
+            "110/min",
+            "--nodes",
+            "20",
+            "--json",
+        ],
         || {},
     );
     let dir = scratch("from-meta-control-model");
     let model = dir.join("leg.toml");
-    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/paper-leg.toml");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/paper-leg.toml"
+    );
     std::fs::copy(shipped, &model).unwrap();
     let m = model.to_str().unwrap().to_string();
-    rerun_is_identical_with(strip_wall_time, 
-        &["control", "--model", &m, "--step-length", "0.6m", "--cadence", "100/min", "--nodes", "20", "--json"],
+    rerun_is_identical_with(
+        strip_wall_time,
+        &[
+            "control",
+            "--model",
+            &m,
+            "--step-length",
+            "0.6m",
+            "--cadence",
+            "100/min",
+            "--nodes",
+            "20",
+            "--json",
+        ],
         || std::fs::remove_file(&model).unwrap(),
     );
 }
 
 #[test]
 fn walk_from_meta_reruns_the_paper_walker_and_a_walker_file() {
-    rerun_is_identical(&["walk", "--model", "paper", "--slope", "0.05rad", "--json"], || {});
+    rerun_is_identical(
+        &["walk", "--model", "paper", "--slope", "0.05rad", "--json"],
+        || {},
+    );
     let dir = scratch("from-meta-walker-file");
     let model = dir.join("compass.toml");
-    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/compass-walker.toml");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/compass-walker.toml"
+    );
     std::fs::copy(shipped, &model).unwrap();
     let m = model.to_str().unwrap().to_string();
     rerun_is_identical(
@@ -335,7 +426,19 @@ fn walk_from_meta_reruns_the_paper_walker_and_a_walker_file() {
 fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
     for (args, command) in [
         (&["chaos", "--t-end", "5s", "--json"][..], "chaos"),
-        (&["chaos", "--sweep", "theta=5deg..10deg", "--steps", "2", "--t-end", "5s", "--json"][..], "chaos"),
+        (
+            &[
+                "chaos",
+                "--sweep",
+                "theta=5deg..10deg",
+                "--steps",
+                "2",
+                "--t-end",
+                "5s",
+                "--json",
+            ][..],
+            "chaos",
+        ),
         (&["gait", "--swings", "2", "--json"][..], "gait"),
     ] {
         let (code, out, err) = limb(args);
@@ -350,7 +453,10 @@ fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
     let mut keys = Vec::new();
     numeric_keys(&v, "", &mut keys);
     for (k, parent) in keys {
-        assert!(v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(), "{k}");
+        assert!(
+            v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(),
+            "{k}"
+        );
     }
 }
 
@@ -358,13 +464,37 @@ fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
 fn walk_at_one_slope_draws_the_gait_with_its_heel_strikes() {
     let dir = scratch("walk-gait-plot");
     let svg = dir.join("gait.svg");
-    let (code, _, err) = limb(&["walk", "--model", "compass", "--slope", "3deg", "--plot", svg.to_str().unwrap(), "--degrees"]);
+    let (code, _, err) = limb(&[
+        "walk",
+        "--model",
+        "compass",
+        "--slope",
+        "3deg",
+        "--plot",
+        svg.to_str().unwrap(),
+        "--degrees",
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&svg).unwrap();
-    for label in ["stance leg (theta1)", "swing leg (theta2)", "just before heel strike", "just after heel strike", "angle from the slope normal [deg]", "omega [deg/s]"] {
+    for label in [
+        "stance leg (theta1)",
+        "swing leg (theta2)",
+        "just before heel strike",
+        "just after heel strike",
+        "angle from the slope normal [deg]",
+        "omega [deg/s]",
+    ] {
         assert!(text.contains(label), "missing {label}");
     }
-    let (code, _, err) = limb(&["walk", "--model", "compass", "--slope", "3deg", "--plot", dir.join("g.png").to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "walk",
+        "--model",
+        "compass",
+        "--slope",
+        "3deg",
+        "--plot",
+        dir.join("g.png").to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains(".svg"), "{err}");
 }
@@ -373,10 +503,28 @@ fn walk_at_one_slope_draws_the_gait_with_its_heel_strikes() {
 fn control_plot_shows_the_angles_over_the_torques() {
     let dir = scratch("control-two-panels");
     let svg = dir.join("stride.svg");
-    let (code, _, err) = limb(&["control", "--step-length", "0.7m", "--cadence", "110/min", "--nodes", "20", "--plot", svg.to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "control",
+        "--step-length",
+        "0.7m",
+        "--cadence",
+        "110/min",
+        "--nodes",
+        "20",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&svg).unwrap();
-    for label in ["(a) angles", "(b) joint torques", "theta1 (thigh)", "theta2 (shank)", "hip torque", "angle [rad]", "torque [N m]"] {
+    for label in [
+        "(a) angles",
+        "(b) joint torques",
+        "theta1 (thigh)",
+        "theta2 (shank)",
+        "hip torque",
+        "angle [rad]",
+        "torque [N m]",
+    ] {
         assert!(text.contains(label), "missing {label}");
     }
 }

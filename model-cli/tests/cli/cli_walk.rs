@@ -112,7 +112,10 @@ fn walk_sweep_json_reports_the_cascade_and_writes_the_diagram() {
     ]);
     assert_eq!(code, 0, "{stderr}");
     // Progress is drawn only on a terminal (or with LIMB_PROGRESS=1): none here.
-    assert!(!stderr.contains("slopes"), "no progress off a terminal: {stderr}");
+    assert!(
+        !stderr.contains("slopes"),
+        "no progress off a terminal: {stderr}"
+    );
     let v: serde_json::Value = serde_json::from_str(&stdout).expect("valid JSON");
     assert_eq!(v["status"], "ok");
     let flip = v["first_period_doubling_slope_rad"].as_f64().unwrap();

@@ -314,7 +314,9 @@ mod sample_tests {
         assert_eq!(t[0], 0.0);
         assert_eq!(x[0], walker.embed(&z));
         // Every 10 ms up to the strike, which ends the samples at its own time.
-        assert!(t.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-12));
+        assert!(t
+            .windows(2)
+            .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-12));
         assert!((t[t.len() - 1] - stride.time).abs() < 1e-12);
         let last = &x[x.len() - 1];
         for (a, b) in last.iter().zip(&stride.before) {
