@@ -152,10 +152,12 @@ where
     DB::ErrorType: 'static,
 {
     let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()));
-    draw_panel_in(area, caption, x_desc, y_desc, series, points, (x0, x1))
+    draw_panel_in(area, caption, x_desc, y_desc, series, points, (x0, x1), &[])
 }
 
-/// [`draw_panel`] over the abscissae `(x0, x1)` (a range shared by stacked panels).
+/// [`draw_panel`] over the abscissae `(x0, x1)` (a range shared by stacked panels),
+/// with `markers` drawn as large points over the curves (events such as heel strikes).
+#[allow(clippy::too_many_arguments)]
 fn draw_panel_in<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     caption: &str,
@@ -164,22 +166,27 @@ fn draw_panel_in<DB: DrawingBackend>(
     series: &[Series],
     points: bool,
     (x0, x1): (f64, f64),
+    markers: &[Series],
 ) -> CliResult
 where
     DB::ErrorType: 'static,
 {
-    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()));
+    let all: Vec<Series> = series
+        .iter()
+        .chain(markers)
+        .map(|s| Series {
+            label: s.label,
+            x: s.x,
+            y: s.y,
+        })
+        .collect();
+    let series = &all[..series.len()];
+    let (y0, y1) = range(all.iter().flat_map(|s| s.y.iter().copied()));
     let (w_px, h_px) = area.dim_in_pixel();
     let data_w = (w_px as f64 - Y_LABEL_PX - 2.0 * MARGIN_PX).max(1.0);
     let data_h = (h_px as f64 - X_LABEL_PX - CAPTION_PX - 2.0 * MARGIN_PX).max(1.0);
-    let (lw, lh) = legend_px(series);
-    let (position, y1) = legend_place(
-        series,
-        (x0, x1),
-        (y0, y1),
-        (lw / data_w, lh / data_h),
-        points,
-    );
+    let (lw, lh) = legend_px(&all);
+    let (position, y1) = legend_place(&all, (x0, x1), (y0, y1), (lw / data_w, lh / data_h), points);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
         .margin(12)
@@ -218,6 +225,19 @@ where
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
+    }
+    for (k, m) in all[series.len()..].iter().enumerate() {
+        let colour = COLOURS[(series.len() + k) % COLOURS.len()];
+        let data =
+            m.x.iter()
+                .copied()
+                .zip(m.y.iter().copied())
+                .filter(|(x, y)| x.is_finite() && y.is_finite());
+        chart
+            .draw_series(data.map(|(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .map_err(plot_err)?
+            .label(m.label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
     }
     chart
         .configure_series_labels()
@@ -314,15 +334,15 @@ pub fn stacked(
         root.fill(&WHITE).map_err(plot_err)?;
         let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
         let (upper, lower) = root.split_vertically(360);
-        draw_panel_in(&upper, top.0, x_desc, top.1, top.2, false, x)?;
-        draw_panel_in(&lower, bottom.0, x_desc, bottom.1, bottom.2, false, x)?;
+        draw_panel_in(&upper, top.0, x_desc, top.1, top.2, false, x, &[])?;
+        draw_panel_in(&lower, bottom.0, x_desc, bottom.1, bottom.2, false, x, &[])?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
 }
 
 /// The paper's figure of a run: (a) theta1(t) and theta2(t), (b) the phase portrait
-/// theta against omega for both segments. Returns the SVG text.
+/// theta against omega for both segments (thigh and shank). Returns the SVG text.
 pub fn trajectory_figure(
     title: &str,
     t: &[f64],
@@ -331,53 +351,19 @@ pub fn trajectory_figure(
     omega1: &[f64],
     omega2: &[f64],
 ) -> CliResult<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
-        let (left, right) = root.split_horizontally(560);
-        draw_panel(
-            &left,
-            "(a) angles against time",
-            "t [s]",
-            "angle [rad]",
-            &[
-                Series {
-                    label: "theta1 (thigh)",
-                    x: t,
-                    y: theta1,
-                },
-                Series {
-                    label: "theta2 (shank)",
-                    x: t,
-                    y: theta2,
-                },
-            ],
-            false,
-        )?;
-        draw_panel(
-            &right,
-            "(b) phase portrait",
-            "theta [rad]",
-            "omega [rad/s]",
-            &[
-                Series {
-                    label: "thigh",
-                    x: theta1,
-                    y: omega1,
-                },
-                Series {
-                    label: "shank",
-                    x: theta2,
-                    y: omega2,
-                },
-            ],
-            false,
-        )?;
-        root.present().map_err(plot_err)?;
-    }
-    Ok(svg)
+    let segments = [
+        SegmentCurves {
+            name: "thigh",
+            theta: theta1,
+            omega: omega1,
+        },
+        SegmentCurves {
+            name: "shank",
+            theta: theta2,
+            omega: omega2,
+        },
+    ];
+    chain_figure(title, t, &segments, false)
 }
 
 /// A single-panel plot of lines (or points, for sections and scatter). Returns SVG text.
@@ -398,12 +384,13 @@ pub fn line_plot(
     Ok(svg)
 }
 
-/// Two panels side by side sharing a title, each with its own axes (e.g. two
-/// quantities of different units against the same variable). Returns SVG text.
-pub fn side_by_side(
+/// [`side_by_side`] with `markers` drawn as large points in the right panel (e.g. the
+/// heel strikes on a phase portrait). Returns SVG text.
+pub fn side_by_side_marked(
     title: &str,
     left: (&str, &str, &str, &[Series]),
     right: (&str, &str, &str, &[Series]),
+    markers: &[Series],
 ) -> CliResult<String> {
     let mut svg = String::new();
     {
@@ -412,10 +399,39 @@ pub fn side_by_side(
         let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
         let (l, r) = root.split_horizontally(560);
         draw_panel(&l, left.0, left.1, left.2, left.3, false)?;
-        draw_panel(&r, right.0, right.1, right.2, right.3, false)?;
+        let x = range(
+            right
+                .3
+                .iter()
+                .chain(markers)
+                .flat_map(|s| s.x.iter().copied()),
+        );
+        draw_panel_in(&r, right.0, right.1, right.2, right.3, false, x, markers)?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
+}
+
+/// Two panels side by side sharing a title, each with its own axes (e.g. two
+/// quantities of different units against the same variable). Returns SVG text.
+pub fn side_by_side(
+    title: &str,
+    left: (&str, &str, &str, &[Series]),
+    right: (&str, &str, &str, &[Series]),
+) -> CliResult<String> {
+    side_by_side_marked(title, left, right, &[])
+}
+
+/// Refuses, before any work, a `flag` path that does not name an .svg file or cannot
+/// be written.
+pub fn check_svg_path(flag: &str, path: &std::path::Path) -> CliResult {
+    if path.extension().and_then(|e| e.to_str()) != Some("svg") {
+        return Err(CliError::input(format!(
+            "{flag} {} must name an .svg file",
+            path.display()
+        )));
+    }
+    crate::output::check_writable(path).map_err(|e| CliError::input(format!("{flag}: {e}")))
 }
 
 #[cfg(test)]

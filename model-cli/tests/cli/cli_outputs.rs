@@ -248,10 +248,21 @@ fn simulate_json_names_the_unit_of_every_number_and_records_the_run() {
     assert_eq!(meta["model"]["segments"][0]["mass_kg"], 11.0);
 }
 
+/// A number no other call in this process gets, for scratch directories' names.
+fn unique() -> usize {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Runs `first` (which prints JSON), then `limb CMD --from-meta` on its output after
 /// `between` ran, and checks the two are the same bytes but for the date.
 fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
-    let dir = scratch(&format!("from-meta-{}", first[0]));
+    rerun_is_identical_with(|t| t.to_string(), first, between);
+}
+
+/// [`rerun_is_identical`] with `strip` blanking more than the date (a wall time).
+fn rerun_is_identical_with(strip: fn(&str) -> String, first: &[&str], between: impl FnOnce()) {
+    let dir = scratch(&format!("from-meta-{}-{}", first[0], unique()));
     let (code, out, err) = limb(first);
     assert!(code == 0 || code == 3, "{err}");
     check_meta_and_units(&out, first[0]);
@@ -260,7 +271,11 @@ fn rerun_is_identical(first: &[&str], between: impl FnOnce()) {
     between();
     let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
     assert_eq!(code2, code, "{err}");
-    assert_eq!(strip_date(&again), strip_date(&out), "the rerun differs");
+    assert_eq!(
+        strip(&strip_date(&again)),
+        strip(&strip_date(&out)),
+        "the rerun differs"
+    );
 }
 
 #[test]
@@ -345,27 +360,10 @@ fn strip_wall_time(text: &str) -> String {
         .join("\n")
 }
 
-/// [`rerun_is_identical`] for outputs with wall times in them.
-fn rerun_is_identical_but_for_wall_time(first: &[&str], between: impl FnOnce()) {
-    let dir = scratch(&format!("from-meta-wall-{}", first[0]));
-    let (code, out, err) = limb(first);
-    assert!(code == 0 || code == 3, "{err}");
-    check_meta_and_units(&out, first[0]);
-    let recorded = dir.join("run.json");
-    std::fs::write(&recorded, &out).unwrap();
-    between();
-    let (code2, again, err) = limb(&[first[0], "--from-meta", recorded.to_str().unwrap()]);
-    assert_eq!(code2, code, "{err}");
-    assert_eq!(
-        strip_wall_time(&strip_date(&again)),
-        strip_wall_time(&strip_date(&out)),
-        "the rerun differs"
-    );
-}
-
 #[test]
 fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
-    rerun_is_identical_but_for_wall_time(
+    rerun_is_identical_with(
+        strip_wall_time,
         &[
             "control",
             "--step-length",
@@ -386,7 +384,8 @@ fn control_from_meta_reruns_the_paper_leg_and_a_model_file() {
     );
     std::fs::copy(shipped, &model).unwrap();
     let m = model.to_str().unwrap().to_string();
-    rerun_is_identical_but_for_wall_time(
+    rerun_is_identical_with(
+        strip_wall_time,
         &[
             "control",
             "--model",
@@ -458,5 +457,74 @@ fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
             v["units"][&k].is_string() || v["units"][format!("{parent}.{k}")].is_string(),
             "{k}"
         );
+    }
+}
+
+#[test]
+fn walk_at_one_slope_draws_the_gait_with_its_heel_strikes() {
+    let dir = scratch("walk-gait-plot");
+    let svg = dir.join("gait.svg");
+    let (code, _, err) = limb(&[
+        "walk",
+        "--model",
+        "compass",
+        "--slope",
+        "3deg",
+        "--plot",
+        svg.to_str().unwrap(),
+        "--degrees",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "stance leg (theta1)",
+        "swing leg (theta2)",
+        "just before heel strike",
+        "just after heel strike",
+        "angle from the slope normal [deg]",
+        "omega [deg/s]",
+    ] {
+        assert!(text.contains(label), "missing {label}");
+    }
+    let (code, _, err) = limb(&[
+        "walk",
+        "--model",
+        "compass",
+        "--slope",
+        "3deg",
+        "--plot",
+        dir.join("g.png").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains(".svg"), "{err}");
+}
+
+#[test]
+fn control_plot_shows_the_angles_over_the_torques() {
+    let dir = scratch("control-two-panels");
+    let svg = dir.join("stride.svg");
+    let (code, _, err) = limb(&[
+        "control",
+        "--step-length",
+        "0.7m",
+        "--cadence",
+        "110/min",
+        "--nodes",
+        "20",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "(a) angles",
+        "(b) joint torques",
+        "theta1 (thigh)",
+        "theta2 (shank)",
+        "hip torque",
+        "angle [rad]",
+        "torque [N m]",
+    ] {
+        assert!(text.contains(label), "missing {label}");
     }
 }

@@ -95,17 +95,19 @@ pub fn stride_with<W: StraightWalker + ?Sized>(
     if jacobian {
         let system = Variational::new(walker);
         let y0 = system.initial_state(x0);
-        swing(walker, &system, &y0, true)
+        swing(walker, &system, &y0, true, &mut ())
     } else {
-        swing(walker, &FirstOrder(walker), x0, false)
+        swing(walker, &FirstOrder(walker), x0, false, &mut ())
     }
 }
 
+/// The swing from y0 to the strike; `extra` sees the flow too (up to each stop).
 fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
     walker: &W,
     system: &S,
     y0: &[f64],
     with_jacobian: bool,
+    extra: &mut dyn Observer,
 ) -> Result<Stride, StrideError> {
     let options = Options::default();
     // Generous: a step of the shipped gaits takes about 4 sqrt(L/g).
@@ -116,7 +118,15 @@ fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
         Event::zero_of(0).falling().terminal(),
         Event::zero_of(2).rising().terminal(),
     ]);
-    let first = integrate(system, STRIDE_METHOD, 0.0, y0, limit, &options, &mut mid)?;
+    let first = integrate(
+        system,
+        STRIDE_METHOD,
+        0.0,
+        y0,
+        limit,
+        &options,
+        (&mut mid, &mut *extra),
+    )?;
     if !matches!(mid.hits().last(), Some(h) if h.event == 0) {
         return Err(StrideError::FellBack);
     }
@@ -133,7 +143,7 @@ fn swing<W: StraightWalker + ?Sized, S: crate::model::dynamics::OdeSystem>(
         &first.x,
         first.t + limit,
         &options,
-        &mut strike,
+        (&mut strike, &mut *extra),
     )?;
     let hit = match strike.hits().last() {
         Some(h) if h.event == 0 => h,
@@ -320,5 +330,31 @@ impl<W: StraightWalker> Walking for W {
     }
     fn energy(&self, x: &[f64]) -> f64 {
         Dynamics::energy(self, &x[..2], &x[2..4])
+    }
+}
+
+#[cfg(test)]
+mod sample_tests {
+    use super::*;
+    use crate::walk::builtin_walker;
+
+    #[test]
+    fn a_sampled_stride_starts_at_x0_and_ends_at_the_strike_of_the_unsampled_one() {
+        let walker = builtin_walker("compass", 0.05).unwrap().unwrap();
+        let z = [0.27, -1.09, -0.38];
+        let stride = walker.step(&z, false).unwrap();
+        let (t, x): (Vec<f64>, Vec<Vec<f64>>) =
+            walker.stride_samples(&z, 0.01).unwrap().into_iter().unzip();
+        assert_eq!(t[0], 0.0);
+        assert_eq!(x[0], walker.embed(&z));
+        // Every 10 ms up to the strike, which ends the samples at its own time.
+        assert!(t
+            .windows(2)
+            .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-12));
+        assert!((t[t.len() - 1] - stride.time).abs() < 1e-12);
+        let last = &x[x.len() - 1];
+        for (a, b) in last.iter().zip(&stride.before) {
+            assert!((a - b).abs() < 1e-9, "{last:?} vs {:?}", stride.before);
+        }
     }
 }
