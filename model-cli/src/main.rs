@@ -48,6 +48,9 @@ enum Command {
     Control(cmd::control::ControlArgs),
     /// Compare a model file's equations and values with a pinned file; exit 1 with a diff if they changed.
     Check(cmd::check::CheckArgs),
+    /// Inverse dynamics of a gait recording: joint angles, moments, powers per frame and cycle.
+    #[command(name = "inverse-dynamics", visible_alias = "id")]
+    InverseDynamics(cmd::inverse_dynamics::InverseDynamicsArgs),
     /// Period-one gaits of a passive walker on a slope: state after strike, step, speed, stability; exit 3 if none.
     Walk(cmd::walk::WalkArgs),
 }
@@ -68,6 +71,7 @@ fn run(cli: Cli) -> Result<i32, CliError> {
         Command::Control(args) => cmd::control::run(&args),
         Command::Check(args) => cmd::check::run(&args),
         Command::Walk(args) => cmd::walk::run(&args),
+        Command::InverseDynamics(args) => done(cmd::inverse_dynamics::run(&args)),
     }
 }
 

@@ -8,6 +8,8 @@ pub mod elements;
 pub mod equations;
 pub mod fit;
 pub mod gait;
+pub mod inverse_dynamics;
+pub mod inverse_dynamics_compare;
 pub mod modes;
 pub mod reproduce;
 pub mod run;

@@ -10,6 +10,7 @@ mod cli_check;
 mod cli_control;
 mod cli_elements;
 mod cli_fit;
+mod cli_inverse_dynamics;
 mod cli_limits;
 mod cli_model_file;
 mod cli_modes;

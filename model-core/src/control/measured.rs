@@ -235,17 +235,18 @@ fn resample(t: &[f64], y: &[f64]) -> Vec<f64> {
 fn predicted_step(sol: &SwingSolution) -> [Vec<f64>; 5] {
     let s = &sol.samples;
     let n = s.len();
-    let i_min = (0..n)
+    // The last sample repeats the first (t = T): the extremes are sought among the
+    // others, so that the walk below, which wraps at the last, reaches them.
+    let last = n - 1;
+    let i_min = (0..last)
         .min_by(|&a, &b| s[a].state[0].total_cmp(&s[b].state[0]))
         .unwrap_or(0);
-    let i_max = (0..n)
+    let i_max = (0..last)
         .max_by(|&a, &b| s[a].state[0].total_cmp(&s[b].state[0]))
         .unwrap_or(0);
     let period = sol.period_s;
     let mut out: [Vec<f64>; 5] = Default::default();
-    // The samples cover [0, T] with the last equal to the first (periodic); walk from
-    // i_min forward, wrapping, to i_max.
-    let last = n - 1;
+    // Walk from i_min forward, wrapping at the last sample, to i_max (at most n steps).
     let mut k = i_min;
     let mut offset = 0.0;
     loop {
@@ -257,7 +258,7 @@ fn predicted_step(sol: &SwingSolution) -> [Vec<f64>; 5] {
         out[2].push(-uk);
         out[3].push(uh * w1);
         out[4].push(uk * (w2 - w1));
-        if k == i_max {
+        if k == i_max || out[0].len() > n {
             break;
         }
         k += 1;

@@ -12,6 +12,7 @@
 use model_core::analysis::inverse_dynamics::body::body_rows;
 use model_core::analysis::inverse_dynamics::cycles::Side;
 use model_core::analysis::inverse_dynamics::recording::{analyse, Analysis, MarkerMap, Recording, Request};
+use model_core::analysis::inverse_dynamics::signal::correlation;
 use model_core::analysis::inverse_dynamics::FilterSpec;
 use model_core::data::bsp::{BspTable, Individual, Sex};
 use model_core::data::c3d::C3d;
@@ -38,15 +39,6 @@ fn analysis(c3d: &C3d) -> Analysis {
         gravity: STANDARD_GRAVITY,
     };
     analyse(&rec, &request).expect("analysis")
-}
-
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
-    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
-    cov / (va * vb).sqrt()
 }
 
 #[test]

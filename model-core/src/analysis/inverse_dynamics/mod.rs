@@ -142,6 +142,28 @@ pub struct Frames {
     pub ankle_power_w_per_kg: Vec<Option<f64>>,
 }
 
+/// The numeric per-frame columns, by their `frames` key, in output order.
+pub const FRAME_KEYS: [&str; 18] = [
+    "hip_angle_rad",
+    "knee_angle_rad",
+    "ankle_angle_rad",
+    "hip_velocity_rad_per_s",
+    "knee_velocity_rad_per_s",
+    "ankle_velocity_rad_per_s",
+    "hip_moment_nm",
+    "knee_moment_nm",
+    "ankle_moment_nm",
+    "hip_moment_nm_per_kg",
+    "knee_moment_nm_per_kg",
+    "ankle_moment_nm_per_kg",
+    "hip_power_w",
+    "knee_power_w",
+    "ankle_power_w",
+    "hip_power_w_per_kg",
+    "knee_power_w_per_kg",
+    "ankle_power_w_per_kg",
+];
+
 /// The variables that `cycles` normalises, by their `frames` key.
 pub const CYCLE_KEYS: [&str; 15] = [
     "hip_angle_rad",

@@ -83,6 +83,17 @@ pub fn derivatives(x: &[f64], h: f64) -> (Vec<f64>, Vec<f64>) {
     (d1, d2)
 }
 
+/// Pearson's correlation coefficient of two equally long samples (NaN if either is
+/// constant or empty).
+pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
 /// Unwraps angles (rad) in place so that consecutive samples differ by less than pi.
 pub fn unwrap(x: &mut [f64]) {
     let tau = std::f64::consts::TAU;
