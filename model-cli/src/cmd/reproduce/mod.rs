@@ -5,6 +5,7 @@
 
 mod json;
 mod markdown;
+mod measured_effort;
 
 use crate::error::{CliError, CliResult};
 use crate::output::{json_text, write_atomic};
@@ -25,6 +26,8 @@ pub struct Report {
     pub markdown: String,
     pub data: json::ReportData,
     pub figures: Vec<(String, String)>,
+    /// The numbers of section 10 (measured walking against minimum effort).
+    pub measured_effort: serde_json::Value,
 }
 
 impl From<StudyError> for CliError {
@@ -39,11 +42,16 @@ impl From<StudyError> for CliError {
 /// Renders a reproduction: the figures first (the Markdown links them), then the text
 /// and the JSON.
 pub fn render(study: &Reproduction) -> CliResult<Report> {
-    let figures = markdown::figures(study)?;
+    let mut figures = markdown::figures(study)?;
+    let mut text = markdown::report(study);
+    let measured = measured_effort::section()?;
+    text.push_str(&measured.markdown);
+    figures.push(measured.figure);
     Ok(Report {
-        markdown: markdown::report(study),
+        markdown: text,
         data: json::report_data(study),
         figures,
+        measured_effort: measured.data,
     })
 }
 
@@ -61,10 +69,12 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     for (name, svg) in &report.figures {
         write_atomic(&dir.join(name), svg.as_bytes())?;
     }
-    write_atomic(
-        &dir.join("report.json"),
-        json_text(&report.data)?.as_bytes(),
-    )?;
+    let mut data = serde_json::to_value(&report.data)
+        .map_err(|e| CliError::failure(format!("cannot serialise the report: {e}")))?;
+    if let Some(obj) = data.as_object_mut() {
+        obj.insert("measured_effort".into(), report.measured_effort.clone());
+    }
+    write_atomic(&dir.join("report.json"), json_text(&data)?.as_bytes())?;
     let path = dir.join("report.md");
     write_atomic(&path, report.markdown.as_bytes())?;
     println!(
