@@ -164,6 +164,9 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
         }
     }
     let _ = writeln!(md, "\nEffort over the swing, int tau^2 dt (N^2 m^2 s), measured (mean over both legs' swings) and least (the forward half of the minimum-effort stride of `limb control`, hip and knee actuated, no hyperextension, the foot lumped into the shank):\n");
+    if cmp.status != "optimal" {
+        let _ = writeln!(md, "The SQP ended `{}`: the minimum-effort columns below are its last iterate, not a minimum, and no ratio is claimed from them.\n", cmp.status);
+    }
     let _ = writeln!(md, "| joint | measured | minimum effort | ratio | measured RMS (N m) | minimum RMS (N m) |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     for j in &cmp.joints {
@@ -175,8 +178,8 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
     }
     let _ = writeln!(md, "\n**{}.**\n", capitalise(&cmp.summary));
     let _ = writeln!(md, "Where and why the three differ:\n");
-    let _ = writeln!(md, "- limb against the recording system: both are inverse dynamics of the same markers and plates, and in swing, with no external load, they differ only in the model. Plug-in-Gait works in 3D with joint centres (the knee and ankle centres medial of the lateral markers that limb uses), expresses the moments in the distal segment's frame, and takes the hip relative to a moving pelvis; limb projects onto one sagittal plane with the pelvis upright. The shapes agree (the correlations above), the sizes less so where the joint centres and the pelvis matter.");
-    let _ = writeln!(md, "- measured against minimum effort: the control's leg is a periodic pendulum swinging forward and back with no stance, so its step lasts half a stride ({:.3} s), longer than the measured swing ({:.3} s): a person lifts the foot late and brings it down early, and must do in less time what the pendulum does in more. The control also spends effort only where gravity and the leg's inertia do not already provide the motion; the measured moments include the braking of the shank before heel strike (the knee flexor burst) and the hip's pull-through after toe off that the minimum-effort swing spreads out.", cmp.joints[0].predicted.duration_s, cmp.joints[0].measured.duration_s);
+    let _ = writeln!(md, "- limb against the recording system: both are inverse dynamics of the same markers, and in swing, with no external load, they differ only in the model. Plug-in-Gait works in 3D with joint centres (the knee and ankle centres lie medial of the lateral markers limb uses), expresses the moments in the distal segment's frame, and takes the hip relative to a moving pelvis; limb projects onto one sagittal plane with the pelvis upright. The shapes agree (the correlations above); the sizes do not: limb's swing moments are smaller, by up to a factor of 3 at the hip. That difference is not explained here.");
+    let _ = writeln!(md, "- measured against minimum effort: the control's leg is a periodic pendulum with no stance, so its step lasts half a stride ({:.3} s), longer than the measured swing ({:.3} s, toe off to heel strike). The two efforts are therefore taken over different durations, and the RMS columns compare them per unit time.", cmp.joints[0].predicted.duration_s, cmp.joints[0].measured.duration_s);
     let _ = writeln!(md, "- The ankle is not compared: the two-segment control has no ankle (the N-segment control will). Reproduce: `limb id --c3d fixtures/treadmill_walking.c3d --compare-control --compare-plot swing.svg`.\n");
     let _ = writeln!(md, "![Swing moments: limb, the recording system, minimum effort]({FIGURE_FILE})\n");
     let x: Vec<f64> = (0..=100).map(|p| p as f64).collect();
