@@ -58,6 +58,9 @@ enum Command {
     Control(cmd::control::ControlArgs),
     /// Compare a model file's equations and values with a pinned file; exit 1 with a diff if they changed.
     Check(cmd::check::CheckArgs),
+    /// Inverse dynamics of a gait recording: joint angles, moments, powers per frame and cycle.
+    #[command(name = "inverse-dynamics", visible_alias = "id")]
+    InverseDynamics(cmd::inverse_dynamics::InverseDynamicsArgs),
     /// Period-one gaits of a passive walker on a slope: state after strike, step, speed, stability; exit 3 if none.
     #[command(after_help = EXIT_STATUS_WALK)]
     Walk(cmd::walk::WalkArgs),
@@ -93,6 +96,7 @@ fn run(cli: Cli) -> Result<i32, CliError> {
         Command::Walk(args) => cmd::walk::run(&args),
         Command::Convert(args) => done(cmd::convert::run(&args)),
         Command::Dynamics(args) => done(cmd::dynamics::run(&args)),
+        Command::InverseDynamics(args) => done(cmd::inverse_dynamics::run(&args)),
     }
 }
 
