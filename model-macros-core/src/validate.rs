@@ -241,6 +241,29 @@ mod tests {
         format!("pub Leg {{ gravity: g; segment thigh {{ {thigh} }} }}")
     }
 
+    /// `com_offset` is a parameter like the others, recorded after `com`; left out it is
+    /// zero; a walker refuses it.
+    #[test]
+    fn a_centre_of_mass_offset_is_declared_after_com() {
+        let decl: ModelDecl = syn::parse_str(
+            "pub Leg { gravity: g; segment thigh { length: l, mass: m, com: c, com_offset: d, inertia_cm: i } segment shank { length: l, mass: 2.0, com: 0.1, inertia: j } }",
+        )
+        .unwrap();
+        let v = validate(&decl).expect("valid");
+        let names: Vec<String> = v.params.iter().map(|(p, _)| p.to_string()).collect();
+        assert_eq!(names, ["g", "l", "m", "c", "d", "i", "j"]);
+        assert_eq!(v.params[4].1, [Role::ComOffset(0)]);
+        assert_eq!(
+            v.spec.segments[0].com_offset,
+            model_symbolic::Expr::sym(model_symbolic::Symbol::param("d"))
+        );
+        assert!(v.spec.segments[1].com_offset.is_zero());
+        assert_eq!(
+            errors(&leg("length: l, mass: m, com: c, com_offset: 1e400, inertia: i")).len(),
+            1
+        );
+    }
+
     #[test]
     fn a_correct_declaration_has_no_errors_and_its_parameters_in_first_use_order() {
         let decl: ModelDecl = syn::parse_str(
