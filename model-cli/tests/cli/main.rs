@@ -8,6 +8,7 @@ mod cli_asymmetry;
 mod cli_chaos;
 mod cli_check;
 mod cli_control;
+mod cli_convert;
 mod cli_elements;
 mod cli_fit;
 mod cli_limits;
