@@ -9,6 +9,7 @@ mod cli_asymmetry;
 mod cli_chaos;
 mod cli_check;
 mod cli_control;
+mod cli_convert;
 mod cli_elements;
 mod cli_findings;
 mod cli_fit;
