@@ -38,6 +38,9 @@ pub struct WalkArgs {
     #[arg(long, value_name = "N", requires = "sweep")]
     pub steps: Option<usize>,
     /// Strides per slope of --sweep, the first half discarded as transient (default 300).
+    /// An orbit with no period walks on, as many strides again at a time, up to ten
+    /// times as many (at least 4000), before it is called chaotic (a converged Lyapunov
+    /// exponent) or `not settled`.
     #[arg(long, value_name = "N", requires = "sweep")]
     pub strides: Option<usize>,
     /// Write the bifurcation diagram of --sweep as SVG.

@@ -87,6 +87,11 @@ struct JsonSlope {
     stance_angles_rad: Vec<f64>,
     lyapunov_exponent_per_stride: Option<f64>,
     period_one: Option<JsonPeriodOne>,
+    /// False when the orbit had neither a period nor a converged Lyapunov exponent
+    /// within `settle_strides` strides: a transient, not chaos.
+    settled: bool,
+    /// Strides walked at this slope, the transient included.
+    strides_walked: usize,
 }
 
 #[derive(Serialize)]
@@ -104,8 +109,12 @@ struct JsonSweep<'a> {
     first_period_doubling_slope_rad: Option<f64>,
     first_period_doubling_bracket_rad: Option<[f64; 2]>,
     period_doublings: Vec<JsonDoubling>,
+    /// The most strides walked at one slope while an orbit with no period settles.
+    settle_strides: usize,
     /// The slopes with an aperiodic attractor and a positive Lyapunov exponent (rad).
     chaotic_slopes_rad: Vec<f64>,
+    /// The slopes whose orbit had not settled within `settle_strides` strides (rad).
+    unsettled_slopes_rad: Vec<f64>,
     max_lyapunov_exponent_per_stride: Option<f64>,
     falling_slope_rad: Option<f64>,
     no_period_one_slope_rad: Option<f64>,
@@ -134,7 +143,9 @@ fn json<'a>(model: &'a str, report: &SweepReport, options: &SweepOptions) -> Jso
                 slope_rad,
             })
             .collect(),
+        settle_strides: options.settle_strides,
         chaotic_slopes_rad: report.chaotic().map(|p| p.slope).collect(),
+        unsettled_slopes_rad: report.unsettled().map(|p| p.slope).collect(),
         max_lyapunov_exponent_per_stride: report.max_lyapunov_exponent(),
         falling_slope_rad: report.falling_slope,
         no_period_one_slope_rad: report.no_period_one_slope,
@@ -152,6 +163,8 @@ fn json<'a>(model: &'a str, report: &SweepReport, options: &SweepOptions) -> Jso
                     eigenvalues: json_eigenvalues(&g.eigenvalues),
                     stable: g.stable,
                 }),
+                settled: p.settled,
+                strides_walked: p.strides_walked,
             })
             .collect(),
     }
@@ -303,6 +316,17 @@ fn render(out: &JsonSweep, plot: Option<&Path>, wall_s: f64) -> String {
             let _ = writeln!(s, "chaotic: at no slope of the sweep");
         }
     }
+    if let (Some(a), Some(b)) = (
+        out.unsettled_slopes_rad.first(),
+        out.unsettled_slopes_rad.last(),
+    ) {
+        let _ = writeln!(
+            s,
+            "not settled (no period, and no converged Lyapunov exponent, within {} strides) at {} slopes between {a:.6} and {b:.6} rad: a transient, neither periodic nor chaotic",
+            out.settle_strides,
+            out.unsettled_slopes_rad.len()
+        );
+    }
     let _ = writeln!(
         s,
         "falls (no stride ends in a heel strike) from: {}",
@@ -310,14 +334,15 @@ fn render(out: &JsonSweep, plot: Option<&Path>, wall_s: f64) -> String {
     );
     let _ = writeln!(
         s,
-        "\n{:>12}  {:>8}  {:>10}  {:>9}  stance angles after strike (rad)",
+        "\n{:>12}  {:>11}  {:>10}  {:>9}  stance angles after strike (rad)",
         "slope (rad)", "period", "Lyapunov", "stable p1"
     );
     for p in &out.slopes {
-        let period = match (p.fell, p.period) {
-            (true, _) => "fell".to_string(),
-            (false, Some(n)) => n.to_string(),
-            (false, None) => "aperiodic".to_string(),
+        let period = match (p.fell, p.period, p.settled) {
+            (true, _, _) => "fell".to_string(),
+            (false, Some(n), _) => n.to_string(),
+            (false, None, true) => "aperiodic".to_string(),
+            (false, None, false) => "not settled".to_string(),
         };
         let lyap = p
             .lyapunov_exponent_per_stride
@@ -339,7 +364,7 @@ fn render(out: &JsonSweep, plot: Option<&Path>, wall_s: f64) -> String {
         };
         let _ = writeln!(
             s,
-            "{:>12.6}  {:>8}  {:>10}  {:>9}  {}{more}",
+            "{:>12.6}  {:>11}  {:>10}  {:>9}  {}{more}",
             p.slope_rad,
             period,
             lyap,

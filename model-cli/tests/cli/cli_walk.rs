@@ -129,10 +129,13 @@ fn walk_sweep_json_reports_the_cascade_and_writes_the_diagram() {
             "stance_angles_rad",
             "lyapunov_exponent_per_stride",
             "period_one",
+            "settled",
+            "strides_walked",
         ] {
             assert!(s.get(key).is_some(), "{key} missing in {s}");
         }
     }
+    assert!(v["unsettled_slopes_rad"].is_array() && v["settle_strides"].as_u64() >= Some(4000));
     assert_eq!(v["period_doublings"][0]["from_period"], 1);
     assert!(v["falling_slope_rad"].as_f64().unwrap() <= 0.0195 + 1e-12);
     assert!(v["max_lyapunov_exponent_per_stride"].as_f64().unwrap() > 0.0);

@@ -19,6 +19,16 @@
 //!   is not mistaken for a longer period), or failing that the strict test
 //!   |theta_{k+p} - theta_k| < `period_tolerance` over every recorded stride; none, and
 //!   the orbit is aperiodic: chaotic, or a period too long to resolve;
+//! - an orbit with no period yet may be a **transient** that has not settled (near a
+//!   flip an orbit leaves the unstable period-one gait so slowly that 200 strides of
+//!   the simplest walker at 0.015115 rad look aperiodic, with a small positive
+//!   exponent, where 2000 show period 2): such an orbit is walked on, `strides` more
+//!   strides at a time, each new record tested for a period again, up to
+//!   `settle_strides` strides at the slope. An orbit still without a period there is
+//!   **settled** (chaotic) only if its Lyapunov exponent has converged, the estimates
+//!   over the two halves of [`SweepOptions::lyapunov_strides`] agreeing to
+//!   [`LYAPUNOV_AGREEMENT`]; otherwise the slope is reported **not settled**, neither
+//!   periodic nor chaotic;
 //! - where it is aperiodic, the **largest Lyapunov exponent** of the stride map, per
 //!   stride: lambda = (1/n) sum ln |J_k v_k| over n strides of the orbit, v_k the
 //!   renormalised tangent vector (Benettin et al. 1980), J_k the exact Jacobian of the
@@ -63,6 +73,10 @@ pub struct SweepOptions {
     pub period_tolerance: f64,
     /// Strides over which the Lyapunov exponent is averaged (aperiodic orbits only).
     pub lyapunov_strides: usize,
+    /// The most strides walked at one slope (transient included) while an orbit with
+    /// no period is given time to settle; at most the transient and recorded strides,
+    /// no extension.
+    pub settle_strides: usize,
     /// Contiguous chunks the grid is cut into for the parallel run (at least 1).
     pub chunks: usize,
     /// The gait search.
@@ -89,11 +103,33 @@ impl SweepOptions {
             transient,
             period_tolerance: 1e-6,
             lyapunov_strides: 200,
+            settle_strides: default_settle_strides(strides),
             chunks: DEFAULT_CHUNKS,
             search: GaitSearch::default(),
         }
     }
 }
+
+/// The strides an orbit with no period may walk at one slope by default, for `strides`
+/// strides per slope: ten times as many, and at least [`MIN_SETTLE_STRIDES`], at most
+/// [`MAX_STRIDES`].
+pub fn default_settle_strides(strides: usize) -> usize {
+    strides
+        .saturating_mul(10)
+        .max(MIN_SETTLE_STRIDES)
+        .min(MAX_STRIDES)
+        .max(strides)
+}
+
+/// The least default settling budget (strides): the transient of the simplest walker
+/// just past its flip (0.015115 rad) settles on period 2 within it.
+pub const MIN_SETTLE_STRIDES: usize = 4000;
+
+/// How closely the Lyapunov estimates over the two halves of an orbit must agree for
+/// the orbit to count as settled (relative to the larger): 25 %. A chaotic attractor's
+/// finite-time exponents over 100 strides scatter by less; an orbit still drifting
+/// away from an unstable gait does not keep one exponent.
+pub const LYAPUNOV_AGREEMENT: f64 = 0.25;
 
 /// Why a sweep cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -155,6 +191,12 @@ pub struct SlopePoint {
     /// The largest Lyapunov exponent of the stride map (per stride), for aperiodic
     /// orbits.
     pub lyapunov_exponent: Option<f64>,
+    /// Periodic, fallen, or aperiodic with a converged Lyapunov exponent; false for an
+    /// orbit that had neither a period nor a converged exponent within
+    /// [`SweepOptions::settle_strides`] strides (a transient, not chaos).
+    pub settled: bool,
+    /// Strides walked at this slope, the transient included.
+    pub strides_walked: usize,
 }
 
 /// A whole sweep.
@@ -179,12 +221,18 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
-    /// The slopes whose attractor is aperiodic with a positive largest Lyapunov
-    /// exponent: the chaotic ones.
+    /// The slopes whose attractor is aperiodic and settled with a positive largest
+    /// Lyapunov exponent: the chaotic ones.
     pub fn chaotic(&self) -> impl Iterator<Item = &SlopePoint> {
         self.points
             .iter()
-            .filter(|p| p.lyapunov_exponent.is_some_and(|l| l > 0.0))
+            .filter(|p| p.settled && p.lyapunov_exponent.is_some_and(|l| l > 0.0))
+    }
+
+    /// The slopes whose orbit had not settled: no period and no converged Lyapunov
+    /// exponent within the settling budget.
+    pub fn unsettled(&self) -> impl Iterator<Item = &SlopePoint> {
+        self.points.iter().filter(|p| !p.settled)
     }
 
     /// The largest Lyapunov exponent over the chaotic slopes (per stride).
@@ -328,22 +376,47 @@ pub fn lyapunov_exponent<W: Walking + ?Sized>(
     z0: &[f64],
     strides: usize,
 ) -> Option<f64> {
+    lyapunov_halves(walker, z0, strides).map(|(whole, _, _)| whole)
+}
+
+/// The Lyapunov exponent over `strides` strides from z0 (Benettin et al. 1980), with
+/// its estimates over the first and the second half of them: (whole, first, second),
+/// per stride; None if the walker falls first.
+fn lyapunov_halves<W: Walking + ?Sized>(
+    walker: &W,
+    z0: &[f64],
+    strides: usize,
+) -> Option<(f64, f64, f64)> {
     let n = walker.section_dim();
     let mut z = z0.to_vec();
     let mut v = nalgebra::DVector::from_element(n, 1.0 / (n as f64).sqrt());
-    let mut sum = 0.0;
-    for _ in 0..strides {
+    let half = strides / 2;
+    let (mut first, mut second) = (0.0, 0.0);
+    for k in 0..strides {
         let s = walker.step(&z, true).ok()?;
         let jv = s.jacobian.as_ref()? * &v;
         let norm = jv.norm();
         if !(norm.is_finite() && norm > 0.0) {
             return None;
         }
-        sum += norm.ln();
+        if k < half {
+            first += norm.ln();
+        } else {
+            second += norm.ln();
+        }
         v = jv / norm;
         z = s.z;
     }
-    Some(sum / strides.max(1) as f64)
+    Some((
+        (first + second) / strides.max(1) as f64,
+        first / half.max(1) as f64,
+        second / (strides - half).max(1) as f64,
+    ))
+}
+
+/// Whether two estimates of one Lyapunov exponent agree to [`LYAPUNOV_AGREEMENT`].
+fn converged(first: f64, second: f64) -> bool {
+    (first - second).abs() <= LYAPUNOV_AGREEMENT * first.abs().max(second.abs())
 }
 
 fn point<W: Walking + ?Sized>(walker: &W, carry: &mut Carry, options: &SweepOptions) -> SlopePoint {
@@ -395,22 +468,55 @@ fn point<W: Walking + ?Sized>(walker: &W, carry: &mut Carry, options: &SweepOpti
         }
         carry.orbit_end = (!fell).then_some(z);
     }
-    let orbit = carry
+    let mut orbit = carry
         .orbit_end
         .as_ref()
         .and_then(|z| periodic_orbit(walker, z, &stance_angles, options));
+    let mut strides_walked = options.transient + options.strides;
+    // No period yet: walk on, a record at a time, while the orbit may still settle.
+    while orbit.is_none() && strides_walked < options.settle_strides {
+        let Some(mut z) = carry.orbit_end.take() else {
+            break;
+        };
+        let more = options.strides.min(options.settle_strides - strides_walked);
+        let mut record = Vec::with_capacity(more);
+        for _ in 0..more {
+            match walker.step(&z, false) {
+                Ok(s) if s.z.iter().all(|v| v.is_finite()) => z = s.z,
+                _ => {
+                    fell = true;
+                    break;
+                }
+            }
+            record.push(walker.stance_angle(&z));
+        }
+        strides_walked += record.len();
+        if fell {
+            stance_angles.extend(record);
+            break;
+        }
+        stance_angles = record;
+        orbit = periodic_orbit(walker, &z, &stance_angles, options);
+        carry.orbit_end = Some(z);
+    }
     let period = orbit.as_ref().map(|o| o.len());
     let mut distinct_stance_angles: Vec<f64> = match &orbit {
         Some(o) => o.iter().map(|z| walker.stance_angle(z)).collect(),
         None => stance_angles.clone(),
     };
     distinct_stance_angles.sort_by(f64::total_cmp);
-    let lyapunov_exponent = match (&carry.orbit_end, period) {
+    let halves = match (&carry.orbit_end, period) {
         (Some(z), None) if options.lyapunov_strides > 0 => {
-            lyapunov_exponent(walker, z, options.lyapunov_strides)
+            lyapunov_halves(walker, z, options.lyapunov_strides)
         }
         _ => None,
     };
+    let lyapunov_exponent = halves.map(|(whole, _, _)| whole);
+    // Aperiodic and still walking: settled only with one converged exponent.
+    let settled = fell
+        || period.is_some()
+        || options.lyapunov_strides == 0
+        || halves.is_some_and(|(_, a, b)| converged(a, b));
     SlopePoint {
         slope,
         period_one,
@@ -419,6 +525,8 @@ fn point<W: Walking + ?Sized>(walker: &W, carry: &mut Carry, options: &SweepOpti
         period,
         fell,
         lyapunov_exponent,
+        settled,
+        strides_walked,
     }
 }
 

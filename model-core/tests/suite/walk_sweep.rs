@@ -184,3 +184,48 @@ fn bad_sweeps_are_refused_with_the_field_named() {
         .to_string();
     assert!(e.contains("slope") && e.contains("downhill"), "{e}");
 }
+
+/// Just past the flip (Garcia et al. 1998: about 0.0151) the orbit continued from the
+/// stable gait at a smaller slope leaves the now unstable period-one gait so slowly
+/// that 200 strides look aperiodic, with a small positive finite-time exponent; 2000
+/// strides from the same start settle on period 2. The sweep walks such an orbit on
+/// until it settles, so 200 strides per slope give the 2000-stride answer; without the
+/// extension the orbit is aperiodic and it is not called chaotic unless its exponent
+/// has converged.
+#[test]
+fn a_slow_transient_past_the_flip_settles_instead_of_passing_for_chaos() {
+    let at_flip = |strides: usize, settle: Option<usize>| {
+        let mut options = SweepOptions {
+            chunks: 1,
+            ..SweepOptions::evenly(0.0150, 0.015115, 2, strides)
+        };
+        if let Some(s) = settle {
+            options.settle_strides = s;
+        }
+        let report = sweep(simplest, &options, |_, _| {}).unwrap();
+        let before = &report.points[0];
+        assert_eq!(before.period, Some(1), "{before:?}");
+        report.points[1].clone()
+    };
+    // The reference: 2000 strides, the first 1000 discarded, no extension needed.
+    let long = at_flip(2000, Some(0));
+    assert_eq!(long.period, Some(2), "{long:?}");
+    // 200 strides alone do not settle.
+    let short = at_flip(200, Some(0));
+    assert_eq!(short.period, None, "{short:?}");
+    assert_eq!(short.strides_walked, 200);
+    // 200 strides with the default extension find the same period-2 orbit.
+    let extended = at_flip(200, None);
+    assert_eq!(extended.period, Some(2), "{extended:?}");
+    assert!(
+        extended.settled && extended.strides_walked > 200,
+        "{extended:?}"
+    );
+    for (a, b) in extended
+        .distinct_stance_angles
+        .iter()
+        .zip(&long.distinct_stance_angles)
+    {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+}
