@@ -105,7 +105,9 @@ pub fn parse_range(spec: &str, joints: &Joints) -> CliResult<(usize, (f64, f64))
     };
     let (lo, hi) = (angle(lo)?, angle(hi)?);
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(bad("the range is empty, inverted or not finite (LOW must be below HIGH)"));
+        return Err(bad(
+            "the range is empty, inverted or not finite (LOW must be below HIGH)",
+        ));
     }
     Ok((k, (lo, hi)))
 }
@@ -155,10 +157,18 @@ mod tests {
         assert_eq!(hi, 0.0);
         let (k, (lo, hi)) = parse_range("ankle=-0.5rad..0.25rad", &leg_with_foot()).unwrap();
         assert_eq!((k, lo, hi), (2, -0.5, 0.25));
-        for bad in ["knee=0deg..-90deg", "knee=1deg..1deg", "knee=-90..0", "toe=0deg..1deg", "knee"] {
+        for bad in [
+            "knee=0deg..-90deg",
+            "knee=1deg..1deg",
+            "knee=-90..0",
+            "toe=0deg..1deg",
+            "knee",
+        ] {
             assert!(parse_range(bad, &leg_with_foot()).is_err(), "{bad}");
         }
-        let e = parse_range("toe=0deg..1deg", &leg_with_foot()).unwrap_err().to_string();
+        let e = parse_range("toe=0deg..1deg", &leg_with_foot())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("hip, knee, ankle"), "{e}");
     }
 

@@ -14,11 +14,24 @@ pub struct Series<'a> {
     pub y: &'a [f64],
 }
 
-const COLOURS: [RGBColor; 4] = [
+/// One segment's motion, for [`segments_figure`].
+pub struct SegmentMotion<'a> {
+    /// The segment's name, as the model declares it.
+    pub name: &'a str,
+    /// Its absolute angle theta(t) (rad).
+    pub theta: &'a [f64],
+    /// Its angular velocity omega(t) (rad/s).
+    pub omega: &'a [f64],
+}
+
+/// Six colours, one per segment of the longest chain a model may declare.
+const COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
 ];
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -123,6 +136,49 @@ pub fn trajectory_figure(
     omega1: &[f64],
     omega2: &[f64],
 ) -> CliResult<String> {
+    segments_figure(
+        title,
+        t,
+        &[
+            SegmentMotion {
+                name: "thigh",
+                theta: theta1,
+                omega: omega1,
+            },
+            SegmentMotion {
+                name: "shank",
+                theta: theta2,
+                omega: omega2,
+            },
+        ],
+    )
+}
+
+/// The figure of [`trajectory_figure`] for a chain of any length: every segment's
+/// theta_i(t), legend `theta<i> (<name>)`, and its phase portrait, legend `<name>`.
+pub fn segments_figure(title: &str, t: &[f64], segments: &[SegmentMotion]) -> CliResult<String> {
+    let legends: Vec<String> = segments
+        .iter()
+        .enumerate()
+        .map(|(i, s)| format!("theta{} ({})", i + 1, s.name))
+        .collect();
+    let angles: Vec<Series> = segments
+        .iter()
+        .zip(&legends)
+        .map(|(s, label)| Series {
+            label,
+            x: t,
+            y: s.theta,
+        })
+        .collect();
+    let portraits: Vec<Series> = segments
+        .iter()
+        .map(|s| Series {
+            label: s.name,
+            x: s.theta,
+            y: s.omega,
+        })
+        .collect();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1100, 460)).into_drawing_area();
@@ -134,18 +190,7 @@ pub fn trajectory_figure(
             "(a) angles against time",
             "t [s]",
             "angle [rad]",
-            &[
-                Series {
-                    label: "theta1 (thigh)",
-                    x: t,
-                    y: theta1,
-                },
-                Series {
-                    label: "theta2 (shank)",
-                    x: t,
-                    y: theta2,
-                },
-            ],
+            &angles,
             false,
         )?;
         draw_panel(
@@ -153,18 +198,7 @@ pub fn trajectory_figure(
             "(b) phase portrait",
             "theta [rad]",
             "omega [rad/s]",
-            &[
-                Series {
-                    label: "thigh",
-                    x: theta1,
-                    y: omega1,
-                },
-                Series {
-                    label: "shank",
-                    x: theta2,
-                    y: omega2,
-                },
-            ],
+            &portraits,
             false,
         )?;
         root.present().map_err(plot_err)?;
@@ -213,6 +247,26 @@ pub fn side_by_side(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_segment_is_drawn_under_its_name() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+        let a: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+        let names = ["upper_arm", "forearm", "hand"];
+        let segments: Vec<SegmentMotion> = names
+            .iter()
+            .map(|name| SegmentMotion {
+                name,
+                theta: &a,
+                omega: &a,
+            })
+            .collect();
+        let svg = segments_figure("arm", &t, &segments).unwrap();
+        for label in ["theta1 (upper_arm)", "theta2 (forearm)", "theta3 (hand)"] {
+            assert!(svg.contains(label), "missing {label}");
+        }
+        assert!(!svg.contains("thigh") && !svg.contains("shank"));
+    }
 
     #[test]
     fn a_tick_at_a_rounded_zero_has_no_sign() {

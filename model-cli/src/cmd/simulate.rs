@@ -9,7 +9,7 @@ use crate::csv_pipe::stream_csv;
 use crate::error::{CliError, CliResult};
 use crate::model_source::{load, refuse_population_flags, LoadedModel};
 use crate::output::{check_writable, write_atomic_with};
-use crate::plot::trajectory_figure;
+use crate::plot::{segments_figure, SegmentMotion};
 use clap::{Args, ValueEnum};
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
@@ -142,9 +142,15 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     };
     let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
-        write_plot(plot, &args.run.population, &run, samples)?;
+        write_plot(
+            plot,
+            &args.run.population,
+            &["thigh", "shank"],
+            &run,
+            samples,
+        )?;
     }
-    eprintln!("{}", summary(&run));
+    eprintln!("{}", summary(&run, true));
     warn_on_drift(&run);
     Ok(())
 }
@@ -168,10 +174,22 @@ pub fn run_model<M: Driven>(
         },
     };
     let (run, samples) = simulate_into_out(args, &setup, &chain, dt, format)?;
+    let names: Vec<&str> = loaded
+        .description
+        .segment_names
+        .iter()
+        .map(String::as_str)
+        .collect();
     if let (Some(plot), Some(samples)) = (&args.plot, &samples) {
-        write_plot(plot, &loaded.description.name, &run, samples)?;
+        write_plot(plot, &loaded.description.name, &names, &run, samples)?;
     }
-    eprintln!("{}", summary(&run));
+    // theta2 - theta1 is a knee's hyperextension only where the second joint is a knee.
+    let knee = loaded
+        .description
+        .joint_labels
+        .get(1)
+        .is_some_and(|l| l == "knee");
+    eprintln!("{}", summary(&run, knee));
     warn_on_drift(&run);
     Ok(())
 }
@@ -262,8 +280,15 @@ fn stdout_writer() -> Box<dyn Write + Send> {
     Box::new(std::io::BufWriter::new(std::io::stdout()))
 }
 
-/// Draws theta(t) and the phase portrait of the samples to `plot`.
-fn write_plot(plot: &Path, population: &str, run: &Simulation, s: &SampledTrajectory) -> CliResult {
+/// Draws theta(t) and the phase portrait of every segment (`names`, proximal first)
+/// of the samples to `plot`.
+fn write_plot(
+    plot: &Path,
+    population: &str,
+    names: &[&str],
+    run: &Simulation,
+    s: &SampledTrajectory,
+) -> CliResult {
     let n = run.initial_state.len() / 2;
     let x = &run.initial_state;
     let title = if n == 2 {
@@ -291,23 +316,22 @@ fn write_plot(plot: &Path, population: &str, run: &Simulation, s: &SampledTrajec
             run.method.name()
         )
     };
-    // Segment 1 and the last segment (the thigh and the shank of the leg).
-    let last = s.dof() - 1;
-    let svg = trajectory_figure(
-        &title,
-        &s.t,
-        &s.theta[0],
-        &s.theta[last],
-        &s.omega[0],
-        &s.omega[last],
-    )?;
+    let segments: Vec<SegmentMotion> = (0..s.dof())
+        .map(|i| SegmentMotion {
+            name: names.get(i).copied().unwrap_or("segment"),
+            theta: &s.theta[i],
+            omega: &s.omega[i],
+        })
+        .collect();
+    let svg = segments_figure(&title, &s.t, &segments)?;
     crate::output::write_atomic(plot, svg.as_bytes())
 }
 
-/// The one-line report on stderr: time (s), method, work, energy drift, hyperextension
-/// (%), and with joint elements each joint's work over the run (J).
-fn summary(run: &Simulation) -> String {
-    let mut line = passive_summary(run);
+/// The one-line report on stderr: time (s), method, work, energy drift, the knee's
+/// hyperextension (%) when the second joint is a `knee`, and with joint elements each
+/// joint's work over the run (J).
+fn summary(run: &Simulation, knee: bool) -> String {
+    let mut line = passive_summary(run, knee);
     if let Some(joints) = &run.joints {
         let work: Vec<String> = joints
             .names
@@ -338,7 +362,7 @@ fn warn_on_drift(run: &Simulation) {
 }
 
 /// The summary of [`summary`] without the joints.
-fn passive_summary(run: &Simulation) -> String {
+fn passive_summary(run: &Simulation, knee: bool) -> String {
     let end = match run.end {
         RunEnd::Completed => String::new(),
         RunEnd::KneeStop { t_s } => format!(
@@ -348,13 +372,20 @@ fn passive_summary(run: &Simulation) -> String {
             &run.final_state[run.final_state.len() / 2..]
         ),
     };
+    let hyperextension = if knee {
+        format!(
+            "; knee hyperextended {:.1} % of the time",
+            100.0 * run.hyperextension_fraction
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "limb: {} s simulated{end} with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
+        "limb: {} s simulated{end} with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}{hyperextension}",
         run.t_end_s,
         run.method.name(),
         run.stats.accepted_steps,
         run.stats.rhs_evaluations,
         run.energy.max_drift,
-        100.0 * run.hyperextension_fraction
     )
 }

@@ -317,3 +317,45 @@ fn equations_take_the_individual_flags_and_print_their_values() {
     let (code, _, err) = limb(&[&["equations", "--segments", "3"][..], &individual[..]].concat());
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn a_simulate_plot_draws_every_segment_under_its_name_and_only_a_knee_hyperextends() {
+    let dir = scratch("findings-arm-plot");
+    let svg = dir.join("arm.svg");
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--model",
+        "arm",
+        "--theta",
+        "20deg,10deg,0deg",
+        "--omega",
+        "0rad/s,0rad/s,0rad/s",
+        "--t-end",
+        "1s",
+        "--format",
+        "csv",
+        "--out",
+        dir.join("arm.csv").to_str().expect("UTF-8"),
+        "--plot",
+        svg.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("knee") && !err.contains("hyperext"), "{err}");
+    let text = std::fs::read_to_string(&svg).expect("the plot");
+    for label in ["theta1 (upper_arm)", "theta2 (forearm)", "theta3 (hand)"] {
+        assert!(text.contains(label), "missing {label}");
+    }
+    assert!(!text.contains("thigh") && !text.contains("shank"));
+    // The paper's leg keeps its knee.
+    let (code, _, err) = limb(&[
+        "simulate",
+        "--t-end",
+        "1s",
+        "--format",
+        "csv",
+        "--out",
+        dir.join("leg.csv").to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("knee hyperextended"), "{err}");
+}
