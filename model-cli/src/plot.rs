@@ -439,6 +439,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_segment_is_drawn_under_its_name() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+        let a: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+        let names = ["upper_arm", "forearm", "hand"];
+        let segments: Vec<SegmentMotion> = names
+            .iter()
+            .map(|name| SegmentMotion {
+                name,
+                theta: &a,
+                omega: &a,
+            })
+            .collect();
+        let svg = segments_figure("arm", &t, &segments).unwrap();
+        for label in ["theta1 (upper_arm)", "theta2 (forearm)", "theta3 (hand)"] {
+            assert!(svg.contains(label), "missing {label}");
+        }
+        assert!(!svg.contains("thigh") && !svg.contains("shank"));
+    }
+
+    #[test]
     fn a_tick_at_a_rounded_zero_has_no_sign() {
         assert_eq!(tick_label(&-1e-17), "0.0");
         assert_eq!(tick_label(&-0.0), "0.0");

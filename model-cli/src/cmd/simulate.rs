@@ -241,7 +241,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             samples,
         )?;
     }
-    eprintln!("{}", summary(&run));
+    eprintln!("{}", summary(&run, true));
     let table = crate::cmd::stops::default_for(run.segment_lengths_m.len());
     for line in crate::cmd::stops::event_lines(&run, &table) {
         eprintln!("{line}");
@@ -296,7 +296,9 @@ pub fn run_model<M: Driven>(
             samples,
         )?;
     }
-    eprintln!("{}", summary(&run));
+    // theta2 - theta1 is a knee's hyperextension only where the second joint is a knee.
+    let knee = d.joint_labels.get(1).is_some_and(|l| l == "knee");
+    eprintln!("{}", summary(&run, knee));
     for line in crate::cmd::stops::event_lines(&run, &table) {
         eprintln!("{line}");
     }
@@ -545,10 +547,11 @@ fn write_plot(
     crate::output::write_atomic(plot, svg.as_bytes())
 }
 
-/// The one-line report on stderr: time (s), method, work, energy drift, hyperextension
-/// (%), and with joint elements each joint's work over the run (J).
-fn summary(run: &Simulation) -> String {
-    let mut line = passive_summary(run);
+/// The one-line report on stderr: time (s), method, work, energy drift, the knee's
+/// hyperextension (%) when the second joint is a `knee`, and with joint elements each
+/// joint's work over the run (J).
+fn summary(run: &Simulation, knee: bool) -> String {
+    let mut line = passive_summary(run, knee);
     if let Some(joints) = &run.joints {
         let work: Vec<String> = joints
             .names
@@ -579,7 +582,7 @@ fn warn_on_drift(run: &Simulation) {
 }
 
 /// The summary of [`summary`] without the joints.
-fn passive_summary(run: &Simulation) -> String {
+fn passive_summary(run: &Simulation, knee: bool) -> String {
     let end = match run.end {
         RunEnd::Completed => String::new(),
         RunEnd::KneeStop { t_s } => format!(
@@ -594,13 +597,20 @@ fn passive_summary(run: &Simulation) -> String {
             run.t_end_requested_s
         ),
     };
+    let hyperextension = if knee {
+        format!(
+            "; knee hyperextended {:.1} % of the time",
+            100.0 * run.hyperextension_fraction
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "limb: {} s simulated{end} with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}; knee hyperextended {:.1} % of the time",
+        "limb: {} s simulated{end} with {} ({} steps, {} right-hand-side evaluations); max relative energy drift {:.2e}{hyperextension}",
         run.t_end_s,
         run.method.name(),
         run.stats.accepted_steps,
         run.stats.rhs_evaluations,
         run.energy.max_drift,
-        100.0 * run.hyperextension_fraction
     )
 }
