@@ -264,7 +264,10 @@ mod tests {
         );
         assert!(v.spec.segments[1].com_offset.is_zero());
         assert_eq!(
-            errors(&leg("length: l, mass: m, com: c, com_offset: 1e400, inertia: i")).len(),
+            errors(&leg(
+                "length: l, mass: m, com: c, com_offset: 1e400, inertia: i"
+            ))
+            .len(),
             1
         );
     }

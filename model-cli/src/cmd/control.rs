@@ -148,7 +148,12 @@ fn parse_actuation(spec: &str, joints: &Joints) -> CliResult<(Vec<usize>, Actuat
         _ => Actuation::Hip,
     };
     Ok((
-        flags.iter().enumerate().filter(|(_, a)| **a).map(|(j, _)| j).collect(),
+        flags
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| **a)
+            .map(|(j, _)| j)
+            .collect(),
         actuation,
     ))
 }
@@ -345,7 +350,8 @@ fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlT
             )));
         }
     }
-    let amplitude = units::parse_angle(a).map_err(|e| CliError::input(format!("--amplitude: {e}")))?;
+    let amplitude =
+        units::parse_angle(a).map_err(|e| CliError::input(format!("--amplitude: {e}")))?;
     let period = units::parse_time(t).map_err(|e| CliError::input(format!("--period: {e}")))?;
     if !(amplitude > 0.0 && amplitude < std::f64::consts::FRAC_PI_2) {
         return Err(CliError::input(format!(
@@ -972,7 +978,12 @@ impl<'a> ControlJson<'a> {
         let torque_nm = labels
             .iter()
             .enumerate()
-            .map(|(j, l)| (l.clone(), s.samples.iter().map(|p| p.torques_nm[j]).collect()))
+            .map(|(j, l)| {
+                (
+                    l.clone(),
+                    s.samples.iter().map(|p| p.torques_nm[j]).collect(),
+                )
+            })
             .collect();
         let joints = labels
             .iter()

@@ -10,8 +10,7 @@ use clap::{Args, ValueEnum};
 use model_core::analysis::inverse_dynamics::body::{body_rows, BodyRows};
 use model_core::analysis::inverse_dynamics::cycles::{percent, Side};
 use model_core::analysis::inverse_dynamics::recording::{
-    analyse, analyse_angles, events_from_rows, Analysis, LegResult, MarkerMap, Recording,
-    Request,
+    analyse, analyse_angles, events_from_rows, Analysis, LegResult, MarkerMap, Recording, Request,
 };
 use model_core::analysis::inverse_dynamics::{FilterSpec, CYCLE_KEYS, FRAME_KEYS};
 use model_core::data::bsp::{BspTable, Individual, Sex, MASS_RANGE_KG};
@@ -201,20 +200,28 @@ fn read_text(flag: &str, path: &Path) -> CliResult<String> {
 
 /// The marker maps per leg from --marker / --preset.
 fn marker_maps(args: &InverseDynamicsArgs, sides: &[Side]) -> CliResult<Vec<(Side, MarkerMap)>> {
-    let preset = args.preset.or(if args.marker.is_empty() && args.c3d.is_some() {
-        Some(Preset::Hbm2)
-    } else {
-        None
-    });
+    let preset = args
+        .preset
+        .or(if args.marker.is_empty() && args.c3d.is_some() {
+            Some(Preset::Hbm2)
+        } else {
+            None
+        });
     let mut maps: BTreeMap<&'static str, BTreeMap<String, String>> = BTreeMap::new();
     for side in sides {
         let m = match preset {
             Some(Preset::Hbm2) => {
                 let m = MarkerMap::hbm2(*side);
-                [("hip", m.hip), ("knee", m.knee), ("ankle", m.ankle), ("heel", m.heel), ("toe", m.toe)]
-                    .into_iter()
-                    .map(|(r, l)| (r.to_string(), l))
-                    .collect()
+                [
+                    ("hip", m.hip),
+                    ("knee", m.knee),
+                    ("ankle", m.ankle),
+                    ("heel", m.heel),
+                    ("toe", m.toe),
+                ]
+                .into_iter()
+                .map(|(r, l)| (r.to_string(), l))
+                .collect()
             }
             None => BTreeMap::new(),
         };
@@ -222,7 +229,9 @@ fn marker_maps(args: &InverseDynamicsArgs, sides: &[Side]) -> CliResult<Vec<(Sid
     }
     for spec in &args.marker {
         let (role, label) = spec.split_once('=').ok_or_else(|| {
-            CliError::input(format!("--marker {spec}: expected ROLE=LABEL, e.g. hip=RFEP"))
+            CliError::input(format!(
+                "--marker {spec}: expected ROLE=LABEL, e.g. hip=RFEP"
+            ))
         })?;
         let (target, role) = match role.split_once('.') {
             Some((s, r)) => {
@@ -257,7 +266,11 @@ fn marker_maps(args: &InverseDynamicsArgs, sides: &[Side]) -> CliResult<Vec<(Sid
                 CliError::input(format!(
                     "the {} leg has no `{r}` marker: give --marker {}{r}=LABEL or --preset",
                     side.name(),
-                    if sides.len() > 1 { format!("{}.", side.name()) } else { String::new() }
+                    if sides.len() > 1 {
+                        format!("{}.", side.name())
+                    } else {
+                        String::new()
+                    }
                 ))
             })
         };
@@ -294,7 +307,9 @@ fn body(args: &InverseDynamicsArgs, c3d: Option<&C3d>) -> CliResult<(Individual,
         }
         // PROCESSING:Height is in mm in Vicon files.
         None => from_c3d("Height").map(|h| h / 1000.0).ok_or_else(|| {
-            CliError::input("--height is required (e.g. --height 172cm): the input has no body height")
+            CliError::input(
+                "--height is required (e.g. --height 172cm): the input has no body height",
+            )
         })?,
     };
     if !(mass >= MASS_RANGE_KG.0 && mass <= MASS_RANGE_KG.1) {
@@ -345,14 +360,24 @@ fn cycles_json(legs: &[LegResult]) -> CyclesJson {
     let mut sd: BTreeMap<String, BTreeMap<&'static str, Vec<f64>>> = BTreeMap::new();
     for l in legs {
         for (key, c) in &l.cycles {
-            mean.entry(key.clone()).or_default().insert(l.side.name(), c.mean.clone());
-            sd.entry(key.clone()).or_default().insert(l.side.name(), c.sd.clone());
+            mean.entry(key.clone())
+                .or_default()
+                .insert(l.side.name(), c.mean.clone());
+            sd.entry(key.clone())
+                .or_default()
+                .insert(l.side.name(), c.sd.clone());
         }
     }
     CyclesJson {
         percent: percent(),
-        toe_off_percent: legs.iter().map(|l| (l.side.name(), l.toe_off_percent)).collect(),
-        strides: legs.iter().map(|l| (l.side.name(), l.strides.len())).collect(),
+        toe_off_percent: legs
+            .iter()
+            .map(|l| (l.side.name(), l.toe_off_percent))
+            .collect(),
+        strides: legs
+            .iter()
+            .map(|l| (l.side.name(), l.strides.len()))
+            .collect(),
         mean,
         sd,
     }
@@ -372,7 +397,10 @@ fn frames_csv(legs: &[LegResult]) -> String {
             .map(|k| l.frames.column(k).unwrap_or_default())
             .collect();
         for k in 0..l.frames.len() {
-            s.push_str(&format!("{},{},{}", l.frames.t_s[k], l.frames.side[k], l.frames.phase[k]));
+            s.push_str(&format!(
+                "{},{},{}",
+                l.frames.t_s[k], l.frames.side[k], l.frames.phase[k]
+            ));
             for c in &cols {
                 s.push(',');
                 s.push_str(&cell(c[k]));
@@ -421,13 +449,29 @@ fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
                 let deg = |v: &Vec<f64>| v.iter().map(|a| a.to_degrees()).collect::<Vec<_>>();
                 let (m, s) = (deg(&c.mean), deg(&c.sd));
                 owned.push((format!("{side} mean"), x.clone(), m.clone()));
-                owned.push((format!("{side} +SD"), x.clone(), m.iter().zip(&s).map(|(a, b)| a + b).collect()));
-                owned.push((format!("{side} -SD"), x.clone(), m.iter().zip(&s).map(|(a, b)| a - b).collect()));
+                owned.push((
+                    format!("{side} +SD"),
+                    x.clone(),
+                    m.iter().zip(&s).map(|(a, b)| a + b).collect(),
+                ));
+                owned.push((
+                    format!("{side} -SD"),
+                    x.clone(),
+                    m.iter().zip(&s).map(|(a, b)| a - b).collect(),
+                ));
             }
             if let Some(c) = l.cycles.get(&format!("{joint}_moment_nm_per_kg")) {
                 owned_r.push((format!("{side} mean"), x.clone(), c.mean.clone()));
-                owned_r.push((format!("{side} +SD"), x.clone(), c.mean.iter().zip(&c.sd).map(|(a, b)| a + b).collect()));
-                owned_r.push((format!("{side} -SD"), x.clone(), c.mean.iter().zip(&c.sd).map(|(a, b)| a - b).collect()));
+                owned_r.push((
+                    format!("{side} +SD"),
+                    x.clone(),
+                    c.mean.iter().zip(&c.sd).map(|(a, b)| a + b).collect(),
+                ));
+                owned_r.push((
+                    format!("{side} -SD"),
+                    x.clone(),
+                    c.mean.iter().zip(&c.sd).map(|(a, b)| a - b).collect(),
+                ));
             }
             if l.toe_off_percent.is_finite() {
                 let to = l.toe_off_percent;
@@ -435,26 +479,52 @@ fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
                     .iter()
                     .flat_map(|o| o.2.iter().copied())
                     .filter(|v| v.is_finite())
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                        (a.min(v), b.max(v))
+                    });
                 if lo.is_finite() {
-                    owned.push((format!("{side} toe off {to:.0} %"), vec![to, to], vec![lo, hi]));
+                    owned.push((
+                        format!("{side} toe off {to:.0} %"),
+                        vec![to, to],
+                        vec![lo, hi],
+                    ));
                 }
             }
         }
-        let series: Vec<Series> = owned.iter().map(|(l, x, y)| Series { label: l, x, y }).collect();
-        let series_r: Vec<Series> = owned_r.iter().map(|(l, x, y)| Series { label: l, x, y }).collect();
+        let series: Vec<Series> = owned
+            .iter()
+            .map(|(l, x, y)| Series { label: l, x, y })
+            .collect();
+        let series_r: Vec<Series> = owned_r
+            .iter()
+            .map(|(l, x, y)| Series { label: l, x, y })
+            .collect();
         panels.push(side_by_side(
             &format!("{joint}: mean +- SD over strides"),
-            (&format!("{joint} angle"), "gait cycle [%]", "angle [deg]", &series),
-            (&format!("{joint} moment"), "gait cycle [%]", "moment [N m/kg]", &series_r),
+            (
+                &format!("{joint} angle"),
+                "gait cycle [%]",
+                "angle [deg]",
+                &series,
+            ),
+            (
+                &format!("{joint} moment"),
+                "gait cycle [%]",
+                "moment [N m/kg]",
+                &series_r,
+            ),
         )?);
     }
     // Stack the three SVGs vertically in one document.
-    let mut out = String::from("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1100\" height=\"1380\">\n");
+    let mut out =
+        String::from("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1100\" height=\"1380\">\n");
     for (i, p) in panels.iter().enumerate() {
         let body = p.split_once('>').map(|(_, b)| b).unwrap_or(p);
         let body = body.rsplit_once("</svg>").map(|(b, _)| b).unwrap_or(body);
-        out.push_str(&format!("<g transform=\"translate(0,{})\">{body}</g>\n", 460 * i));
+        out.push_str(&format!(
+            "<g transform=\"translate(0,{})\">{body}</g>\n",
+            460 * i
+        ));
     }
     out.push_str("</svg>\n");
     Ok(out)
@@ -462,7 +532,10 @@ fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
 
 /// Runs `limb inverse-dynamics`.
 pub fn run(args: &InverseDynamicsArgs) -> CliResult {
-    for p in [&args.out, &args.cycles_out, &args.plot, &args.compare_plot].into_iter().flatten() {
+    for p in [&args.out, &args.cycles_out, &args.plot, &args.compare_plot]
+        .into_iter()
+        .flatten()
+    {
         check_writable(p)?;
     }
     let cutoff_hz = parse_cutoff(&args.cutoff)?;
@@ -480,7 +553,9 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
         None => None,
     };
     let c3d = match &args.c3d {
-        Some(p) => Some(C3d::read(p).map_err(|e| CliError::input(format!("--c3d {}: {e}", p.display())))?),
+        Some(p) => {
+            Some(C3d::read(p).map_err(|e| CliError::input(format!("--c3d {}: {e}", p.display())))?)
+        }
         None => None,
     };
     let (individual, rows) = body(args, c3d.as_ref())?;
@@ -503,7 +578,9 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
     };
     let (legs, analysis): (Vec<LegResult>, Option<Analysis>) = if let Some(path) = &args.angles {
         if sides.len() != 1 {
-            return Err(CliError::input("--angles holds one leg: give --side left or --side right"));
+            return Err(CliError::input(
+                "--angles holds one leg: give --side left or --side right",
+            ));
         }
         if args.forces.is_some() {
             return Err(CliError::input(
@@ -535,18 +612,30 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
         let wanted: Vec<(String, String)> = maps
             .iter()
             .flat_map(|(side, m)| {
-                [("hip", &m.hip), ("knee", &m.knee), ("ankle", &m.ankle), ("heel", &m.heel), ("toe", &m.toe)]
-                    .into_iter()
-                    .map(move |(r, l)| (format!("--marker {}.{r}", side.name()), l.clone()))
+                [
+                    ("hip", &m.hip),
+                    ("knee", &m.knee),
+                    ("ankle", &m.ankle),
+                    ("heel", &m.heel),
+                    ("toe", &m.toe),
+                ]
+                .into_iter()
+                .map(move |(r, l)| (format!("--marker {}.{r}", side.name()), l.clone()))
             })
             .collect();
         for (side, m) in &maps {
             method.marker_map.insert(
                 side.name().to_string(),
-                [("hip", &m.hip), ("knee", &m.knee), ("ankle", &m.ankle), ("heel", &m.heel), ("toe", &m.toe)]
-                    .into_iter()
-                    .map(|(r, l)| (r.to_string(), l.clone()))
-                    .collect(),
+                [
+                    ("hip", &m.hip),
+                    ("knee", &m.knee),
+                    ("ankle", &m.ankle),
+                    ("heel", &m.heel),
+                    ("toe", &m.toe),
+                ]
+                .into_iter()
+                .map(|(r, l)| (r.to_string(), l.clone()))
+                .collect(),
             );
         }
         let mut rec = if let Some(c) = &c3d {
@@ -562,12 +651,16 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
                 None => None,
             };
             let events = events_csv.clone().ok_or_else(|| {
-                CliError::input("--markers needs --events FILE.csv (t_s,side,event) for the phases and cycles")
+                CliError::input(
+                    "--markers needs --events FILE.csv (t_s,side,event) for the phases and cycles",
+                )
             })?;
             Recording::from_tables(&table, events, forces.as_ref(), &wanted)
                 .map_err(|e| CliError::input(format!("--markers: {e}")))?
         } else {
-            return Err(CliError::input("give the recording: --c3d FILE, --markers FILE.csv or --angles FILE.csv"));
+            return Err(CliError::input(
+                "give the recording: --c3d FILE, --markers FILE.csv or --angles FILE.csv",
+            ));
         };
         if let Some(e) = &events_csv {
             rec.events = e.clone();
@@ -593,12 +686,19 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
         method.plane = Some(a.plane.clone());
         (a.legs.clone(), Some(a))
     };
-    let notes: Vec<String> = analysis.as_ref().map(|a| a.notes.clone()).unwrap_or_default();
+    let notes: Vec<String> = analysis
+        .as_ref()
+        .map(|a| a.notes.clone())
+        .unwrap_or_default();
     let compare = if args.compare_control {
         let a = analysis.as_ref().ok_or_else(|| {
             CliError::input("--compare-control needs a recording with both legs' ankles (--c3d or --markers) for the step length and cadence")
         })?;
-        Some(super::inverse_dynamics_compare::compare(a, &rows, args.compare_plot.as_deref())?)
+        Some(super::inverse_dynamics_compare::compare(
+            a,
+            &rows,
+            args.compare_plot.as_deref(),
+        )?)
     } else {
         None
     };
@@ -629,17 +729,28 @@ pub fn run(args: &InverseDynamicsArgs) -> CliResult {
             frames: frames_json(&legs),
             cycles: cycles_json(&legs),
             step_length_m: analysis.as_ref().and_then(|a| finite(a.step_length_m)),
-            cadence_steps_per_min: analysis.as_ref().and_then(|a| finite(a.cadence_steps_per_min)),
+            cadence_steps_per_min: analysis
+                .as_ref()
+                .and_then(|a| finite(a.cadence_steps_per_min)),
             notes: &notes,
             compare_control: compare.as_ref().map(|c| c.json.clone()),
         };
         return print_stdout(&json_text(&out)?);
     }
-    print_stdout(&report(&method, &legs, analysis.as_ref(), &notes, compare.as_ref()))
+    print_stdout(&report(
+        &method,
+        &legs,
+        analysis.as_ref(),
+        &notes,
+        compare.as_ref(),
+    ))
 }
 
 fn peak(v: &[f64]) -> (f64, f64) {
-    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        })
 }
 
 fn report(
@@ -649,14 +760,19 @@ fn report(
     notes: &[String],
     compare: Option<&super::inverse_dynamics_compare::Comparison>,
 ) -> String {
-    let mut s = String::from("limb inverse-dynamics: sagittal joint moments by Newton-Euler from the foot up\n\n");
+    let mut s = String::from(
+        "limb inverse-dynamics: sagittal joint moments by Newton-Euler from the foot up\n\n",
+    );
     s.push_str(&format!(
         "body: {:.1} kg, {:.3} m, table {}; filter: {}; cut-off {}\n",
         method.body_mass_kg,
         method.body_height_m,
         method.body_segment_table,
         method.filter,
-        method.cutoff_hz.map(|c| format!("{c} Hz")).unwrap_or_else(|| "none".into())
+        method
+            .cutoff_hz
+            .map(|c| format!("{c} Hz"))
+            .unwrap_or_else(|| "none".into())
     ));
     if let Some(p) = &method.plane {
         s.push_str(&format!(

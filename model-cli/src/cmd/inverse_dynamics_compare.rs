@@ -24,7 +24,10 @@ pub struct Comparison {
 
 /// Runs the comparison; writes the figure to `plot` if given.
 pub fn compare(a: &Analysis, _rows: &BodyRows, plot: Option<&Path>) -> CliResult<Comparison> {
-    if !(a.step_length_m.is_finite() && a.step_length_m > 0.0 && a.cadence_steps_per_min.is_finite()) {
+    if !(a.step_length_m.is_finite()
+        && a.step_length_m > 0.0
+        && a.cadence_steps_per_min.is_finite())
+    {
         return Err(CliError::input(
             "--compare-control needs both legs (--side both) and foot strikes of both feet for the step length and cadence",
         ));
@@ -47,16 +50,27 @@ fn text(c: &EffortComparison) -> String {
         c.swings, c.step_length_m, c.cadence_steps_per_min, c.status
     );
     s.push_str("  joint  source     peak flexor  peak extensor  RMS      +work   int tau^2 dt   duration\n");
-    s.push_str("                    [N m]        [N m]          [N m]    [J]      [N^2 m^2 s]    [s]\n");
+    s.push_str(
+        "                    [N m]        [N m]          [N m]    [J]      [N^2 m^2 s]    [s]\n",
+    );
     for j in &c.joints {
         for (name, n) in [("measured", &j.measured), ("predicted", &j.predicted)] {
             s.push_str(&format!(
                 "  {:<6} {:<10} {:>11.2} {:>14.2} {:>8.2} {:>8.3} {:>14.3} {:>10.3}\n",
-                j.joint, name, n.peak_flexor_nm, n.peak_extensor_nm, n.rms_nm, n.positive_work_j,
-                n.effort_n2m2s, n.duration_s
+                j.joint,
+                name,
+                n.peak_flexor_nm,
+                n.peak_extensor_nm,
+                n.rms_nm,
+                n.positive_work_j,
+                n.effort_n2m2s,
+                n.duration_s
             ));
         }
-        s.push_str(&format!("  {:<6} measured / minimum effort: {:.2}\n", j.joint, j.effort_ratio));
+        s.push_str(&format!(
+            "  {:<6} measured / minimum effort: {:.2}\n",
+            j.joint, j.effort_ratio
+        ));
     }
     s.push_str(&format!("  {}\n", c.summary));
     for n in &c.notes {
@@ -68,12 +82,28 @@ fn text(c: &EffortComparison) -> String {
 fn figure(c: &EffortComparison) -> CliResult<String> {
     let x: Vec<f64> = (0..=100).map(|p| p as f64).collect();
     let hip = [
-        Series { label: "measured (mean)", x: &x, y: &c.measured_curve.hip_nm },
-        Series { label: "minimum effort", x: &x, y: &c.predicted_curve.hip_nm },
+        Series {
+            label: "measured (mean)",
+            x: &x,
+            y: &c.measured_curve.hip_nm,
+        },
+        Series {
+            label: "minimum effort",
+            x: &x,
+            y: &c.predicted_curve.hip_nm,
+        },
     ];
     let knee = [
-        Series { label: "measured (mean)", x: &x, y: &c.measured_curve.knee_nm },
-        Series { label: "minimum effort", x: &x, y: &c.predicted_curve.knee_nm },
+        Series {
+            label: "measured (mean)",
+            x: &x,
+            y: &c.measured_curve.knee_nm,
+        },
+        Series {
+            label: "minimum effort",
+            x: &x,
+            y: &c.predicted_curve.knee_nm,
+        },
     ];
     side_by_side(
         "Swing: measured moments against the minimum-effort swing",

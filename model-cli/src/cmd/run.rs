@@ -331,8 +331,7 @@ impl RunArgs {
         leg: M,
         table: &crate::joints::Joints,
     ) -> CliResult<RunSetup<M>> {
-        let (knee, stops) =
-            crate::cmd::stops::resolve(self.knee_policy(), &self.stops, table)?;
+        let (knee, stops) = crate::cmd::stops::resolve(self.knee_policy(), &self.stops, table)?;
         let mut options = SimulationOptions::default()
             .with_method(self.method()?)
             .with_knee(knee);

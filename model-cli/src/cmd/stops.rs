@@ -6,8 +6,8 @@
 //! runs the two-segment knee policy as it always has.
 
 use crate::error::{CliError, CliResult};
-use clap::Args;
 use crate::joints::{parse_range, Joints};
+use clap::Args;
 use model_core::simulate::{JointStop, KneePolicy, RunEnd, Simulation, StopAction};
 
 /// The `--stop` option.
@@ -25,7 +25,11 @@ pub struct StopArgs {
     /// The range of a joint's relative angle theta_j - theta_{j-1} for its --stop,
     /// JOINT=LO..HI with angle units (repeatable; e.g. --range ankle=-30deg..20deg);
     /// replaces the model file's `range` of that joint.
-    #[arg(long = "range", value_name = "JOINT=LO..HI", allow_hyphen_values = true)]
+    #[arg(
+        long = "range",
+        value_name = "JOINT=LO..HI",
+        allow_hyphen_values = true
+    )]
     pub ranges: Vec<String>,
 }
 
@@ -243,8 +247,12 @@ mod tests {
 
     #[test]
     fn stops_take_the_joint_range_and_the_knee_defaults_to_no_hyperextension() {
-        let (policy, got) =
-            resolve(KneePolicy::Ignore, &stops(&["ankle=lock", "knee=stop"]), &table()).unwrap();
+        let (policy, got) = resolve(
+            KneePolicy::Ignore,
+            &stops(&["ankle=lock", "knee=stop"]),
+            &table(),
+        )
+        .unwrap();
         assert_eq!(policy, KneePolicy::Ignore);
         let ankle = JointStop {
             joint: 2,
@@ -265,7 +273,10 @@ mod tests {
     #[test]
     fn knee_is_a_shorthand_beyond_two_segments_and_unchanged_for_two() {
         let got = resolve(KneePolicy::Lock, &stops(&[]), &table()).unwrap();
-        assert_eq!(got, (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)]));
+        assert_eq!(
+            got,
+            (KneePolicy::Ignore, vec![JointStop::knee(StopAction::Lock)])
+        );
         let two = default_for(2);
         assert_eq!(
             resolve(KneePolicy::Lock, &stops(&[]), &two).unwrap(),
@@ -277,7 +288,11 @@ mod tests {
             step_point: None,
         };
         let e = resolve(KneePolicy::Stop, &stops(&[]), &arm).unwrap_err();
-        assert!(e.message.contains("shoulder, elbow, wrist"), "{}", e.message);
+        assert!(
+            e.message.contains("shoulder, elbow, wrist"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
@@ -295,7 +310,12 @@ mod tests {
             assert_eq!(e.code, crate::error::EXIT_BAD_INPUT);
             assert!(e.message.contains(says), "{spec}: {}", e.message);
         }
-        assert!(resolve(KneePolicy::Ignore, &stops(&["ankle=lock", "ankle=stop"]), &table()).is_err());
+        assert!(resolve(
+            KneePolicy::Ignore,
+            &stops(&["ankle=lock", "ankle=stop"]),
+            &table()
+        )
+        .is_err());
         assert!(resolve(KneePolicy::Lock, &stops(&["knee=lock"]), &table()).is_err());
     }
 }

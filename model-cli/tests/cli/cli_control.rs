@@ -160,9 +160,15 @@ fn bad_input_is_refused_with_exit_code_2_naming_the_field() {
             &["--actuate", "ankle"],
             "--actuate ankle: `ankle` is not a joint of this model; its joints are hip, knee",
         ),
-        (&["--range", "knee=0deg..-90deg"], "--range knee=0deg..-90deg: the range is empty"),
+        (
+            &["--range", "knee=0deg..-90deg"],
+            "--range knee=0deg..-90deg: the range is empty",
+        ),
         (&["--starts", "0"], "--starts 0 is out of range"),
-        (&["--amplitude", "20deg"], "--amplitude and --period go together"),
+        (
+            &["--amplitude", "20deg"],
+            "--amplitude and --period go together",
+        ),
         (&["--nodes", "41"], "nodes = 41"),
         (&["--out", "swing.txt"], "must name a .csv file"),
         (&["--plot", "swing.png"], "must name an .svg file"),

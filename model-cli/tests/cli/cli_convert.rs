@@ -10,7 +10,13 @@ use crate::common::{limb, scratch};
 fn dynamics(model: &str, state: &[f64], dir: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
     let states = dir.join("states.json");
     std::fs::write(&states, format!("[{state:?}]")).unwrap();
-    let (code, out, err) = limb(&["dynamics", "--model", model, "--states", states.to_str().unwrap()]);
+    let (code, out, err) = limb(&[
+        "dynamics",
+        "--model",
+        model,
+        "--states",
+        states.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let rows: serde_json::Value = serde_json::from_str(&out).expect("JSON");
     let row = &rows[0];
@@ -40,16 +46,30 @@ fn a_model_converts_to_each_format_and_back_to_the_same_dynamics() {
     let (m0, a0) = dynamics("leg-with-foot", &state, &dir);
     for ext in ["toml", "bioMod", "osim"] {
         let out = dir.join(format!("leg.{ext}"));
-        let (code, stdout, err) = limb(&["convert", "--model", "leg-with-foot", "--to", out.to_str().unwrap()]);
+        let (code, stdout, err) = limb(&[
+            "convert",
+            "--model",
+            "leg-with-foot",
+            "--to",
+            out.to_str().unwrap(),
+        ]);
         assert_eq!(code, 0, "{err}");
-        assert!(stdout.contains("3 segments: thigh, shank, foot"), "{stdout}");
+        assert!(
+            stdout.contains("3 segments: thigh, shank, foot"),
+            "{stdout}"
+        );
         let text = std::fs::read_to_string(&out).unwrap();
         let first = match ext {
             "osim" => text.lines().nth(1).unwrap(),
             _ => text.lines().next().unwrap(),
         };
         let version = env!("CARGO_PKG_VERSION");
-        assert!(first.contains(&format!("Written by limb {version} from model `leg with foot` (leg-with-foot)")), "{first}");
+        assert!(
+            first.contains(&format!(
+                "Written by limb {version} from model `leg with foot` (leg-with-foot)"
+            )),
+            "{first}"
+        );
         if ext != "osim" {
             let (m, a) = dynamics(out.to_str().unwrap(), &state, &dir);
             assert_close(&m, &m0, 1e-13);
@@ -57,7 +77,10 @@ fn a_model_converts_to_each_format_and_back_to_the_same_dynamics() {
         }
     }
     // The shipped bioMod is the shipped TOML model.
-    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/leg-with-foot.bioMod");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/leg-with-foot.bioMod"
+    );
     let (m, a) = dynamics(shipped, &state, &dir);
     assert_close(&m, &m0, 1e-13);
     assert_close(&a, &a0, 1e-12);
@@ -67,7 +90,17 @@ fn a_model_converts_to_each_format_and_back_to_the_same_dynamics() {
 fn an_individual_is_written_as_a_model_file() {
     let dir = scratch("convert-individual");
     let out = dir.join("me.toml");
-    let (code, _, err) = limb(&["convert", "--height", "180cm", "--mass", "78kg", "--sex", "male", "--to", out.to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "convert",
+        "--height",
+        "180cm",
+        "--mass",
+        "78kg",
+        "--sex",
+        "male",
+        "--to",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.starts_with("# Written by limb "), "{text}");
@@ -81,11 +114,21 @@ fn an_individual_is_written_as_a_model_file() {
 fn a_biomod_outside_the_subset_and_a_wrong_extension_exit_2() {
     let dir = scratch("convert-refusals");
     let bad = dir.join("bad.bioMod");
-    std::fs::write(&bad, "version 4\nsegment a\n  rotations xyz\n  mass 1\nendsegment\n").unwrap();
+    std::fs::write(
+        &bad,
+        "version 4\nsegment a\n  rotations xyz\n  mass 1\nendsegment\n",
+    )
+    .unwrap();
     let (code, _, err) = limb(&["equations", "--model", bad.to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("bad.bioMod:3: `rotations xyz`"), "{err}");
-    let (code, _, err) = limb(&["convert", "--model", "paper-leg", "--to", dir.join("x.json").to_str().unwrap()]);
+    let (code, _, err) = limb(&[
+        "convert",
+        "--model",
+        "paper-leg",
+        "--to",
+        dir.join("x.json").to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("--to") && err.contains(".bioMod"), "{err}");
     assert!(!dir.join("x.json").exists());

@@ -5,7 +5,11 @@
 use crate::common::{limb, scratch};
 
 fn trial() -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/treadmill_walking.c3d").to_string()
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/treadmill_walking.c3d"
+    )
+    .to_string()
 }
 
 #[test]
@@ -13,8 +17,16 @@ fn the_trial_gives_the_contracted_json_and_files() {
     let dir = scratch("id-trial");
     let (out, cyc, svg) = (dir.join("f.csv"), dir.join("c.csv"), dir.join("p.svg"));
     let (code, stdout, stderr) = limb(&[
-        "id", "--c3d", &trial(), "--json", "--out", out.to_str().unwrap(), "--cycles-out",
-        cyc.to_str().unwrap(), "--plot", svg.to_str().unwrap(),
+        "id",
+        "--c3d",
+        &trial(),
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+        "--cycles-out",
+        cyc.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -22,18 +34,44 @@ fn the_trial_gives_the_contracted_json_and_files() {
     let n = frames["t_s"].as_array().unwrap().len();
     assert_eq!(n, 2 * 1206);
     for key in [
-        "t_s", "side", "phase", "hip_angle_rad", "knee_angle_rad", "ankle_angle_rad",
-        "hip_moment_nm", "knee_moment_nm", "ankle_moment_nm", "hip_moment_nm_per_kg",
-        "knee_moment_nm_per_kg", "ankle_moment_nm_per_kg", "hip_power_w", "knee_power_w",
-        "ankle_power_w", "hip_power_w_per_kg", "knee_power_w_per_kg", "ankle_power_w_per_kg",
+        "t_s",
+        "side",
+        "phase",
+        "hip_angle_rad",
+        "knee_angle_rad",
+        "ankle_angle_rad",
+        "hip_moment_nm",
+        "knee_moment_nm",
+        "ankle_moment_nm",
+        "hip_moment_nm_per_kg",
+        "knee_moment_nm_per_kg",
+        "ankle_moment_nm_per_kg",
+        "hip_power_w",
+        "knee_power_w",
+        "ankle_power_w",
+        "hip_power_w_per_kg",
+        "knee_power_w_per_kg",
+        "ankle_power_w_per_kg",
     ] {
         assert_eq!(frames[key].as_array().map(|a| a.len()), Some(n), "{key}");
     }
     assert_eq!(v["cycles"]["percent"].as_array().unwrap().len(), 101);
-    assert_eq!(v["cycles"]["mean"]["hip_angle_rad"]["left"].as_array().unwrap().len(), 101);
+    assert_eq!(
+        v["cycles"]["mean"]["hip_angle_rad"]["left"]
+            .as_array()
+            .unwrap()
+            .len(),
+        101
+    );
     // the right leg has one stride with plates throughout (the left none: its double
     // supports share a plate with the right foot, which lands across both belts)
-    assert_eq!(v["cycles"]["mean"]["hip_moment_nm"]["right"].as_array().unwrap().len(), 101);
+    assert_eq!(
+        v["cycles"]["mean"]["hip_moment_nm"]["right"]
+            .as_array()
+            .unwrap()
+            .len(),
+        101
+    );
     assert_eq!(v["cycles"]["strides"]["left"], 10);
     assert!(v["cycles"]["sd"]["ankle_power_w"]["right"].is_array());
     let m = &v["method"];
@@ -47,7 +85,10 @@ fn the_trial_gives_the_contracted_json_and_files() {
     let csv = std::fs::read_to_string(&out).unwrap();
     assert!(csv.starts_with("t_s,side,phase,hip_angle_rad"));
     assert_eq!(csv.lines().count(), 1 + n);
-    assert_eq!(std::fs::read_to_string(&cyc).unwrap().lines().count(), 1 + 2 * 101);
+    assert_eq!(
+        std::fs::read_to_string(&cyc).unwrap().lines().count(),
+        1 + 2 * 101
+    );
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
 }
 
@@ -58,21 +99,51 @@ fn the_trial_gives_the_contracted_json_and_files() {
 fn compare_control_reports_measured_beside_predicted() {
     let (code, stdout, stderr) = limb(&["id", "--c3d", &trial(), "--compare-control"]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("Measured against minimum effort (21 swings"), "{stdout}");
-    for row in ["hip    measured", "hip    predicted", "knee   measured", "knee   predicted"] {
+    assert!(
+        stdout.contains("Measured against minimum effort (21 swings"),
+        "{stdout}"
+    );
+    for row in [
+        "hip    measured",
+        "hip    predicted",
+        "knee   measured",
+        "knee   predicted",
+    ] {
         assert!(stdout.contains(row), "{row}: {stdout}");
     }
     let optimal = stdout.contains("control optimal");
-    assert_eq!(optimal, stdout.contains("this person's swing costs"), "{stdout}");
+    assert_eq!(
+        optimal,
+        stdout.contains("this person's swing costs"),
+        "{stdout}"
+    );
     assert_eq!(!optimal, stdout.contains("no ratio is claimed"), "{stdout}");
 }
 
 #[test]
 fn an_unknown_marker_is_refused_with_the_labels_the_file_has() {
-    let (code, _, stderr) = limb(&["id", "--c3d", &trial(), "--side", "right", "--marker", "hip=RNOPE",
-        "--marker", "knee=RLEK", "--marker", "ankle=RLM", "--marker", "heel=RHEE", "--marker", "toe=RMT5"]);
+    let (code, _, stderr) = limb(&[
+        "id",
+        "--c3d",
+        &trial(),
+        "--side",
+        "right",
+        "--marker",
+        "hip=RNOPE",
+        "--marker",
+        "knee=RLEK",
+        "--marker",
+        "ankle=RLM",
+        "--marker",
+        "heel=RHEE",
+        "--marker",
+        "toe=RMT5",
+    ]);
     assert_eq!(code, 2);
-    assert!(stderr.contains("RNOPE") && stderr.contains("RFEP"), "{stderr}");
+    assert!(
+        stderr.contains("RNOPE") && stderr.contains("RFEP"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -112,8 +183,24 @@ fn markers_csv(gap: std::ops::Range<usize>) -> String {
 }
 
 fn marker_flags() -> Vec<&'static str> {
-    vec!["--side", "right", "--marker", "hip=HIP", "--marker", "knee=KNE", "--marker", "ankle=ANK",
-        "--marker", "heel=HEE", "--marker", "toe=TOE", "--mass", "70kg", "--height", "175cm"]
+    vec![
+        "--side",
+        "right",
+        "--marker",
+        "hip=HIP",
+        "--marker",
+        "knee=KNE",
+        "--marker",
+        "ankle=ANK",
+        "--marker",
+        "heel=HEE",
+        "--marker",
+        "toe=TOE",
+        "--mass",
+        "70kg",
+        "--height",
+        "175cm",
+    ]
 }
 
 #[test]
@@ -122,7 +209,14 @@ fn markers_csv_without_forces_computes_the_swing_and_bridges_a_short_gap() {
     let (m, e) = (dir.join("m.csv"), dir.join("e.csv"));
     std::fs::write(&m, markers_csv(100..105)).unwrap();
     std::fs::write(&e, "t_s,side,event\n0.2,right,foot_strike\n0.8,right,foot_off\n1.2,right,foot_strike\n1.8,right,foot_off\n2.2,right,foot_strike\n").unwrap();
-    let mut args = vec!["id", "--markers", m.to_str().unwrap(), "--events", e.to_str().unwrap(), "--json"];
+    let mut args = vec![
+        "id",
+        "--markers",
+        m.to_str().unwrap(),
+        "--events",
+        e.to_str().unwrap(),
+        "--json",
+    ];
     args.extend(marker_flags());
     let (code, stdout, stderr) = limb(&args);
     assert_eq!(code, 0, "{stderr}");
@@ -130,7 +224,11 @@ fn markers_csv_without_forces_computes_the_swing_and_bridges_a_short_gap() {
     let phase = v["frames"]["phase"].as_array().unwrap();
     let hip = v["frames"]["hip_moment_nm"].as_array().unwrap();
     for (p, h) in phase.iter().zip(hip) {
-        assert_eq!(p == "stance", h.is_null(), "stance without forces is left out, swing computed");
+        assert_eq!(
+            p == "stance",
+            h.is_null(),
+            "stance without forces is left out, swing computed"
+        );
     }
     assert!(v["notes"][0].as_str().unwrap().contains("no force plates"));
 }
@@ -140,12 +238,25 @@ fn a_gap_too_long_is_refused_naming_the_marker_and_frames() {
     let dir = scratch("id-gap");
     let (m, e) = (dir.join("m.csv"), dir.join("e.csv"));
     std::fs::write(&m, markers_csv(100..130)).unwrap();
-    std::fs::write(&e, "t_s,side,event\n0.2,right,foot_strike\n0.8,right,foot_off\n").unwrap();
-    let mut args = vec!["id", "--markers", m.to_str().unwrap(), "--events", e.to_str().unwrap()];
+    std::fs::write(
+        &e,
+        "t_s,side,event\n0.2,right,foot_strike\n0.8,right,foot_off\n",
+    )
+    .unwrap();
+    let mut args = vec![
+        "id",
+        "--markers",
+        m.to_str().unwrap(),
+        "--events",
+        e.to_str().unwrap(),
+    ];
     args.extend(marker_flags());
     let (code, _, stderr) = limb(&args);
     assert_eq!(code, 2);
-    assert!(stderr.contains("KNE") && stderr.contains("frames 101-130"), "{stderr}");
+    assert!(
+        stderr.contains("KNE") && stderr.contains("frames 101-130"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -154,11 +265,20 @@ fn a_recording_without_events_is_refused() {
     let (m, e) = (dir.join("m.csv"), dir.join("e.csv"));
     std::fs::write(&m, markers_csv(0..0)).unwrap();
     std::fs::write(&e, "t_s,side,event\n").unwrap();
-    let mut args = vec!["id", "--markers", m.to_str().unwrap(), "--events", e.to_str().unwrap()];
+    let mut args = vec![
+        "id",
+        "--markers",
+        m.to_str().unwrap(),
+        "--events",
+        e.to_str().unwrap(),
+    ];
     args.extend(marker_flags());
     let (code, _, stderr) = limb(&args);
     assert_eq!(code, 2);
-    assert!(stderr.contains("no foot-strike or foot-off events"), "{stderr}");
+    assert!(
+        stderr.contains("no foot-strike or foot-off events"),
+        "{stderr}"
+    );
     let mut args = vec!["id", "--markers", m.to_str().unwrap()];
     args.extend(marker_flags());
     let (code, _, stderr) = limb(&args);

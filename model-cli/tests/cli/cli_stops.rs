@@ -150,7 +150,15 @@ fn stops_without_a_range_or_a_joint_are_refused_with_exit_2() {
 fn an_ankle_lock_on_its_range_keeps_the_foot_within_it() {
     let args = [
         &FOOT[..],
-        &["5ms", "--stop", "knee=lock", "--stop", "ankle=lock", "--range", "ankle=-30deg..20deg"],
+        &[
+            "5ms",
+            "--stop",
+            "knee=lock",
+            "--stop",
+            "ankle=lock",
+            "--range",
+            "ankle=-30deg..20deg",
+        ],
     ]
     .concat();
     let (code, out, err) = limb(&args);
@@ -160,21 +168,41 @@ fn an_ankle_lock_on_its_range_keeps_the_foot_within_it() {
     for r in csv_rows(&out) {
         let (knee, ankle) = (r[2] - r[1], r[3] - r[2]);
         assert!(knee < 1e-9, "t = {}: knee {knee}", r[0]);
-        assert!(ankle > lo - 1e-9 && ankle < hi + 1e-9, "t = {}: ankle {ankle}", r[0]);
+        assert!(
+            ankle > lo - 1e-9 && ankle < hi + 1e-9,
+            "t = {}: ankle {ankle}",
+            r[0]
+        );
     }
 }
 
 #[test]
 fn knee_on_a_chain_without_a_knee_names_its_joints() {
     let (code, _, err) = limb(&[
-        "simulate", "--model", "arm", "--theta", "20deg,10deg,0deg", "--knee", "lock",
-        "--t-end", "0.1s",
+        "simulate",
+        "--model",
+        "arm",
+        "--theta",
+        "20deg,10deg,0deg",
+        "--knee",
+        "lock",
+        "--t-end",
+        "0.1s",
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("shoulder, elbow, wrist"), "{err}");
     let (code, _, err) = limb(&[
-        "simulate", "--model", "arm", "--theta", "20deg,10deg,0deg", "--stop", "elbow=lock",
-        "--range", "elbow=-0.5rad..0rad", "--t-end", "0.5s",
+        "simulate",
+        "--model",
+        "arm",
+        "--theta",
+        "20deg,10deg,0deg",
+        "--stop",
+        "elbow=lock",
+        "--range",
+        "elbow=-0.5rad..0rad",
+        "--t-end",
+        "0.5s",
     ]);
     assert_eq!(code, 0, "{err}");
 }

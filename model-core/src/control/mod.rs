@@ -339,11 +339,7 @@ fn solve_from<D: Driven + ?Sized>(
 /// flexed by k x 20 deg more, the distal segments turning with the shank; and, for
 /// every range that does not contain the straight joint (a foot at right angles to
 /// the shank), the joint turned to its range's middle with the segments beyond it.
-fn flexed_start<D: Driven + ?Sized>(
-    tr: &Transcription<'_, D>,
-    slow: &[f64],
-    k: usize,
-) -> Vec<f64> {
+fn flexed_start<D: Driven + ?Sized>(tr: &Transcription<'_, D>, slow: &[f64], k: usize) -> Vec<f64> {
     let mut z = slow.to_vec();
     let b = tr.block();
     let mut offsets = vec![0.0; tr.dof];

@@ -447,9 +447,8 @@ pub fn check_joints(options: &ControlOptions, dof: usize) -> Result<(), ControlE
     if dof == 0 || dof > MAX_SEGMENTS {
         return Err(ControlError::Chain { dof });
     }
-    let beyond = |what, value: usize| {
-        (value >= dof).then_some(ControlError::Joint { what, value, dof })
-    };
+    let beyond =
+        |what, value: usize| (value >= dof).then_some(ControlError::Joint { what, value, dof });
     for j in options.actuated() {
         if let Some(e) = beyond("actuated joint", j) {
             return Err(e);

@@ -15,7 +15,6 @@ use crate::model::dynamics::Dynamics;
 
 use super::stride::StrideError;
 
-
 /// A straight-legged walker's equations: both legs one rigid segment, leg 1 the stance
 /// leg, state x = (theta1, theta2, omega1, omega2) (rad, rad/s) with theta_i from the
 /// slope normal, positive with the foot downhill of the hip (see

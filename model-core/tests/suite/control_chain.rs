@@ -53,7 +53,12 @@ fn closed_form_acc(g: f64, s: &[Seg], q: &[f64], w: &[f64], u: &[f64]) -> Vec<f6
         }
         rhs[i] = r;
     }
-    m.lu().solve(&rhs).expect("M is positive definite").iter().copied().collect()
+    m.lu()
+        .solve(&rhs)
+        .expect("M is positive definite")
+        .iter()
+        .copied()
+        .collect()
 }
 
 /// The stride's torques on the collocation's polynomials: the quadratic through each
@@ -73,7 +78,9 @@ fn torque_at(sol: &SwingSolution, t: f64) -> Vec<f64> {
         &sol.samples[2 * iv + 1].torques_nm,
         &sol.samples[2 * iv + 2].torques_nm,
     );
-    (0..l.len()).map(|j| b0 * l[j] + b1 * m[j] + b2 * r[j]).collect()
+    (0..l.len())
+        .map(|j| b0 * l[j] + b1 * m[j] + b2 * r[j])
+        .collect()
 }
 
 /// Integrates the closed form with the stride's torque from its initial state by
@@ -139,9 +146,24 @@ fn leg_with_foot() -> (f64, Vec<Seg>) {
     (
         v("g"),
         vec![
-            Seg { l: v("L1"), m: v("m1"), c: v("C1"), i: v("I1") },
-            Seg { l: v("L2"), m: v("m2"), c: v("C2"), i: v("I2") },
-            Seg { l: v("L3"), m: v("m3"), c: v("C3"), i: foot_i },
+            Seg {
+                l: v("L1"),
+                m: v("m1"),
+                c: v("C1"),
+                i: v("I1"),
+            },
+            Seg {
+                l: v("L2"),
+                m: v("m2"),
+                c: v("C2"),
+                i: v("I2"),
+            },
+            Seg {
+                l: v("L3"),
+                m: v("m3"),
+                c: v("C3"),
+                i: foot_i,
+            },
         ],
     )
 }
@@ -158,20 +180,29 @@ fn target(step: f64, cadence: f64) -> ControlTarget {
 fn angle_defect(sim: &[Vec<f64>], sol: &SwingSolution, n: usize) -> f64 {
     sim.iter()
         .zip(&sol.samples)
-        .map(|(a, b)| (0..n).map(|i| (a[i] - b.state[i]).abs()).fold(0.0, f64::max))
+        .map(|(a, b)| {
+            (0..n)
+                .map(|i| (a[i] - b.state[i]).abs())
+                .fold(0.0, f64::max)
+        })
         .fold(0.0, f64::max)
 }
 
 #[test]
 #[ignore = "issue 22, not yet solved: the homotopy narrowing the ankle's range to [60, 120] deg stops at its step 4 of 8 (`failed`)"]
-fn a_three_segment_stride_re_simulates_by_the_closed_form_to_a_periodic_swing_between_a_and_minus_a() {
+fn a_three_segment_stride_re_simulates_by_the_closed_form_to_a_periodic_swing_between_a_and_minus_a(
+) {
     let (g, segs) = leg_with_foot();
     let model = RuntimeModel::new(&spec(g, &segs).with_torque_inputs_at(&[0, 1, 2]), &[]).unwrap();
     let options = ControlOptions {
         actuated_joints: Some(vec![0, 1, 2]),
         joint_ranges: Some(vec![
             JointRange::of_knee(&KneeRange::NO_HYPEREXTENSION),
-            JointRange { joint: 2, lower_rad: 60f64.to_radians(), upper_rad: 120f64.to_radians() },
+            JointRange {
+                joint: 2,
+                lower_rad: 60f64.to_radians(),
+                upper_rad: 120f64.to_radians(),
+            },
         ]),
         leg_segments: Some(2),
         ..ControlOptions::default()
@@ -190,19 +221,31 @@ fn a_three_segment_stride_re_simulates_by_the_closed_form_to_a_periodic_swing_be
     let a = sol.amplitude_rad;
     let half = sim.len() / 2;
     assert!((sim[0][0] - a).abs() < 1e-12);
-    assert!((sim[half][0] + a).abs() < 2e-3, "theta1(T/2) = {}", sim[half][0]);
+    assert!(
+        (sim[half][0] + a).abs() < 2e-3,
+        "theta1(T/2) = {}",
+        sim[half][0]
+    );
     let max_theta1 = sim.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
     assert!(max_theta1 <= a + 2e-3);
     // Periodic: the state after one stride is the initial one.
     let end = sim.last().unwrap();
     for i in 0..2 * n {
-        assert!((end[i] - sim[0][i]).abs() < 1e-2, "x{i}: {} vs {}", end[i], sim[0][i]);
+        assert!(
+            (end[i] - sim[0][i]).abs() < 1e-2,
+            "x{i}: {} vs {}",
+            end[i],
+            sim[0][i]
+        );
     }
     // The ranges hold on the optimum: knee not hyperextended, foot within 60..120 deg.
     for p in &sol.samples {
         assert!(p.state[1] - p.state[0] <= 1e-9);
         let ankle = (p.state[2] - p.state[1]).to_degrees();
-        assert!((60.0 - 1e-6..=120.0 + 1e-6).contains(&ankle), "ankle {ankle}");
+        assert!(
+            (60.0 - 1e-6..=120.0 + 1e-6).contains(&ankle),
+            "ankle {ankle}"
+        );
     }
 }
 
@@ -214,11 +257,21 @@ fn an_all_but_massless_unactuated_third_segment_gives_the_two_segment_effort() {
     let g = chain.gravity;
     let seg = |k: usize| {
         let s = &chain.segments[k];
-        Seg { l: s.length, m: s.mass, c: s.com, i: s.inertia }
+        Seg {
+            l: s.length,
+            m: s.mass,
+            c: s.com,
+            i: s.inertia,
+        }
     };
     // A light foot: 1e-7 kg, its centre halfway, radius of gyration 0.3 L about it.
     let (l3, m3) = (0.25, 1e-7);
-    let foot = Seg { l: l3, m: m3, c: 0.5 * l3, i: m3 * ((0.3 * l3).powi(2) + (0.5 * l3).powi(2)) };
+    let foot = Seg {
+        l: l3,
+        m: m3,
+        c: 0.5 * l3,
+        i: m3 * ((0.3 * l3).powi(2) + (0.5 * l3).powi(2)),
+    };
     let three = RuntimeModel::new(
         &spec(g, &[seg(0), seg(1), foot]).with_torque_inputs_at(&[0, 1]),
         &[],
@@ -241,9 +294,19 @@ fn an_all_but_massless_unactuated_third_segment_gives_the_two_segment_effort() {
     )
     .unwrap();
     assert_eq!(two_seg.status, ControlStatus::Optimal);
-    assert_eq!(three_seg.status, ControlStatus::Optimal, "{:?}", three_seg.status);
+    assert_eq!(
+        three_seg.status,
+        ControlStatus::Optimal,
+        "{:?}",
+        three_seg.status
+    );
     let rel = (three_seg.effort_n2m2s - two_seg.effort_n2m2s).abs() / two_seg.effort_n2m2s;
-    assert!(rel < 1e-6, "efforts {} and {}: {rel:e}", three_seg.effort_n2m2s, two_seg.effort_n2m2s);
+    assert!(
+        rel < 1e-6,
+        "efforts {} and {}: {rel:e}",
+        three_seg.effort_n2m2s,
+        two_seg.effort_n2m2s
+    );
 }
 
 fn bulgarian() -> DrivenLeg {

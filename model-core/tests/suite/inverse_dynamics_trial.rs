@@ -11,7 +11,9 @@
 
 use model_core::analysis::inverse_dynamics::body::body_rows;
 use model_core::analysis::inverse_dynamics::cycles::Side;
-use model_core::analysis::inverse_dynamics::recording::{analyse, Analysis, MarkerMap, Recording, Request};
+use model_core::analysis::inverse_dynamics::recording::{
+    analyse, Analysis, MarkerMap, Recording, Request,
+};
 use model_core::analysis::inverse_dynamics::signal::correlation;
 use model_core::analysis::inverse_dynamics::FilterSpec;
 use model_core::data::bsp::{BspTable, Individual, Sex};

@@ -57,12 +57,15 @@ fn swing_mean(t: &[f64], y: &[Option<f64>], swings: &[(f64, f64)]) -> Vec<f64> {
 
 fn peaks(v: &[f64]) -> (f64, f64) {
     v.iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        })
 }
 
 /// Runs the trial and the comparison and renders them.
 pub fn section() -> CliResult<Section> {
-    let c3d = C3d::from_bytes(TRIAL).map_err(|e| CliError::failure(format!("the shipped trial: {e}")))?;
+    let c3d =
+        C3d::from_bytes(TRIAL).map_err(|e| CliError::failure(format!("the shipped trial: {e}")))?;
     let legs: Vec<(Side, MarkerMap)> = [Side::Left, Side::Right]
         .into_iter()
         .map(|s| (s, MarkerMap::hbm2(s)))
@@ -83,7 +86,9 @@ pub fn section() -> CliResult<Section> {
     let individual = Individual::new(height, mass, Sex::Male).map_err(|e| fail(e.to_string()))?;
     let request = Request {
         legs,
-        filter: FilterSpec { cutoff_hz: Some(6.0) },
+        filter: FilterSpec {
+            cutoff_hz: Some(6.0),
+        },
         max_gap: 10,
         body: body_rows(&individual, BspTable::Winter).map_err(|e| fail(e.to_string()))?,
         gravity: STANDARD_GRAVITY,
@@ -96,7 +101,10 @@ pub fn section() -> CliResult<Section> {
 
 fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResult<Section> {
     let mut md = String::new();
-    let _ = writeln!(md, "\n## 10. How far is real walking from minimum effort?\n");
+    let _ = writeln!(
+        md,
+        "\n## 10. How far is real walking from minimum effort?\n"
+    );
     let _ = writeln!(
         md,
         "The shipped treadmill trial (`fixtures/treadmill_walking.c3d`: {:.1} kg, {:.2} m) through `limb inverse-dynamics` (Winter's table, 6 Hz zero-lag Butterworth, Newton-Euler from the foot up; `docs/inverse-dynamics.md`). Plane: vertical {}, progression {} (from {}). Measured step length {:.3} m, cadence {:.1} steps/min; {} and {} swings (left, right).\n",
@@ -119,8 +127,18 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
         let prefix = if leg.side == Side::Left { "L" } else { "R" };
         let swings: Vec<(f64, f64)> = leg.swings.iter().map(|s| (s.start_s, s.end_s)).collect();
         for (joint, ours, key, pred) in [
-            ("hip", &leg.frames.hip_moment_nm_per_kg, "Hip", &cmp.predicted_curve.hip_nm),
-            ("knee", &leg.frames.knee_moment_nm_per_kg, "Knee", &cmp.predicted_curve.knee_nm),
+            (
+                "hip",
+                &leg.frames.hip_moment_nm_per_kg,
+                "Hip",
+                &cmp.predicted_curve.hip_nm,
+            ),
+            (
+                "knee",
+                &leg.frames.knee_moment_nm_per_kg,
+                "Knee",
+                &cmp.predicted_curve.knee_nm,
+            ),
         ] {
             let theirs = c3d
                 .point_component(&format!("{prefix}{key}Moment"), 0)
@@ -157,9 +175,21 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
                 "limb_mean_swing_nm_per_kg": ours_mean, "system_mean_swing_nm_per_kg": theirs_mean,
             }));
             if li == 1 {
-                curves.push((format!("{joint}: limb (right)"), ours_mean, joint.to_string()));
-                curves.push((format!("{joint}: recording system (right)"), theirs_mean, joint.to_string()));
-                curves.push((format!("{joint}: minimum effort"), pred_kg, joint.to_string()));
+                curves.push((
+                    format!("{joint}: limb (right)"),
+                    ours_mean,
+                    joint.to_string(),
+                ));
+                curves.push((
+                    format!("{joint}: recording system (right)"),
+                    theirs_mean,
+                    joint.to_string(),
+                ));
+                curves.push((
+                    format!("{joint}: minimum effort"),
+                    pred_kg,
+                    joint.to_string(),
+                ));
             }
         }
     }
@@ -167,13 +197,21 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
     if cmp.status != "optimal" {
         let _ = writeln!(md, "The SQP ended `{}`: the minimum-effort columns below are its last iterate, not a minimum, and no ratio is claimed from them.\n", cmp.status);
     }
-    let _ = writeln!(md, "| joint | measured | minimum effort | ratio | measured RMS (N m) | minimum RMS (N m) |");
+    let _ = writeln!(
+        md,
+        "| joint | measured | minimum effort | ratio | measured RMS (N m) | minimum RMS (N m) |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     for j in &cmp.joints {
         let _ = writeln!(
             md,
             "| {} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
-            j.joint, j.measured.effort_n2m2s, j.predicted.effort_n2m2s, j.effort_ratio, j.measured.rms_nm, j.predicted.rms_nm
+            j.joint,
+            j.measured.effort_n2m2s,
+            j.predicted.effort_n2m2s,
+            j.effort_ratio,
+            j.measured.rms_nm,
+            j.predicted.rms_nm
         );
     }
     let _ = writeln!(md, "\n**{}.**\n", capitalise(&cmp.summary));
@@ -181,17 +219,28 @@ fn render(c3d: &C3d, a: &Analysis, cmp: &EffortComparison, mass: f64) -> CliResu
     let _ = writeln!(md, "- limb against the recording system: both are inverse dynamics of the same markers, and in swing, with no external load, they differ only in the model. Plug-in-Gait works in 3D with joint centres (the knee and ankle centres lie medial of the lateral markers limb uses), expresses the moments in the distal segment's frame, and takes the hip relative to a moving pelvis; limb projects onto one sagittal plane with the pelvis upright. The shapes agree (the correlations above); the sizes do not: limb's swing moments are smaller, by up to a factor of 3 at the hip. That difference is not explained here.");
     let _ = writeln!(md, "- measured against minimum effort: the control's leg is a periodic pendulum with no stance, so its step lasts half a stride ({:.3} s), longer than the measured swing ({:.3} s, toe off to heel strike). The two efforts are therefore taken over different durations, and the RMS columns compare them per unit time.", cmp.joints[0].predicted.duration_s, cmp.joints[0].measured.duration_s);
     let _ = writeln!(md, "- The ankle is not compared: the two-segment control has no ankle (the N-segment control will). Reproduce: `limb id --c3d fixtures/treadmill_walking.c3d --compare-control --compare-plot swing.svg`.\n");
-    let _ = writeln!(md, "![Swing moments: limb, the recording system, minimum effort]({FIGURE_FILE})\n");
+    let _ = writeln!(
+        md,
+        "![Swing moments: limb, the recording system, minimum effort]({FIGURE_FILE})\n"
+    );
     let x: Vec<f64> = (0..=100).map(|p| p as f64).collect();
     let hip: Vec<Series> = curves
         .iter()
         .filter(|c| c.2 == "hip")
-        .map(|c| Series { label: &c.0, x: &x, y: &c.1 })
+        .map(|c| Series {
+            label: &c.0,
+            x: &x,
+            y: &c.1,
+        })
         .collect();
     let knee: Vec<Series> = curves
         .iter()
         .filter(|c| c.2 == "knee")
-        .map(|c| Series { label: &c.0, x: &x, y: &c.1 })
+        .map(|c| Series {
+            label: &c.0,
+            x: &x,
+            y: &c.1,
+        })
         .collect();
     let svg = side_by_side(
         "Swing moments: limb, the recording system, minimum effort",
