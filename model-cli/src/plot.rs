@@ -443,15 +443,15 @@ mod tests {
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
         let a: Vec<f64> = t.iter().map(|t| t.sin()).collect();
         let names = ["upper_arm", "forearm", "hand"];
-        let segments: Vec<SegmentMotion> = names
+        let segments: Vec<SegmentCurves> = names
             .iter()
-            .map(|name| SegmentMotion {
+            .map(|name| SegmentCurves {
                 name,
                 theta: &a,
                 omega: &a,
             })
             .collect();
-        let svg = segments_figure("arm", &t, &segments).unwrap();
+        let svg = chain_figure("arm", &t, &segments, false).unwrap();
         for label in ["theta1 (upper_arm)", "theta2 (forearm)", "theta3 (hand)"] {
             assert!(svg.contains(label), "missing {label}");
         }

@@ -20,7 +20,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use crate::integrate::variational::Variational;
 use crate::integrate::{
-    integrate, Control, Event, EventDetector, IntegrationError, Method, Options, Sampler,
+    integrate, Control, Event, EventDetector, IntegrationError, Method, Observer, Options, Sampler,
 };
 use crate::model::dynamics::OdeSystem;
 use crate::model::dynamics::{Dynamics, FirstOrder};
@@ -335,7 +335,6 @@ impl<W: StraightWalker> Walking for W {
 
 #[cfg(test)]
 mod sample_tests {
-    use super::*;
     use crate::walk::builtin_walker;
 
     #[test]

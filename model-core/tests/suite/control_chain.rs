@@ -129,6 +129,7 @@ fn spec(g: f64, s: &[Seg]) -> ChainSpec {
                 length: Expr::float(x.l),
                 mass: Expr::float(x.m),
                 com: Expr::float(x.c),
+                com_offset: Expr::zero(),
                 inertia: Expr::float(x.i),
                 inertia_reference: InertiaReference::ProximalJoint,
             })
