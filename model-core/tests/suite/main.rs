@@ -8,6 +8,7 @@ mod bilateral;
 mod biomod;
 mod bsp;
 mod chaos;
+mod control_chain;
 mod control_leg;
 mod control_linear;
 mod control_sweep;
