@@ -19,13 +19,13 @@ pub struct ModelArgs {
     /// A model file (TOML, the grammar of `limb_model!`; or biorbd's `.bioMod`, chosen by
     /// the extension), or the name of a shipped model (paper-leg, leg-with-foot, arm,
     /// paper-leg-knee-damper), instead of the paper's leg of a population. The file gives
-    /// the segments, so --population, --height and --data do not apply. In a .bioMod
-    /// the segments hang along gravity and turn about one axis r; forward is r x down
-    /// (+y for `rotations x` with gravity along -z, -x for `rotations y`), and its
-    /// relative joint angles become limb's absolute ones (docs/formats.md).
-    /// Joints take the names the file gives them (`[segment.joint] name = "knee"`); an
-    /// unnamed joint is called `<segment>_joint` (the foot's is `foot_joint`); the
-    /// paper's leg has `hip` and `knee`.
+    /// the segments, so --population, --height and --data do not apply. Joints take the
+    /// names the file gives them (`[segment.joint] name = "knee"`); an unnamed joint is
+    /// called `<segment>_joint` (the foot's is `foot_joint`); the paper's leg has `hip`
+    /// and `knee`. In a .bioMod the segments hang along gravity and turn about one axis
+    /// r; forward is r x down (+y for `rotations x` with gravity along -z, -x for
+    /// `rotations y`), and its relative joint angles become limb's absolute ones
+    /// (docs/formats.md).
     #[arg(long, value_name = "FILE|NAME")]
     pub model: Option<String>,
 }
