@@ -211,7 +211,10 @@ pub fn unit_of_key(key: &str) -> Option<&'static str> {
         | "log_growth"
         | "relative_spread"
         | "initial_tangent"
-        | "residual" => return Some("1"),
+        | "residual"
+        | "distinct_optima"
+        | "strides_walked"
+        | "settle_strides" => return Some("1"),
         "initial_state" | "final_state" => return Some("rad, rad/s (angles, then rates)"),
         _ => {}
     }
@@ -459,7 +462,7 @@ fn options(tokens: &[String]) -> Vec<(Option<String>, Vec<String>)> {
         let takes_value = OUTPUT_FLAGS
             .iter()
             .find(|(n, _)| *n == name)
-            .map_or(true, |(_, v)| *v);
+            .is_none_or(|(_, v)| *v);
         let mut group = vec![t.clone()];
         let next_is_value = tokens.get(i + 1).is_some_and(|n| !n.starts_with("--"));
         if takes_value && !inline && next_is_value {

@@ -366,6 +366,7 @@ fn pages_play_in_headless_chromium_without_network() {
     let row: Vec<f64> = std::fs::read_to_string(&csv)
         .unwrap()
         .lines()
+        .filter(|l| !l.starts_with('#'))
         .skip(1)
         .map(|l| {
             l.split(',')

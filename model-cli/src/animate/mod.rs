@@ -8,6 +8,10 @@
 //! [`html`] embeds it as JSON in a page that draws it in the browser. Neither knows
 //! which command made it.
 
+// `!(a > b)` is deliberate: it is also true when a value is NaN, which must take the
+// failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod chain;
 pub mod control;
 pub mod gif;

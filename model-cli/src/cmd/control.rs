@@ -573,6 +573,7 @@ fn control_meta(model: serde_json::Value, options: &ControlOptions) -> Meta {
 
 /// Solves for `leg` (the stride, or the sweep when `sweep` is given) and reports it
 /// under `labels` (the leg's name and its inertia convention).
+#[allow(clippy::too_many_arguments)] // the solve's context, each a different kind
 fn solve<M: Driven>(
     args: &ControlArgs,
     leg: &M,
@@ -1196,6 +1197,7 @@ fn population_label(args: &ControlArgs) -> &str {
 
 /// `--sweep`: solve along the range, then table (or JSON), CSV and SVG. Exit 0 when
 /// every point is optimal, else 3.
+#[allow(clippy::too_many_arguments)] // the solve's context, each a different kind
 fn run_sweep<M: Driven>(
     args: &ControlArgs,
     leg: &M,

@@ -65,6 +65,7 @@ impl EquationsArgs {
     /// of the individual of --height/--mass/--sex or of --population, with who they
     /// are; None without either. Flags that choose values without either are refused,
     /// rather than ignored.
+    #[allow(clippy::type_complexity)] // (who, [(symbol, value)]): read where it is used
     fn values(&self) -> CliResult<Option<(String, Vec<(String, f64)>)>> {
         let individual = self.data.height.is_some();
         let choosing = ["data", "inertia", "bsp"]

@@ -69,8 +69,8 @@ fn centroid(frame: &[u8], width: usize, colour: u8) -> Option<[f64; 2]> {
 fn ends(csv: &str) -> (Vec<f64>, Vec<f64>) {
     let rows: Vec<Vec<f64>> = csv
         .lines()
-        .skip(1)
         .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     (rows[0].clone(), rows[rows.len() - 1].clone())

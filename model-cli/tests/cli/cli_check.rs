@@ -90,8 +90,11 @@ fn a_knee_damper_shows_the_terms_it_adds() {
     let dir = scratch("check-damper");
     let path = write(&dir, "leg.toml", &fixture("paper-leg"));
     let pinned = pin(&dir, path.to_str().unwrap());
-    let damped =
-        fixture("paper-leg") + "\n[segment.joint]\nname = \"knee\"\ndamping = \"0.1 N m s/rad\"\n";
+    let damped = fixture("paper-leg").replace(
+        "[segment.joint]\nname = \"knee\"\n",
+        "[segment.joint]\nname = \"knee\"\ndamping = \"0.1 N m s/rad\"\n",
+    );
+    assert!(damped.contains("damping"), "the shipped leg names its knee");
     std::fs::write(&path, damped).unwrap();
     let (code, stdout, stderr) = check(path.to_str().unwrap(), &pinned);
     assert_eq!(code, 1, "{stdout}{stderr}");

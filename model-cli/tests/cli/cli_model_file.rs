@@ -133,7 +133,13 @@ fn theta_lists_run_the_paper_leg_like_the_pair_flags() {
     ]);
     assert_eq!(pair.0, 0, "{}", pair.2);
     assert_eq!(list.0, 0, "{}", list.2);
-    assert_eq!(pair.1, list.1);
+    // The same run, recorded under the command line that asked for it.
+    let without_meta = |text: &str| {
+        let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+        v.as_object_mut().unwrap().remove("meta");
+        v
+    };
+    assert_eq!(without_meta(&pair.1), without_meta(&list.1));
     let (code, _, stderr) = limb(&["gait", "--theta", "12deg,8deg,1deg", "--t-end", "5s"]);
     assert_eq!(code, 2);
     assert!(

@@ -201,7 +201,7 @@ pub(crate) fn solve<D: Driven + ?Sized>(
             // Scaled so that the objective's gradient is of order one: a near-zero
             // effort makes the unscaled QP's objective tiny beside its constraints.
             let g = grad.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if g > 0.0 && (g < 1e-2 || g > 1e2) {
+            if g > 0.0 && !(1e-2..=1e2).contains(&g) {
                 outcome = qp(tr, &z, &c, &jac, &grad, &hessian, &bounds, elastic, 1.0 / g);
             }
         }
@@ -337,9 +337,9 @@ const KKT_TOL: f64 = 1e-7;
 /// Whether z (meeting the defects and bounds) satisfies the first-order conditions of
 /// the transcribed problem with the multipliers lambda (defects) and mu (bounds,
 /// >= 0): the Lagrangian's gradient grad J + C^T lambda + G^T mu vanishes to
-/// [`KKT_TOL`] relative to its largest term, and complementarity sum mu_r (g_r - G_r z)
-/// is below [`KKT_TOL`] times the effort (Nocedal & Wright, *Numerical Optimization*,
-/// 2nd ed., Theorem 12.1).
+/// > [`KKT_TOL`] relative to its largest term, and complementarity sum mu_r (g_r - G_r z)
+/// > is below [`KKT_TOL`] times the effort (Nocedal & Wright, *Numerical Optimization*,
+/// > 2nd ed., Theorem 12.1).
 fn kkt_holds(
     bounds: &Bounds,
     z: &[f64],

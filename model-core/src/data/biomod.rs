@@ -24,6 +24,10 @@
 //! **The last segment's length** is the `d` component of the marker `<segment>_tip`
 //! on it, or of the last marker on its axis.
 
+// `!(a > b)` is deliberate: it is also true when a value is NaN, which must take the
+// failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::model_numbers::{float, JointNumbers, ModelNumbers, SegmentNumbers};
 use model_symbolic::InertiaReference;
 use std::fmt::Write as _;

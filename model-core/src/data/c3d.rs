@@ -596,7 +596,10 @@ fn point_labels(parameters: &BTreeMap<(String, String), Parameter>, points: usiz
 /// The point data: coordinates (x, y, z per point per frame; NaN where the residual
 /// marks the point invalid), residuals (-1 for invalid), and the raw analog words of
 /// every frame (unscaled, in storage order).
-fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<(Vec<f64>, Vec<f32>, Vec<f64>), C3dError> {
+/// Marker coordinates, residuals and raw analog words, in [`read_points`]' order.
+type PointData = (Vec<f64>, Vec<f32>, Vec<f64>);
+
+fn read_points(b: &Bytes<'_>, layout: &Layout) -> Result<PointData, C3dError> {
     let (data, proc) = (b.data, b.proc);
     let (frames, points, scale) = (layout.frames, layout.points, layout.scale);
     let float = scale < 0.0;
@@ -672,7 +675,10 @@ fn analog_channels(
         .first()
         .map(|&u| u.max(0.0) as usize)
         .unwrap_or(0);
-    if channels == 0 || layout.analog_per_frame == 0 || layout.analog_per_frame % channels != 0 {
+    if channels == 0
+        || layout.analog_per_frame == 0
+        || !layout.analog_per_frame.is_multiple_of(channels)
+    {
         return Analog::default();
     }
     let per_frame = layout.analog_per_frame / channels;

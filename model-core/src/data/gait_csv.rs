@@ -11,6 +11,10 @@
 //!
 //! Times must be uniformly spaced (to 1e-6 of the step). Errors name the line and column.
 
+// `!(a > b)` is deliberate: it is also true when a value is NaN, which must take the
+// failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 /// Why a CSV file could not be read.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CsvError {
@@ -27,7 +31,10 @@ pub enum CsvError {
     Header(String),
 }
 
-fn header_and_rows(text: &str) -> Result<(Vec<String>, Vec<(usize, Vec<String>)>), CsvError> {
+/// A CSV file's rows: each with its 1-based line number and its cells.
+type Rows = Vec<(usize, Vec<String>)>;
+
+fn header_and_rows(text: &str) -> Result<(Vec<String>, Rows), CsvError> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -304,7 +311,7 @@ pub fn read_forces(text: &str) -> Result<ForceTable, CsvError> {
                 .position(|h| *h == col)
                 .ok_or_else(|| CsvError::Header(format!("plate `{name}` lacks `{col}`")))?;
         }
-        let mut v: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); 7];
+        let mut v: Vec<Vec<f64>> = (0..7).map(|_| Vec::with_capacity(rows.len())).collect();
         for (line, r) in &rows {
             for k in 0..7 {
                 let gap_ok = (3..6).contains(&k);

@@ -116,8 +116,7 @@ impl SweepOptions {
 pub fn default_settle_strides(strides: usize) -> usize {
     strides
         .saturating_mul(10)
-        .max(MIN_SETTLE_STRIDES)
-        .min(MAX_STRIDES)
+        .clamp(MIN_SETTLE_STRIDES, MAX_STRIDES)
         .max(strides)
 }
 

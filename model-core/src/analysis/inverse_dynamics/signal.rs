@@ -10,6 +10,10 @@
 //!   the one-sided second-order formulas (-3 x0 + 4 x1 - x2) / 2h and
 //!   (2 x0 - 5 x1 + 4 x2 - x3) / h^2 (their mirror images at the end).
 
+// `!(a > b)` is deliberate: it is also true when a value is NaN, which must take the
+// failure branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 /// A gap that cannot be bridged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gap {
