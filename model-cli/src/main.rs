@@ -15,6 +15,7 @@ mod output;
 mod plot;
 mod progress;
 mod render;
+mod state_json;
 mod walker_source;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};

@@ -17,6 +17,7 @@ use crate::model_source::{
 };
 use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{side_by_side, stacked, Series};
+use crate::state_json::StateJson;
 use clap::{Args, ValueEnum};
 use model_core::control::sweep::{
     sweep_swing_with_progress, SweepPoint, SweepResult, SweepSpec, SweepVariable, FIT_ABOVE_PASSIVE,
@@ -859,7 +860,7 @@ struct ControlJson<'a> {
     peak_knee_nm: f64,
     hip_positive_work_j: f64,
     knee_positive_work_j: f64,
-    initial_state: State,
+    initial_state: StateJson,
     samples: Samples,
     defect_rad: f64,
     solve_ms: f64,
@@ -913,19 +914,6 @@ struct RangeJson {
 }
 
 #[derive(Serialize)]
-struct State {
-    theta1_rad: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    theta2_rad: Option<f64>,
-    omega1_rad_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    omega2_rad_s: Option<f64>,
-    /// theta3_rad, omega3_rad_s, .. of a longer chain.
-    #[serde(flatten)]
-    more: BTreeMap<String, f64>,
-}
-
-#[derive(Serialize)]
 struct Samples {
     t_s: Vec<f64>,
     theta1_rad: Vec<f64>,
@@ -962,11 +950,8 @@ impl<'a> ControlJson<'a> {
         let dof = x.len() / 2;
         let cols = Columns::of(s);
         let labels = &c.joints.labels;
-        let mut more_state = BTreeMap::new();
         let mut more_samples = BTreeMap::new();
         for i in 2..dof {
-            more_state.insert(format!("theta{}_rad", i + 1), x[i]);
-            more_state.insert(format!("omega{}_rad_s", i + 1), x[dof + i]);
             more_samples.insert(
                 format!("theta{}_rad", i + 1),
                 s.samples.iter().map(|p| p.state[i]).collect(),
@@ -1024,13 +1009,7 @@ impl<'a> ControlJson<'a> {
             peak_knee_nm: get(knee, |j| j.peak_nm),
             hip_positive_work_j: get(hip, |j| j.positive_work_j),
             knee_positive_work_j: get(knee, |j| j.positive_work_j),
-            initial_state: State {
-                theta1_rad: x[0],
-                theta2_rad: (dof > 1).then(|| x[1]),
-                omega1_rad_s: x[dof],
-                omega2_rad_s: (dof > 1).then(|| x[dof + 1]),
-                more: more_state,
-            },
+            initial_state: StateJson::of(x),
             samples: Samples {
                 t_s: cols.t,
                 theta1_rad: cols.theta1,

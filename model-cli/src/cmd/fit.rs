@@ -10,6 +10,7 @@ use crate::meta::{json_with_meta, Meta};
 use crate::model_source::{load, refuse_population_flags, ModelArgs, MODEL_FILE_INERTIA};
 use crate::output::print_stdout;
 use crate::render::stop_reason;
+use crate::state_json::StateJson;
 use clap::Args;
 use model_core::data::units;
 use model_core::gait::fit::{
@@ -129,7 +130,7 @@ fn parse_bound(spec: &str, bounds: &mut FitBounds) -> CliResult {
 #[derive(Serialize)]
 struct FitJson<'a> {
     status: FitStatus,
-    initial_state: State,
+    initial_state: StateJson,
     achieved: Achieved,
     residuals: Residuals,
     iterations: usize,
@@ -146,14 +147,6 @@ struct FitJson<'a> {
     population: &'a str,
     inertia: &'a str,
     swings: usize,
-}
-
-#[derive(Serialize)]
-struct State {
-    theta1_rad: f64,
-    theta2_rad: f64,
-    omega1_rad_s: f64,
-    omega2_rad_s: f64,
 }
 
 #[derive(Serialize)]
@@ -343,12 +336,7 @@ impl<'a> FitJson<'a> {
         let x = outcome.initial_state;
         FitJson {
             status: outcome.status,
-            initial_state: State {
-                theta1_rad: x[0],
-                theta2_rad: x[1],
-                omega1_rad_s: x[2],
-                omega2_rad_s: x[3],
-            },
+            initial_state: StateJson::of(&x),
             achieved: Achieved {
                 step_length_m: outcome.achieved.step_length_m,
                 cadence_steps_per_min: outcome.achieved.cadence_steps_per_min,
