@@ -21,6 +21,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
 
+/// The starts of a solve, as `limb control`'s `--starts` defaults to.
+const CLI_STARTS: usize = 2;
+
 /// `["hip"]` or `["hip", "knee"]` (in any order).
 fn actuation(names: &[String]) -> Outcome<Actuation> {
     let mut sorted: Vec<&str> = names.iter().map(|s| s.trim()).collect();
@@ -168,6 +171,9 @@ impl Core {
                     }
                 },
                 nodes,
+                // The CLI's default (`limb control --starts 2`): a knee-flexed start
+                // beside the modal one, the lowest optimum kept, so both solve the same.
+                starts: CLI_STARTS,
                 ..ControlOptions::default()
             };
             let solution = self.solve(&target, &options)?;

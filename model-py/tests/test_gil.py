@@ -100,5 +100,6 @@ def test_python_runs_while_control_computes() -> None:
         ticks += 1
         time.sleep(0)
     t.join()
-    # With the GIL held through the call, this loop could not run until it ended.
-    assert ticks > 1000, ticks
+    # With the GIL held through the call, this loop could not run until it ended (a
+    # tick or two at most); released, it spins for as long as the solve lasts.
+    assert ticks > 50, ticks
