@@ -251,7 +251,7 @@ def check_simulation(limb, rng, workdir, failures):
          "--theta", ",".join(f"{float(x)!r}rad" for x in th0),
          "--omega", ",".join(f"{float(x)!r}rad/s" for x in w0),
          "--t-end", "1s", "--sample", "10ms", "--rtol", "1e-12", "--atol", "1e-12",
-         "--out", out])
+         "--out", out, "--no-csv-meta"])
     data = np.genfromtxt(out, delimiter=",", names=True)
     names = data.dtype.names
     times = data[names[0]]
