@@ -130,7 +130,7 @@ pub fn compute_model<M: Driven>(
 ) -> CliResult<(Simulation, GaitReport)> {
     refuse_population_flags()?;
     let options = args.options()?;
-    let table = crate::cmd::stops::table_of(&loaded.description);
+    let table = loaded.description.joints();
     let setup = args.run.setup_for(&loaded.model, &table)?;
     let schedule = model_schedule(loaded, &args.elements, setup.t_end)?;
     let chain: Chain<'_, M, M> = match &schedule {
@@ -172,7 +172,7 @@ pub fn run(args: &GaitArgs) -> CliResult {
     };
     let table = match &loaded {
         None => crate::cmd::stops::default_for(run.segment_lengths_m.len()),
-        Some(m) => crate::cmd::stops::table_of(&m.description),
+        Some(m) => m.description.joints(),
     };
     for line in crate::cmd::stops::event_lines(&run, &table) {
         eprintln!("{line}");

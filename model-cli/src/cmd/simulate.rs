@@ -258,7 +258,7 @@ pub fn run_model<M: Driven>(
     format: TrajectoryFormat,
 ) -> CliResult {
     refuse_population_flags()?;
-    let table = crate::cmd::stops::table_of(&loaded.description);
+    let table = loaded.description.joints();
     let setup = args.run.setup_for(&loaded.model, &table)?;
     check_animation(args, setup.t_end)?;
     let dt = sample_interval(args)?;

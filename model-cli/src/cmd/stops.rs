@@ -33,14 +33,9 @@ pub struct StopArgs {
     pub ranges: Vec<String>,
 }
 
-/// The joints of a model file: its labels and declared ranges.
-pub fn table_of(description: &crate::model_source::ModelDescription) -> Joints {
-    description.joints()
-}
-
 /// The joints of a chain of `n` segments the commands build themselves: the paper's
 /// leg (`hip`, `knee`) for two; `joint1`, `joint2`, ... otherwise (a model file names
-/// its own, see [`table_of`]).
+/// its own, see `ModelDescription::joints`).
 pub fn default_for(n: usize) -> Joints {
     if n == 2 {
         return Joints::paper_leg();
