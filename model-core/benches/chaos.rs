@@ -16,7 +16,6 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use model_core::analysis::chaos::{
     lyapunov_max, lyapunov_sweep, Classification, LyapunovOptions, SweepOptions,
 };
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::model::leg::PaperLeg;
 
 const FIGURE4: [f64; 4] = [
@@ -31,12 +30,6 @@ const FIGURE5: [f64; 4] = [
     0.1,
     0.1,
 ];
-
-fn leg() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
 
 fn full_sweep() -> SweepOptions {
     SweepOptions::over(5f64.to_radians(), 90f64.to_radians(), 100)
@@ -98,7 +91,7 @@ fn print_full_sweep(leg: &PaperLeg) {
 }
 
 fn chaos(c: &mut Criterion) {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     print_verdicts(&leg);
     print_full_sweep(&leg);
 

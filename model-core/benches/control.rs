@@ -7,14 +7,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use model_core::control::{
     solve_swing, AmplitudeDefinition, ControlOptions, ControlStatus, ControlTarget,
 };
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::model::leg::DrivenLeg;
 
 fn swing(c: &mut Criterion) {
-    let leg = DrivenLeg::from_chain(
-        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
-    )
-    .unwrap();
+    let leg = DrivenLeg::bulgarian();
     let target = ControlTarget {
         step_length_m: 0.70,
         cadence_steps_per_min: 110.0,

@@ -3,15 +3,11 @@
 //! per fit. (Targets: under 20 ms and under 200 ms on 2 cores.)
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::gait::fit::{fit_gait, FitBounds, FitOptions, GaitTarget};
 use model_core::model::leg::PaperLeg;
 
 fn fits(c: &mut Criterion) {
-    let leg = PaperLeg::from_chain(
-        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
-    )
-    .unwrap();
+    let leg = PaperLeg::bulgarian();
     let target = GaitTarget {
         step_length_m: 0.30,
         cadence_steps_per_min: 84.0,

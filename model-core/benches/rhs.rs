@@ -7,7 +7,6 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::model::leg::PaperLeg;
 use model_core::{FirstOrder, OdeSystem};
 
@@ -15,14 +14,8 @@ use model_core::{FirstOrder, OdeSystem};
 mod hand_leg;
 use hand_leg::HandLeg;
 
-fn leg() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
-
 fn rhs(c: &mut Criterion) {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let hand = HandLeg::new(leg.params());
     let q = [0.4363, 0.31];
     let w = [0.1, -1.3];

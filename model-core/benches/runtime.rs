@@ -18,7 +18,6 @@ use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use model_core::data::model_file::{shipped_model, ModelFile};
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::Method;
 use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::model::runtime::RuntimeModel;
@@ -42,9 +41,7 @@ fn values(pairs: &[(&str, f64)]) -> Vec<(String, f64)> {
 }
 
 fn paper_leg() -> (PaperLeg, RuntimeModel) {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    let leg = PaperLeg::from_chain(&chain).expect("leg");
+    let leg = PaperLeg::bulgarian();
     let p: &PaperLegParams = leg.params();
     let pairs = [
         ("g", p.g),

@@ -10,7 +10,6 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
 use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, KneePolicy, SimulationOptions};
@@ -29,14 +28,8 @@ const METHOD: Method = Method::Dop853 {
     atol: 1e-10,
 };
 
-fn leg() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
-
 fn figure5(c: &mut Criterion) {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let system = FirstOrder(&leg);
     let bare = integrate(
         &system,
@@ -143,7 +136,7 @@ fn sweep(n: usize) -> Vec<[f64; 4]> {
 }
 
 fn throughput(c: &mut Criterion) {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let opts = SimulationOptions::default().with_method(METHOD);
     let starts = sweep(64);
     println!(

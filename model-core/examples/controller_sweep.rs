@@ -10,15 +10,12 @@
 //!
 //! Run with `cargo run --release -p model-core --example controller_sweep`.
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options, Outcome};
 use model_core::model::leg::PaperLeg;
 use model_core::FirstOrder;
 
 fn main() {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
+    let leg = PaperLeg::bulgarian();
     let angle = 5.0 * std::f64::consts::PI / 36.0;
     let x0 = [angle, angle, 0.1, 0.1];
     let run = |tol: f64, options: &Options| -> Outcome {

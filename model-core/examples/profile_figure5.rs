@@ -16,7 +16,6 @@
 //! the driver 2 %. The simulation adds the event detector's work per step, the energy
 //! check at each step end, dense output and root finding, each 2-5 % of its time.
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
 use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, SimulationOptions};
@@ -33,9 +32,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
+    let leg = PaperLeg::bulgarian();
     let angle = 5.0 * std::f64::consts::PI / 36.0;
     let x0 = [angle, angle, 0.1, 0.1];
     let method = Method::Dop853 {

@@ -179,7 +179,7 @@ pub fn expand(stand_in: &StandIn, errors: syn::Error) -> TokenStream {
         impl #rt::Driven for #name {
             fn inputs(&self) -> usize #stub
             fn input_joint(&self, _: usize) -> usize #stub
-            fn joint_name(&self, _: usize) -> ::core::option::Option<&'static str> #stub
+            fn joint_name(&self, _: usize) -> ::core::option::Option<&str> #stub
             fn driven_accelerations(&self, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) #stub
             fn driven_jacobians(&self, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64], _: &mut [f64]) #stub
             fn joint_torques(&self, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) #stub

@@ -14,7 +14,6 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate, Method, Options};
 use model_core::model::leg::PaperLeg;
 use model_core::{Dynamics, FirstOrder, OdeSystem};
@@ -90,12 +89,6 @@ fn peer_solver<S: System<f64, Vector4<f64>>>(
     )
 }
 
-fn leg() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("a valid leg")
-}
-
 fn ms(start: Instant) -> f64 {
     start.elapsed().as_secs_f64() * 1e3
 }
@@ -105,7 +98,7 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(400);
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let hand = HandLeg::new(leg.params());
     // The hand-written equations are the generated ones (to rounding).
     for k in 0..100 {

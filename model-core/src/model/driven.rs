@@ -27,8 +27,10 @@ pub trait Driven: Dynamics {
     fn inputs(&self) -> usize;
     /// The joint (0 = the hip) that input `k` drives.
     fn input_joint(&self, k: usize) -> usize;
-    /// The declared name of joint `j`, if it was named (`hip`, `knee`).
-    fn joint_name(&self, j: usize) -> Option<&'static str>;
+    /// The declared name of joint `j`, if it was named (`hip`, `knee`), borrowed from
+    /// the model: a model built at run time owns its names, so no name is leaked to
+    /// give it the `'static` lifetime.
+    fn joint_name(&self, j: usize) -> Option<&str>;
     /// Explicit accelerations q'' (rad/s^2) at (q, w) under the inputs `u` (N m, length
     /// [`Driven::inputs`]).
     fn driven_accelerations(&self, q: &[f64], w: &[f64], u: &[f64], acc: &mut [f64]);

@@ -30,7 +30,7 @@ use model_symbolic::program::{
 };
 use model_symbolic::{derive, ChainSpec, Expr, Mechanics, SymbolKind};
 use std::cell::RefCell;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// Why a chain and its parameter values do not make a runtime model.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -96,7 +96,7 @@ pub struct RuntimeModel {
     values: Vec<(String, f64)>,
     machines: Arc<Machines>,
     /// For joint j, its declared name.
-    joint_names: Vec<Option<&'static str>>,
+    joint_names: Arc<[Option<String>]>,
     lengths: Vec<f64>,
     gravity: f64,
     linearisation: Linearisation,
@@ -206,13 +206,13 @@ impl RuntimeModel {
         };
         let mut joint_names = vec![None; n];
         for joint in &mechanics.spec.joints {
-            joint_names[joint.segment] = Some(intern(&joint.name));
+            joint_names[joint.segment] = Some(joint.name.clone());
         }
         Ok(RuntimeModel {
             mechanics: Arc::new(mechanics),
             values: values.to_vec(),
             machines: Arc::new(machines),
-            joint_names,
+            joint_names: joint_names.into(),
             lengths,
             gravity,
             linearisation,
@@ -339,22 +339,6 @@ fn check_physical(mech: &Mechanics, values: &[(String, f64)]) -> Result<(), Runt
     let known: Vec<&str> = spec.joints.iter().map(|j| j.name.as_str()).collect();
     check_joints(&joints, &known)?;
     Ok(())
-}
-
-/// A joint's name with the `'static` lifetime [`Driven::joint_name`] returns: each
-/// distinct name is leaked once for the life of the process and shared by every model
-/// that declares it, so building models in a loop does not grow memory.
-fn intern(name: &str) -> &'static str {
-    static NAMES: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
-    let mut names = NAMES
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    if let Some(known) = names.iter().find(|n| **n == name) {
-        return known;
-    }
-    let leaked: &'static str = Box::leak(name.to_string().into_boxed_str());
-    names.push(leaked);
-    leaked
 }
 
 impl Machines {
@@ -830,8 +814,8 @@ impl Driven for RuntimeModel {
         self.machines.input_joints[k]
     }
 
-    fn joint_name(&self, j: usize) -> Option<&'static str> {
-        self.joint_names[j]
+    fn joint_name(&self, j: usize) -> Option<&str> {
+        self.joint_names[j].as_deref()
     }
 
     #[inline]

@@ -11,16 +11,10 @@ use model_core::analysis::chaos::{
     default_tangent, lyapunov_max, lyapunov_spectrum, lyapunov_sweep, poincare_section, ChaosError,
     Classification, Criterion, LyapunovOptions, PoincareOptions, SweepOptions,
 };
-use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::data::population::PaperResults;
 use model_core::integrate::{integrate, Method, Options};
 use model_core::model::leg::{PaperLeg, PaperLegParams};
 use model_core::FirstOrder;
-
-fn bulgarian() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
 
 /// Two point masses of 1 kg on massless rods of 1 m, g = 9.81 m/s^2: the centre of
 /// mass at the distal end (C = L) and I = m L^2 about the proximal joint.
@@ -61,7 +55,7 @@ fn rel_diff(a: f64, b: f64) -> f64 {
 
 #[test]
 fn small_angle_exponent_falls_like_one_over_t() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let d = 1f64.to_radians();
     let r = lyapunov_max(
         &leg,
@@ -148,7 +142,7 @@ fn classic_chaotic_double_pendulum_has_a_robust_positive_exponent() {
 
 #[test]
 fn bulgarian_leg_released_high_is_chaotic() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     for deg in [120.0f64, 150.0] {
         let a = deg.to_radians();
         let r = lyapunov_max(
@@ -246,7 +240,7 @@ fn chaotic_spectrum_is_the_one_before_the_merge() {
         ),
         (
             "Bulgarian leg from (150 deg, 150 deg)",
-            bulgarian(),
+            PaperLeg::bulgarian(),
             [t150, t150, 0.0, 0.0],
             [
                 2.596717206483388,
@@ -276,7 +270,7 @@ fn chaotic_spectrum_is_the_one_before_the_merge() {
 
 #[test]
 fn poincare_points_lie_on_the_section() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(5);
     let opts = PoincareOptions {
         t_end_s: 200.0,
@@ -319,7 +313,7 @@ fn poincare_points_lie_on_the_section() {
 
 #[test]
 fn paper_figures_4_and_5_verdict() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let opts = LyapunovOptions::default().until(1000.0);
     for figure in [4, 5] {
         let x0 = figure_state(figure);
@@ -349,7 +343,7 @@ fn paper_figures_4_and_5_verdict() {
 #[test]
 fn sweep_runs_in_order_reports_progress_and_serialises() {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let sweep = SweepOptions {
         theta_start_rad: 10f64.to_radians(),
         theta_end_rad: 150f64.to_radians(),
@@ -392,7 +386,7 @@ fn sweep_runs_in_order_reports_progress_and_serialises() {
 
 #[test]
 fn report_serialises_to_the_cli_contract() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(4);
     let r = lyapunov_max(&leg, &x0, &LyapunovOptions::default().until(20.0)).unwrap();
     let json = serde_json::to_value(&r).unwrap();
@@ -458,7 +452,7 @@ fn renormalisation_does_not_change_the_exponent_of_one_vector() {
 
 #[test]
 fn bad_inputs_are_rejected() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = [0.1, 0.1, 0.0, 0.0];
     let e = lyapunov_max(
         &leg,

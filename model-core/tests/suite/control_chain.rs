@@ -310,17 +310,17 @@ fn an_all_but_massless_unactuated_third_segment_gives_the_two_segment_effort() {
     );
 }
 
-fn bulgarian() -> DrivenLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap();
-    DrivenLeg::from_chain(&chain).unwrap()
-}
-
 #[test]
 fn the_near_passive_stride_is_optimal() {
     // 0.5 m at 84/min: close to the free swing, effort ~0.02 N^2 m^2 s; it ended
     // `failed` (Clarabel NumericalError at a collocation residual of 2e-12) before the
     // KKT check and the scaled QP.
-    let sol = solve_swing(&bulgarian(), &target(0.5, 84.0), &ControlOptions::default()).unwrap();
+    let sol = solve_swing(
+        &DrivenLeg::bulgarian(),
+        &target(0.5, 84.0),
+        &ControlOptions::default(),
+    )
+    .unwrap();
     assert_eq!(sol.status, ControlStatus::Optimal, "{:?}", sol.status);
     assert!(sol.max_collocation_residual < 1e-9);
     assert!(sol.defect_rad < 1e-3);
@@ -333,7 +333,7 @@ fn the_hip_only_stride_without_knee_hyperextension_is_optimal_and_re_simulates()
         knee: KneeRange::NO_HYPEREXTENSION,
         ..ControlOptions::default()
     };
-    let sol = solve_swing(&bulgarian(), &target(0.70, 110.0), &options).unwrap();
+    let sol = solve_swing(&DrivenLeg::bulgarian(), &target(0.70, 110.0), &options).unwrap();
     assert_eq!(sol.status, ControlStatus::Optimal, "{:?}", sol.status);
     // Its torque re-simulated (DOP853) reproduces the stride.
     assert!(sol.defect_rad < 1e-2, "defect {}", sol.defect_rad);

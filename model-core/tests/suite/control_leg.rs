@@ -9,18 +9,10 @@ use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlOptions, ControlStatus, ControlTarget,
     KneeRange, DEFAULT_NODES,
 };
-use model_core::data::population::{InertiaConvention, PopulationTable};
+
 use model_core::model::leg::DrivenLeg;
 use model_core::{Dynamics, Linearisation};
 use nalgebra::Matrix2;
-
-/// The generated leg with hip and knee torque inputs and no passive elements, from
-/// the Bulgarian population of Table 1.
-fn bulgarian() -> DrivenLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    DrivenLeg::from_chain(&chain).expect("leg")
-}
 
 /// L1 + L2 (m).
 fn leg_length(leg: &DrivenLeg) -> f64 {
@@ -50,7 +42,7 @@ fn h11(lin: &Linearisation, w: f64) -> f64 {
 
 #[test]
 fn the_small_swing_matches_the_linear_closed_form_to_order_a_squared() {
-    let leg = bulgarian();
+    let leg = DrivenLeg::bulgarian();
     let lin = leg.linearisation();
     let amplitude = 1f64.to_radians();
     for cadence in [100.0, 110.0] {
@@ -78,7 +70,7 @@ fn the_small_swing_matches_the_linear_closed_form_to_order_a_squared() {
 
 #[test]
 fn at_the_slow_mode_a_small_swing_needs_almost_no_torque() {
-    let leg = bulgarian();
+    let leg = DrivenLeg::bulgarian();
     let slow = &normal_modes(&leg.linearisation()).unwrap()[0];
     let cadence = 2.0 * 60.0 / slow.period;
     let amplitude = 2f64.to_radians();
@@ -102,7 +94,7 @@ fn at_the_slow_mode_a_small_swing_needs_almost_no_torque() {
 
 #[test]
 fn the_070_m_110_per_min_swing_hip_only_and_with_the_knee() {
-    let leg = bulgarian();
+    let leg = DrivenLeg::bulgarian();
     let tgt = step_target(0.70, 110.0);
     // Hip only without hyperextension is left out: the passive shank must then be
     // whipped back before every back extreme, and the SQP does not converge within its
@@ -146,7 +138,7 @@ fn the_070_m_110_per_min_swing_hip_only_and_with_the_knee() {
 
 #[test]
 fn doubling_the_nodes_changes_the_effort_by_under_a_thousandth() {
-    let leg = bulgarian();
+    let leg = DrivenLeg::bulgarian();
     let tgt = step_target(0.70, 110.0);
     let coarse = solve_swing(&leg, &tgt, &ControlOptions::default()).unwrap();
     let fine = solve_swing(

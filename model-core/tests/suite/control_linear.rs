@@ -13,7 +13,7 @@ use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlError, ControlOptions, ControlStatus,
     ControlTarget, KneeRange,
 };
-use model_core::data::population::{InertiaConvention, PopulationTable};
+
 use model_core::model::leg::PaperLeg;
 use model_core::{Driven, Dynamics, Linearisation};
 use nalgebra::{Matrix2, Vector2};
@@ -29,9 +29,7 @@ struct LinearLeg {
 
 impl LinearLeg {
     fn bulgarian() -> Self {
-        let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-            .expect("Table 1 has the Bulgarian population");
-        let leg = PaperLeg::from_chain(&chain).expect("leg");
+        let leg = PaperLeg::bulgarian();
         let lin = leg.linearisation();
         let m0 = Matrix2::from_row_slice(&lin.mass);
         let k0 = Matrix2::from_row_slice(&lin.stiffness);
@@ -39,8 +37,8 @@ impl LinearLeg {
             m0,
             k0,
             m0_inv: m0.try_inverse().expect("M0 invertible"),
-            lengths: [chain.segments[0].length, chain.segments[1].length],
-            gravity: chain.gravity,
+            lengths: [leg.params().L1, leg.params().L2],
+            gravity: leg.params().g,
         }
     }
 
@@ -109,7 +107,7 @@ impl Driven for LinearLeg {
     fn input_joint(&self, k: usize) -> usize {
         k
     }
-    fn joint_name(&self, j: usize) -> Option<&'static str> {
+    fn joint_name(&self, j: usize) -> Option<&str> {
         ["hip", "knee"].get(j).copied()
     }
     fn driven_accelerations(&self, q: &[f64], _w: &[f64], u: &[f64], acc: &mut [f64]) {

@@ -3,18 +3,12 @@
 
 use model_core::control::sweep::{sweep_swing, SweepSpec, SweepVariable};
 use model_core::control::{AmplitudeDefinition, ControlOptions, ControlStatus, ControlTarget};
-use model_core::data::population::{InertiaConvention, PopulationTable};
-use model_core::model::leg::DrivenLeg;
 
-fn bulgarian() -> DrivenLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    DrivenLeg::from_chain(&chain).expect("leg")
-}
+use model_core::model::leg::DrivenLeg;
 
 #[test]
 fn a_cadence_sweep_finds_the_passive_swing_and_the_growth_above_it() {
-    let leg = bulgarian();
+    let leg = DrivenLeg::bulgarian();
     let base = ControlTarget {
         step_length_m: 0.6,
         cadence_steps_per_min: 100.0,

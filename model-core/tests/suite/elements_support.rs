@@ -178,7 +178,7 @@ impl<D: Dynamics> Driven for WithJoints<D> {
     fn input_joint(&self, k: usize) -> usize {
         k
     }
-    fn joint_name(&self, j: usize) -> Option<&'static str> {
+    fn joint_name(&self, j: usize) -> Option<&str> {
         ["hip", "knee", "ankle"].get(j).copied()
     }
     fn driven_accelerations(&self, q: &[f64], w: &[f64], u: &[f64], acc: &mut [f64]) {

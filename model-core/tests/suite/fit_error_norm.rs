@@ -15,7 +15,6 @@
 //! The default path (`error_components: None`) is the one every other test pins,
 //! among them `step_counts.rs`; here `Some(dim)` is checked to be that path bit for bit.
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::gait::sensitivity::{
     gait_sensitivities, GaitDefinitions, GaitSensitivities, SensitivitySettings,
 };
@@ -38,12 +37,6 @@ const TIGHT: Method = Method::Dop853 {
 /// Step of the Richardson-extrapolated central differences (rad, rad/s): noise of the
 /// 1e-13 runs ~1e-13 / h ~ 4e-10, truncation O(h^4).
 const FD_STEP: f64 = 2.5e-4;
-
-fn bulgarian() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid")
-}
 
 /// The states of the checks (rad, rad/s): the start `limb fit --step-length 0.30m
 /// --cadence 84/min` converges to (rounded), the Figure 5 caption's state, and a
@@ -82,7 +75,7 @@ fn state_only() -> Options {
 /// full norm it takes more steps.
 #[test]
 fn state_only_norm_takes_the_plain_runs_steps() {
-    let model = bulgarian();
+    let model = PaperLeg::bulgarian();
     let sys = Variational::new(&model);
     let t_end = 3.0;
     let methods = [
@@ -132,7 +125,7 @@ fn state_only_norm_takes_the_plain_runs_steps() {
 /// dimension are refused, naming the field.
 #[test]
 fn error_components_of_the_whole_state_is_the_default_and_bad_values_are_refused() {
-    let model = bulgarian();
+    let model = PaperLeg::bulgarian();
     let sys = Variational::new(&model);
     let x0 = states()[1];
     let default = sys
@@ -165,7 +158,7 @@ fn error_components_of_the_whole_state_is_the_default_and_bad_values_are_refused
 /// largest compared absolutely at that level), over several swings.
 #[test]
 fn state_only_sensitivities_match_flow_differences() {
-    let model = bulgarian();
+    let model = PaperLeg::bulgarian();
     let sys = Variational::new(&model);
     let t_end = 4.0;
     let mut worst = 0.0f64;
@@ -206,7 +199,7 @@ fn state_only_sensitivities_match_flow_differences() {
 /// 1e-10) against finite differences of the gait numbers at 1e-13, 1e-6 relative.
 #[test]
 fn state_only_gait_gradients_match_central_differences() {
-    let model = bulgarian();
+    let model = PaperLeg::bulgarian();
     let defs = GaitDefinitions::default();
     let numbers = |g: &GaitSensitivities| {
         [
@@ -256,7 +249,7 @@ fn state_only_gait_gradients_match_central_differences() {
 /// location, and the commit must say why.
 #[test]
 fn state_only_norm_saves_steps_of_the_fits_integrations() {
-    let model = bulgarian();
+    let model = PaperLeg::bulgarian();
     let defs = GaitDefinitions::default();
     let work = |s: &Stats| (s.accepted_steps, s.rejected_steps, s.rhs_evaluations);
     // (accepted, rejected, rhs evaluations)

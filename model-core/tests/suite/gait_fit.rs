@@ -3,18 +3,10 @@
 //! states need not be unique), a gait the passive leg cannot make is reported
 //! unreachable with its closest gait inside the bounds, and bad input is refused.
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::gait::fit::{fit_gait, FitBounds, FitOptions, FitStatus, GaitTarget};
 use model_core::gait::GaitOptions;
 use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, SimulationOptions};
-
-fn leg() -> PaperLeg {
-    PaperLeg::from_chain(
-        &PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper).unwrap(),
-    )
-    .unwrap()
-}
 
 fn gait_of(leg: &PaperLeg, x0: &[f64; 4], swings: usize) -> model_core::gait::GaitReport {
     let run = simulate(leg, x0, 30.0, &SimulationOptions::default()).unwrap();
@@ -38,7 +30,7 @@ fn inside(bounds: &FitBounds, x: &[f64; 4]) -> bool {
 
 #[test]
 fn round_trip_reaches_the_gait_of_known_states() {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let bounds = FitBounds::default();
     let deg = |d: f64| d.to_radians();
     // Known states spread over the box (knee flexed, various speeds), not picked to be easy.
@@ -95,7 +87,7 @@ fn round_trip_reaches_the_gait_of_known_states() {
 #[test]
 fn a_gait_too_slow_for_the_passive_leg_is_unreachable() {
     // Section 6's 2400 steps/h (40/min) with a 0.3 m step: far slower than any swing.
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let bounds = FitBounds::default();
     let target = GaitTarget {
         step_length_m: 0.3,
@@ -123,7 +115,7 @@ fn a_gait_too_slow_for_the_passive_leg_is_unreachable() {
 
 #[test]
 fn bad_input_is_refused() {
-    let leg = leg();
+    let leg = PaperLeg::bulgarian();
     let b = FitBounds::default();
     let x = [0.2, 0.1, 0.0, 0.0];
     let o = FitOptions::default();

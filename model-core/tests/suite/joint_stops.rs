@@ -16,7 +16,6 @@
 //! M theta'' = -sum_j mu_ij sin(theta_i - theta_j) w_j^2 - g G_i sin theta_i with
 //! G_i = m_i C_i + L_i sum_{k>i} m_k; V = -g sum_i G_i cos theta_i.
 
-use model_core::data::population::{InertiaConvention, PopulationTable};
 use model_core::integrate::{integrate_sampled, Method, Options};
 use model_core::model::leg::PaperLeg;
 use model_core::model::runtime::RuntimeModel;
@@ -432,15 +431,9 @@ fn locks_conserve_the_free_momenta_and_energy_between_impacts() {
         .all(|l| l.impact.energy_lost_j() >= -1e-12 * scale));
 }
 
-fn bulgarian() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
-
 #[test]
 fn the_knee_as_a_joint_stop_agrees_with_the_two_segment_knee_policy() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     // The paper's Figure 4 state: straight and about to hyperextend; and a flexed one.
     for x0 in [
         [

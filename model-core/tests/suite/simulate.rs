@@ -7,7 +7,7 @@
 use std::f64::consts::PI;
 
 use model_core::analysis::modes::normal_modes;
-use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::data::population::PaperResults;
 use model_core::gait::{
     hyperextension_fraction, GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition,
 };
@@ -19,12 +19,6 @@ use model_core::simulate::{
     SimulationOptions,
 };
 use model_core::{limb_model, Dynamics, FirstOrder};
-
-fn bulgarian() -> PaperLeg {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    PaperLeg::from_chain(&chain).expect("leg")
-}
 
 /// Figure 4 (9 deg) and Figure 5 (25 deg) initial states from the paper's fixture.
 fn figure_state(figure: u32) -> [f64; 4] {
@@ -157,7 +151,7 @@ fn linear_error(leg: &PaperLeg, amplitude: f64, dir: [f64; 4], t_end: f64) -> f6
 /// relative to the amplitude it shrinks 4x when the amplitude halves.
 #[test]
 fn small_angle_runs_follow_the_normal_modes_to_cubic_order() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     // Both modes excited, with velocities too.
     let dir = [1.0, 0.6, 2.0, -3.0];
     let amps = [0.02, 0.01, 0.005];
@@ -194,7 +188,7 @@ fn small_angle_runs_follow_the_normal_modes_to_cubic_order() {
 /// small amplitude, with a shift of order amplitude^2.
 #[test]
 fn slow_mode_half_period_tends_to_pi_over_omega_slow() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let modes = normal_modes(&leg.linearisation()).unwrap();
     let slow = &modes[0];
     let target = PI / slow.omega;
@@ -233,7 +227,7 @@ fn slow_mode_half_period_tends_to_pi_over_omega_slow() {
 
 #[test]
 fn dop853_at_1e12_keeps_the_figure5_energy_to_1e10() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(5);
     let run = simulate(&leg, &x0, 20.0, &options(dop853(1e-12)).sample_every(0.01)).unwrap();
     eprintln!(
@@ -303,7 +297,7 @@ fn energy_error_windows(leg: &PaperLeg, method: Method, windows: usize) -> (Vec<
 /// while RK4 (not symplectic) with the same step drifts steadily.
 #[test]
 fn gauss_legendre_energy_stays_bounded_over_1e4_s() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let (gauss, run) = energy_error_windows(&leg, Method::Gauss2 { step: 0.02 }, 10);
     assert!(run.energy.max_drift < 1e-6);
     assert!(gauss.iter().all(|&m| m <= 1.5 * gauss[0]), "{gauss:?}");
@@ -385,7 +379,7 @@ impl Observer for Bisection {
 
 #[test]
 fn event_times_agree_with_bisection_on_the_same_dense_output() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     // The last case, at a loose tolerance over 100 s, has pairs of knee crossings and
     // of turning points inside single steps.
     let dopri5 = Method::Dopri5 {
@@ -511,7 +505,7 @@ fn check_events_against_samples(run: &Simulation) {
 /// finely sampled run with linear interpolation between samples.
 #[test]
 fn hyperextended_fraction_is_exact() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     for fig in [4, 5] {
         let x0 = figure_state(fig);
         let opts = options(dop853(1e-11)).sample_every(1e-4);
@@ -552,7 +546,7 @@ fn hyperextended_fraction_is_exact() {
 /// (I1 + m2 L1^2 + 2 m2 L1 C2 + I2) theta'' = -g (m1 C1 + m2 L1 + m2 C2) sin theta.
 #[test]
 fn the_locked_leg_is_the_rigid_compound_pendulum() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let p = *leg.params();
     let locked = LockedLeg::new(&leg).unwrap();
     let inertia = p.I1 + p.m2 * p.L1 * p.L1 + 2.0 * p.m2 * p.L1 * p.C2 + p.I2;
@@ -580,7 +574,7 @@ fn the_locked_leg_is_the_rigid_compound_pendulum() {
 
 #[test]
 fn knee_lock_conserves_hip_angular_momentum_and_loses_energy() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let p = *leg.params();
     for fig in [4, 5] {
         let x0 = figure_state(fig);
@@ -725,7 +719,7 @@ fn check_locked_phases(leg: &PaperLeg, run: &Simulation) {
 
 #[test]
 fn knee_stop_ends_the_run_at_the_first_hyperextension() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     // The paper's initial states are straight and about to hyperextend: stop at once.
     for fig in [4, 5] {
         let run = simulate(
@@ -794,7 +788,7 @@ fn report(fig: u32, knee: KneePolicy, run: &Simulation, hp: HalfPeriodDefinition
 
 #[test]
 fn figures_4_and_5_gait_numbers() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let p = *leg.params();
     let paper = PaperResults::embedded().unwrap();
     let modes = normal_modes(&leg.linearisation()).unwrap();
@@ -862,7 +856,7 @@ fn figures_4_and_5_gait_numbers() {
 
 #[test]
 fn streamed_rows_equal_the_collected_trajectory() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(5);
     let opts = options(dop853(1e-10)).sample_every(0.01);
     let collected = simulate(&leg, &x0, 3.0, &opts).unwrap();
@@ -903,7 +897,7 @@ fn streamed_rows_equal_the_collected_trajectory() {
 
 #[test]
 fn progress_is_reported_and_finished() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let mut reports: Vec<Progress> = Vec::new();
     let mut hook = |p: &Progress| reports.push(*p);
     let mut opts = options(dop853(1e-12));
@@ -983,7 +977,7 @@ fn a_one_segment_chain_runs_without_a_knee() {
 
 #[test]
 fn bad_input_gives_typed_errors() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(4);
     let o = options(dop853(1e-8));
     let err = |r: Result<Simulation, SimulateError>| r.unwrap_err();
@@ -1067,7 +1061,7 @@ fn bad_input_gives_typed_errors() {
 /// within the run and after its first step.
 #[test]
 fn a_run_whose_energy_stops_being_finite_is_an_error_at_that_time() {
-    let leg = bulgarian();
+    let leg = PaperLeg::bulgarian();
     let x0 = figure_state(4);
     let o = options(Method::Rk4 { step: 10.0 });
     match simulate(&leg, &x0, 20.0, &o) {

@@ -21,7 +21,7 @@
 //! (a better controller) but must not grow; the bound is about 2x today's measured value,
 //! so that a floating-point reordering passes and a sloppier controller does not.
 
-use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
+use model_core::data::population::PaperResults;
 use model_core::integrate::{integrate, Method, Options, Outcome, Stats, Termination};
 use model_core::model::leg::PaperLeg;
 use model_core::FirstOrder;
@@ -33,9 +33,7 @@ const REFERENCE_TOL: f64 = 1e-13;
 
 /// Integrates the Figure 5 case with `method`, bare, to the caption's 20 s.
 fn figure5(method: Method) -> Outcome {
-    let chain = PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
-        .expect("Table 1 has the Bulgarian population");
-    let leg = PaperLeg::from_chain(&chain).expect("the Bulgarian leg is valid");
+    let leg = PaperLeg::bulgarian();
     let printed = PaperResults::embedded()
         .expect("embedded paper results")
         .figure5;

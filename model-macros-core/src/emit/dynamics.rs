@@ -397,7 +397,7 @@ pub fn driven_impl(model: &Model) -> TokenStream {
                 JOINTS[k]
             }
 
-            fn joint_name(&self, j: usize) -> ::core::option::Option<&'static str> {
+            fn joint_name(&self, j: usize) -> ::core::option::Option<&str> {
                 const NAMES: [::core::option::Option<&'static str>; #n] = [#(#joint_names),*];
                 NAMES[j]
             }
