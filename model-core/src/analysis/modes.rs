@@ -13,6 +13,24 @@
 //! slow mode near the paper's omega and a fast mode the paper does not mention
 //! (`docs/paper-notes.md`, item 1). [`PaperComparison`] puts the exact modes,
 //! the approximation and the printed Eq. 38 side by side.
+//!
+//! ```
+//! use model_core::analysis::modes::{normal_modes, residual};
+//! use model_core::model::leg::PaperLeg;
+//! use model_core::Dynamics;
+//!
+//! let lin = PaperLeg::bulgarian().linearisation();
+//! let modes = normal_modes(&lin)?;
+//! assert_eq!(modes.len(), 2);
+//! assert!(modes[0].omega < modes[1].omega);
+//! // Each mode solves K0 v = omega^2 M0 v, and for a 2 x 2 problem the product of the
+//! // two omega^2 is det K0 / det M0.
+//! assert!(modes.iter().all(|m| residual(&lin, m) < 1e-12));
+//! let det = |a: &[f64]| a[0] * a[3] - a[1] * a[2];
+//! let product = modes[0].omega_squared * modes[1].omega_squared;
+//! assert!((product / (det(&lin.stiffness) / det(&lin.mass)) - 1.0).abs() < 1e-12);
+//! # Ok::<(), model_core::analysis::modes::ModesError>(())
+//! ```
 
 use std::f64::consts::PI;
 

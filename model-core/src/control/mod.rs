@@ -13,6 +13,31 @@
 //!
 //! The entry point is [`solve_swing`], generic over any [`Driven`] model with torque
 //! inputs at the actuated joints.
+//!
+//! ```
+//! use model_core::control::{
+//!     solve_swing, AmplitudeDefinition, ControlOptions, ControlStatus, ControlTarget,
+//! };
+//! use model_core::model::leg::DrivenLeg;
+//!
+//! // Section 8's question: the least hip torque for 0.70 m steps at 110 steps/min.
+//! let leg = DrivenLeg::bulgarian();
+//! let target = ControlTarget {
+//!     step_length_m: 0.70,
+//!     cadence_steps_per_min: 110.0,
+//!     definition: AmplitudeDefinition::Paper,
+//! };
+//! let swing = solve_swing(&leg, &target, &ControlOptions::default())?;
+//! assert_eq!(swing.status, ControlStatus::Optimal);
+//! // A stride is two steps.
+//! assert!((swing.period_s - 2.0 * 60.0 / 110.0).abs() < 1e-12);
+//! // The stride closes on itself, and its torques re-simulated give it back.
+//! let (first, last) = (&swing.samples[0], &swing.samples[swing.samples.len() - 1]);
+//! let gap = first.state.iter().zip(&last.state).map(|(a, b)| (a - b).abs());
+//! assert!(gap.fold(0.0, f64::max) < 1e-8);
+//! assert!(swing.defect_rad < 1e-3);
+//! # Ok::<(), model_core::control::ControlError>(())
+//! ```
 
 mod collocation;
 pub mod measured;

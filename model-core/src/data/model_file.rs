@@ -38,6 +38,33 @@
 //! The models that ship, from `fixtures/models/`, are embedded: [`shipped`],
 //! [`ModelFile::shipped`], and [`ModelFile::load`] for a command-line argument that is
 //! either a shipped name or a path.
+//!
+//! ```
+//! use model_core::analysis::modes::normal_modes;
+//! use model_core::data::model_file::ModelFile;
+//! use model_core::model::runtime::RuntimeModel;
+//! use model_core::Dynamics;
+//!
+//! let file = ModelFile::from_toml_str(
+//!     r#"
+//! name = "rod"
+//! gravity = 9.81
+//!
+//! [[segment]]
+//! name = "rod"
+//! length = "1 m"
+//! mass = "2 kg"
+//! com = 0.5
+//! inertia = 0.6           # kg m^2 about the pivot
+//! "#,
+//!     "rod.toml",
+//! )?;
+//! let rod = RuntimeModel::new(&file.spec, &file.values)?;
+//! // A compound pendulum: omega^2 = m g C / I for small swings.
+//! let modes = normal_modes(&rod.linearisation())?;
+//! assert!((modes[0].omega_squared - 2.0 * 9.81 * 0.5 / 0.6).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use model_symbolic::declaration::{
     self, Declaration, Diagnostic, Element, Field, Gravity, Joint, JointRange, Name, Notation,

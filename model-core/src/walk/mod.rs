@@ -27,6 +27,20 @@
 //!   doublings, Lyapunov exponent, the falling slope);
 //! - [`fixed_point`]: Newton's method on the stride map from several starts, the
 //!   eigenvalues of the linearised map, the gait numbers.
+//!
+//! ```
+//! use model_core::walk::builtin::{simplest_with_foot_ratio, SIMPLEST_FOOT_MASS_RATIO};
+//! use model_core::walk::{find_gaits, GaitSearch};
+//!
+//! // Garcia et al. (1998) on a 0.009 rad slope: two period-one gaits; the long one is
+//! // stable, with the stance leg at 0.20031090049483 rad just after heel strike.
+//! let walker = simplest_with_foot_ratio(0.009, SIMPLEST_FOOT_MASS_RATIO)?;
+//! let gaits = find_gaits(&walker, &GaitSearch::default());
+//! assert_eq!(gaits.len(), 2);
+//! assert!((gaits[0].after_strike[0] - 0.20031090049483).abs() < 1e-7);
+//! assert!(gaits[0].stable && !gaits[1].stable);
+//! # Ok::<(), model_core::walk::runtime::RuntimeWalkerError>(())
+//! ```
 
 // Index loops run over several parallel arrays (state, Jacobian rows).
 #![allow(clippy::needless_range_loop)]
