@@ -116,6 +116,9 @@ struct Inputs<M = PaperLeg> {
     method: Method,
     tau: f64,
     label: String,
+    /// What the run leaves free, in the model's words: `free knee` for the paper's leg
+    /// and a two-segment chain whose second joint is a knee, else `free joints`.
+    free: &'static str,
 }
 
 /// The meta of a chaos run or sweep: the leg, the initial state, the integrator.
@@ -148,6 +151,7 @@ fn inputs(args: &ChaosArgs) -> CliResult<Inputs> {
         tau: renormalisation_interval(args, setup.t_end)?,
         setup,
         label: leg_label(args),
+        free: "free knee",
     })
 }
 
@@ -161,6 +165,10 @@ fn model_inputs<'m, M: Dynamics>(
     Ok(Inputs {
         method: setup.options.method,
         tau: renormalisation_interval(args, setup.t_end)?,
+        free: match loaded.description.joint_labels.as_slice() {
+            [_, knee] if knee == "knee" => "free knee",
+            _ => "free joints",
+        },
         setup,
         label: loaded.description.name.clone(),
     })
@@ -392,7 +400,7 @@ fn render_single<M>(
     run: &SingleRun,
     inertia: &str,
 ) -> String {
-    let mut out = render(&inputs.label, inertia, &run.report);
+    let mut out = render(&inputs.label, inputs.free, inertia, &run.report);
     if let Some(sp) = &run.spectrum {
         out.push_str(&render_spectrum(sp));
     }
@@ -431,8 +439,8 @@ fn render_section_note(path: &Path, section: &PoincareSection) -> String {
 }
 
 /// The human-readable report of one run: what was integrated, then one row per finding.
-pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
-    let mut s = render_run_heading(label, inertia, r);
+pub fn render(label: &str, free: &str, inertia: &str, r: &LyapunovReport) -> String {
+    let mut s = render_run_heading(label, free, inertia, r);
     let rows = verdict_rows(r)
         .into_iter()
         .chain(convergence_rows(r))
@@ -444,11 +452,11 @@ pub fn render(label: &str, inertia: &str, r: &LyapunovReport) -> String {
 }
 
 /// The leg, the initial state (rad and deg, rad/s) and the integration of one run.
-fn render_run_heading(label: &str, inertia: &str, r: &LyapunovReport) -> String {
+fn render_run_heading(label: &str, free: &str, inertia: &str, r: &LyapunovReport) -> String {
     let x = &r.initial_state;
     if x.len() != 4 {
         return format!(
-            "Maximal Lyapunov exponent: {label}, inertia {inertia}, free knee\ninitial state: {}\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n\n",
+            "Maximal Lyapunov exponent: {label}, inertia {inertia}, {free}\ninitial state: {}\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n\n",
             crate::cmd::gait::state_text(x),
             r.t_end_s,
             method_text(&r.method),
@@ -456,7 +464,7 @@ fn render_run_heading(label: &str, inertia: &str, r: &LyapunovReport) -> String 
         );
     }
     format!(
-        "Maximal Lyapunov exponent: {label}, inertia {inertia}, free knee\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n\n",
+        "Maximal Lyapunov exponent: {label}, inertia {inertia}, {free}\ninitial state: theta1 = {:.6} rad ({:.3} deg), theta2 = {:.6} rad ({:.3} deg), omega1 = {} rad/s, omega2 = {} rad/s\nintegration: {} s, {}, tangent vector renormalised every {} s (Benettin)\n\n",
         x[0],
         x[0].to_degrees(),
         x[1],
@@ -704,7 +712,7 @@ fn run_sweep<M: Dynamics + Sync>(
             CHAOS_UNITS,
         )?);
     }
-    let mut s = render_sweep_heading(&inputs.label, inertia, &report);
+    let mut s = render_sweep_heading(&inputs.label, inputs.free, inertia, &report);
     s.push_str(&render_sweep_table(&report));
     s.push_str(&render_sweep_summary(&report, args.plot.as_deref(), wall_s));
     print_stdout(&s)
@@ -737,9 +745,9 @@ fn compute_sweep<M: Dynamics + Sync>(leg: &M, sweep: &SweepOptions) -> CliResult
 }
 
 /// The leg, the swept initial states, the integration and the rule of a sweep.
-fn render_sweep_heading(label: &str, inertia: &str, report: &SweepReport) -> String {
+fn render_sweep_heading(label: &str, free: &str, inertia: &str, report: &SweepReport) -> String {
     format!(
-        "Maximal Lyapunov exponent against the initial angle: {label}, inertia {inertia}, free knee\ntheta1(0) = theta2(0) = theta, omega1(0) = omega2(0) = {} rad/s; {} s per angle, {}, renormalised every {} s\nclassification: {} (threshold {:.4e} 1/s at t_end = {} s)\n\n",
+        "Maximal Lyapunov exponent against the initial angle: {label}, inertia {inertia}, {free}\ntheta1(0) = theta2(0) = theta, omega1(0) = omega2(0) = {} rad/s; {} s per angle, {}, renormalised every {} s\nclassification: {} (threshold {:.4e} 1/s at t_end = {} s)\n\n",
         report.omega_rad_per_s,
         report.t_end_s,
         method_text(&report.method),

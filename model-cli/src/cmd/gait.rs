@@ -6,6 +6,7 @@
 use crate::cmd::elements::{driven_setup, model_schedule, ElementArgs};
 use crate::cmd::run::{hook, terminal_progress, Chain, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
+use crate::joints::Joints;
 use crate::meta::{json_with_meta, Meta};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
 use crate::output::print_stdout;
@@ -181,6 +182,10 @@ pub fn run(args: &GaitArgs) -> CliResult {
         None => (args.run.population.as_str(), args.run.data.inertia.as_str()),
         Some(m) => (m.description.name.as_str(), MODEL_FILE_INERTIA),
     };
+    let segments: Vec<String> = match &loaded {
+        None => vec!["thigh".into(), "shank".into()],
+        Some(m) => m.description.segment_names.clone(),
+    };
     if args.json {
         let json = GaitJson {
             half_period_s: report.half_period_s,
@@ -214,34 +219,64 @@ pub fn run(args: &GaitArgs) -> CliResult {
             .with("t_end_s", serde_json::json!(run.t_end_requested_s));
         return print_stdout(&json_with_meta(&json, &meta, &[("max_energy_drift", "1")])?);
     }
-    print_stdout(&render(population, inertia, &run, &report))
+    let names = Names {
+        segments: &segments,
+        joints: &table,
+    };
+    print_stdout(&render(population, inertia, &run, &report, &names))
+}
+
+/// The model's own words for its parts, for the text report.
+pub struct Names<'a> {
+    /// Segment names, proximal first.
+    pub segments: &'a [String],
+    /// Joint labels and ranges, proximal first.
+    pub joints: &'a Joints,
+}
+
+impl Names<'_> {
+    /// Whether the second joint is a knee: only then does the report speak of the
+    /// knee and its hyperextension (theta2 > theta1).
+    fn has_knee(&self) -> bool {
+        self.joints.labels.get(1).is_some_and(|l| l == "knee")
+    }
 }
 
 /// The human-readable report: the run, the turning points and swings, the table of gait
 /// numbers with their spreads, then the knee, energy and work figures.
-pub fn render(population: &str, inertia: &str, run: &Simulation, r: &GaitReport) -> String {
-    let mut s = render_run(population, inertia, run);
-    s.push_str(&render_swings(r));
+pub fn render(
+    population: &str,
+    inertia: &str,
+    run: &Simulation,
+    r: &GaitReport,
+    names: &Names<'_>,
+) -> String {
+    let mut s = render_run(population, inertia, run, names);
+    s.push_str(&render_swings(r, names));
     s.push_str(&render_numbers(r));
-    s.push_str(&render_run_checks(run));
+    s.push_str(&render_run_checks(run, names));
     s
 }
 
 /// The header: population, inertia, knee, method, duration and initial state.
-fn render_run(population: &str, inertia: &str, run: &Simulation) -> String {
+fn render_run(population: &str, inertia: &str, run: &Simulation, names: &Names<'_>) -> String {
     let x = &run.initial_state;
+    let knee = if names.has_knee() {
+        format!(", knee {}", run.knee.as_str())
+    } else {
+        String::new()
+    };
     if x.len() != 4 {
         return format!(
-            "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s (read off segment 1)\ninitial state: {}\n\n",
-            run.knee.as_str(),
+            "Gait numbers: {population}, inertia {inertia}{knee}, {} for {} s (read off segment 1, {})\ninitial state: {}\n\n",
             run.method.name(),
             run.t_end_s,
+            first_segment(names),
             state_text(x)
         );
     }
     format!(
-        "Gait numbers: {population}, inertia {inertia}, knee {}, {} for {} s\ninitial state: {}\n\n",
-        run.knee.as_str(),
+        "Gait numbers: {population}, inertia {inertia}{knee}, {} for {} s\ninitial state: {}\n\n",
         run.method.name(),
         run.t_end_s,
         state_text(x)
@@ -270,15 +305,21 @@ pub fn state_text(x: &[f64]) -> String {
     angles.chain(rates).collect::<Vec<_>>().join(", ")
 }
 
-/// The thigh's turning points (s) and how many swings were averaged.
-fn render_swings(r: &GaitReport) -> String {
+/// The first segment's name, whose swing the gait numbers are read off.
+fn first_segment<'a>(names: &'a Names<'_>) -> &'a str {
+    names.segments.first().map_or("segment 1", String::as_str)
+}
+
+/// The first segment's turning points (s) and how many swings were averaged.
+fn render_swings(r: &GaitReport, names: &Names<'_>) -> String {
     let tp: Vec<String> = r
         .turning_points_s
         .iter()
         .map(|t| format!("{t:.4}"))
         .collect();
     format!(
-        "turning points of the thigh [s] ({}): {}\nswings averaged: {} of {} complete\n\n",
+        "turning points of the {} [s] ({}): {}\nswings averaged: {} of {} complete\n\n",
+        first_segment(names),
         tp.len(),
         tp.join(", "),
         r.swings,
@@ -345,8 +386,8 @@ fn render_numbers(r: &GaitReport) -> String {
 
 /// The knee's hyperextended time, the energy drift and the right-hand-side
 /// evaluations, and with joint elements each joint's work.
-fn render_run_checks(run: &Simulation) -> String {
-    let mut s = render_passive_checks(run);
+fn render_run_checks(run: &Simulation, names: &Names<'_>) -> String {
+    let mut s = render_passive_checks(run, names);
     if let Some(joints) = &run.joints {
         for (name, w) in joints.names.iter().zip(&joints.work_j) {
             s.push_str(&format!("  work done at joint `{name}`: {w:.6} J\n"));
@@ -357,10 +398,17 @@ fn render_run_checks(run: &Simulation) -> String {
 }
 
 /// [`render_run_checks`] without the joints.
-fn render_passive_checks(run: &Simulation) -> String {
+fn render_passive_checks(run: &Simulation, names: &Names<'_>) -> String {
+    let knee = if names.has_knee() {
+        format!(
+            "  knee hyperextended (theta2 > theta1): {:.1} % of the run\n",
+            100.0 * run.hyperextension_fraction
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "\n  knee hyperextended (theta2 > theta1): {:.1} % of the run\n  max relative energy drift |H - H0| / (H0 - V_min): {:.2e}\n  right-hand-side evaluations: {}\n",
-        100.0 * run.hyperextension_fraction,
+        "\n{knee}  max relative energy drift |H - H0| / (H0 - V_min): {:.2e}\n  right-hand-side evaluations: {}\n",
         run.energy.max_drift,
         run.stats.rhs_evaluations
     )

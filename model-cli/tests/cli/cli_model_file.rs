@@ -404,3 +404,33 @@ fn control_actuates_a_passive_model_file_and_matches_the_compiled_leg() {
     let minus = damped["hip_negative_work_j"].as_f64().unwrap();
     assert!(plus > -minus, "{plus} J against {minus} J");
 }
+
+/// An arm speaks of its own segments and joints: `gait` and `chaos` on the shipped arm
+/// (shoulder, elbow, wrist) name the upper arm whose swing they read, and say nothing
+/// of a thigh or a knee, which it does not have; the paper's leg still reports its knee.
+#[test]
+fn an_arm_report_has_no_thigh_and_no_knee() {
+    let (code, out, err) = limb(&["gait", "--model", "arm", "--theta", "20deg,10deg,5deg"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("turning points of the upper_arm"), "{out}");
+    for word in ["thigh", "knee", "hyperext"] {
+        assert!(
+            !out.contains(word),
+            "`{word}` in the arm's gait report:\n{out}"
+        );
+    }
+    let (code, out, err) = limb(&["chaos", "--model", "arm", "--t-end", "2s"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("arm, inertia as in the model file, free joints"),
+        "{out}"
+    );
+    assert!(!out.contains("knee"), "{out}");
+    let (code, out, err) = limb(&["gait"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("turning points of the thigh"), "{out}");
+    assert!(
+        out.contains("knee hyperextended (theta2 > theta1)"),
+        "{out}"
+    );
+}
