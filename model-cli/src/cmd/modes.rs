@@ -70,6 +70,10 @@ struct JsonPopulation {
     name: String,
     inertia: &'static str,
     gravity_m_s2: f64,
+    /// With --model: the segments' declared names, proximal first, in the order of
+    /// each mode's `shape`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    segments: Option<Vec<String>>,
     modes: Vec<JsonMode>,
     /// Eq. 36-37; absent for a model of other than two segments.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -217,6 +221,7 @@ fn run_model<M: Dynamics>(args: &ModesArgs, loaded: &LoadedModel<M>) -> CliResul
                 name: m.name.clone(),
                 inertia: MODEL_FILE_INERTIA,
                 gravity_m_s2: m.gravity,
+                segments: None,
                 modes: Vec::new(),
                 paper_approximation: None,
                 paper_printed: None,
@@ -225,6 +230,7 @@ fn run_model<M: Dynamics>(args: &ModesArgs, loaded: &LoadedModel<M>) -> CliResul
             },
         };
         entry.inertia = MODEL_FILE_INERTIA;
+        entry.segments = Some(loaded.description.segment_names.clone());
         entry.modes = m
             .modes
             .iter()
@@ -243,7 +249,14 @@ fn run_model<M: Dynamics>(args: &ModesArgs, loaded: &LoadedModel<M>) -> CliResul
                 populations: vec![entry],
                 individual: None,
             },
-            &Meta::new(),
+            &Meta::new().with(
+                "model",
+                serde_json::json!({
+                    "name": m.name,
+                    "origin": loaded.description.origin,
+                    "segments": loaded.description.segment_names,
+                }),
+            ),
             &[],
         )?);
     }
@@ -259,7 +272,10 @@ fn model_table(d: &ModelDescription, m: &ModelModes) -> String {
         d.segments_text(),
         m.gravity
     );
-    s.push_str("  mode   omega [rad/s]  period [s]  half period [s]  shape (theta_i / theta_1)\n");
+    s.push_str(&format!(
+        "  mode   omega [rad/s]  period [s]  half period [s]  shape (theta_i / theta_1 of {})\n",
+        d.segment_names.join(", ")
+    ));
     for (k, mode) in m.modes.iter().enumerate() {
         let shape: Vec<String> = mode.shape.iter().map(|a| format!("{a:.4}")).collect();
         s.push_str(&format!(
@@ -289,6 +305,7 @@ fn json_population(c: &PaperComparison, gravity: f64, res: &[f64; 2]) -> JsonPop
         name: c.population.clone(),
         inertia: c.convention.as_str(),
         gravity_m_s2: gravity,
+        segments: None,
         modes: [&c.slow, &c.fast]
             .iter()
             .zip(res)

@@ -407,7 +407,8 @@ fn control_actuates_a_passive_model_file_and_matches_the_compiled_leg() {
 
 /// An arm speaks of its own segments and joints: `gait` and `chaos` on the shipped arm
 /// (shoulder, elbow, wrist) name the upper arm whose swing they read, and say nothing
-/// of a thigh or a knee, which it does not have; the paper's leg still reports its knee.
+/// of a thigh or a knee, which it does not have; `modes --json` names the segments of
+/// each shape; the paper's leg still reports its knee.
 #[test]
 fn an_arm_report_has_no_thigh_and_no_knee() {
     let (code, out, err) = limb(&["gait", "--model", "arm", "--theta", "20deg,10deg,5deg"]);
@@ -426,6 +427,12 @@ fn an_arm_report_has_no_thigh_and_no_knee() {
         "{out}"
     );
     assert!(!out.contains("knee"), "{out}");
+    let (code, out, err) = limb(&["modes", "--model", "arm", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("modes JSON");
+    let names = serde_json::json!(["upper_arm", "forearm", "hand"]);
+    assert_eq!(json["populations"][0]["segments"], names, "{out}");
+    assert_eq!(json["meta"]["model"]["segments"], names, "{out}");
     let (code, out, err) = limb(&["gait"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("turning points of the thigh"), "{out}");
