@@ -85,6 +85,9 @@ pub fn pd_class(c: PdClass) -> &'static str {
         PdClass::HealthyVariability => "healthy variability",
         PdClass::PathologicalRange => "pathological range",
         PdClass::OutsideStatedRanges => "outside the stated ranges",
+        PdClass::NotDistinguishable => {
+            "not distinguishable from anti-phase (0.5 within 2 standard errors of the strides' mean)"
+        }
     }
 }
 

@@ -9,7 +9,7 @@ use crate::render;
 use clap::{Args, ValueEnum};
 use model_core::analysis::asymmetry::{
     analyse, parse_heel_strikes, AsymmetryOptions, AsymmetryReport, JointPhase, MeasuredGait,
-    PdInterpretation, StepLengthAsymmetry,
+    PdClass, PdInterpretation, StepLengthAsymmetry,
 };
 use model_core::analysis::bilateral::{bilateral_gait, BilateralOptions, Timing};
 use model_core::data::c3d::C3d;
@@ -208,6 +208,14 @@ fn measured(path: &PathBuf, heel_strikes: &Option<PathBuf>) -> CliResult<(Measur
 }
 
 fn reading(r: &PdInterpretation) -> String {
+    if r.class == PdClass::NotDistinguishable {
+        // No limb is said to lead where the mean cannot be told from 0.5.
+        return format!(
+            "{} (PD - 0.5 = {:+.4})",
+            render::pd_class(r.class),
+            r.deviation
+        );
+    }
     format!(
         "{}, {} (PD - 0.5 = {:+.4})",
         render::pd_class(r.class),

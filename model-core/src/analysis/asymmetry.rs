@@ -714,6 +714,12 @@ pub enum PdClass {
     PathologicalRange,
     /// Outside both stated ranges.
     OutsideStatedRanges,
+    /// A mean over strides outside the healthy band, but within two standard errors
+    /// (2 SD/sqrt(n)) of 0.5: the strides scatter too much for the mean to tell a lead
+    /// of either limb from anti-phase. Two identical model legs, the right started half
+    /// a mean stride after the left, read so when the motion is not periodic: each
+    /// stride's own PD is the fixed delay over that stride's time.
+    NotDistinguishable,
 }
 
 /// Which limb leads, by the sign of PD - 0.5 (Section 7.2.2).
@@ -765,6 +771,20 @@ pub fn interpret_pd(pd: f64) -> PdInterpretation {
         lead,
         class,
     }
+}
+
+/// [`interpret_pd`] of a mean PD over strides, which is [`PdClass::NotDistinguishable`]
+/// instead of a range outside the healthy band when 0.5 lies within two standard
+/// errors of the mean (n >= 2 strides; the SD is the circular SD of the strides' PDs).
+pub fn interpret_pd_mean(stats: &MeanSd) -> PdInterpretation {
+    let mut reading = interpret_pd(stats.mean);
+    if reading.class != PdClass::HealthyVariability && stats.count >= 2 {
+        let standard_error = stats.sd / (stats.count as f64).sqrt();
+        if reading.deviation.abs() <= 2.0 * standard_error {
+            reading.class = PdClass::NotDistinguishable;
+        }
+    }
+    reading
 }
 
 /// Reading of delta phi_1 against anti-phase, pi (Section 7.2.1 (3)).
@@ -1003,7 +1023,7 @@ fn joint_summary(strides: &[JointStride], harmonics: usize) -> JointPhase {
         pd_xcorr,
         peak_correlation: linear_stats(&rs),
         pd_harmonic: circular_stats_cycles(&pd_h),
-        pd_xcorr_reading: interpret_pd(pd_xcorr.mean),
+        pd_xcorr_reading: interpret_pd_mean(&pd_xcorr),
         delta_phi1_reading: interpret_delta_phi1(delta_phi[0].mean_rad),
         delta_phi,
     }
@@ -1086,7 +1106,7 @@ pub fn analyse(g: &MeasuredGait, o: &AsymmetryOptions) -> Result<AsymmetryReport
         options: *o,
         stride_time_s: linear_stats(&stride_times),
         pd_heel_strike,
-        pd_heel_strike_reading: interpret_pd(pd_heel_strike.mean),
+        pd_heel_strike_reading: interpret_pd_mean(&pd_heel_strike),
         hip: joint_summary(&hip, o.harmonics),
         knee: joint_summary(&knee, o.harmonics),
         per_stride,

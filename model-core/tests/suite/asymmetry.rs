@@ -3,8 +3,9 @@
 
 use model_core::analysis::asymmetry::{
     analyse, circular_stats_cycles, delta_phi, detect_heel_strikes, fourier_series,
-    interpret_delta_phi1, interpret_pd, paper_step_asymmetry, pd_cross_correlation,
-    step_length_asymmetry, AsymmetryError, AsymmetryOptions, Lead, MeasuredGait, PdClass,
+    interpret_delta_phi1, interpret_pd, interpret_pd_mean, paper_step_asymmetry,
+    pd_cross_correlation, step_length_asymmetry, AsymmetryError, AsymmetryOptions, Lead,
+    MeasuredGait, PdClass,
 };
 use model_core::data::c3d::{C3d, C3dError, Processor};
 use std::f64::consts::PI;
@@ -576,4 +577,35 @@ fn c3d_malformed_files_are_typed_errors() {
         C3d::read("/nonexistent.c3d"),
         Err(C3dError::Io { .. })
     ));
+}
+
+/// A mean PD is read as a range only when 0.5 lies outside two standard errors of it
+/// (2 SD/sqrt(n)): 0.55 +- 0.01 over 10 strides is a lag in the pathological range,
+/// 0.55 +- 0.2 over 4 strides cannot be told from anti-phase, and a mean within the
+/// healthy band stays healthy whatever its scatter.
+#[test]
+fn a_mean_pd_within_its_scatter_of_one_half_is_not_distinguishable() {
+    use model_core::analysis::asymmetry::MeanSd;
+    let mean = |mean, sd, count| MeanSd { mean, sd, count };
+    assert_eq!(
+        interpret_pd_mean(&mean(0.55, 0.01, 10)).class,
+        PdClass::PathologicalRange
+    );
+    assert_eq!(
+        interpret_pd_mean(&mean(0.55, 0.2, 4)).class,
+        PdClass::NotDistinguishable
+    );
+    // On the boundary: 2 SE = 2 x 0.1/sqrt(16) = 0.05 = |PD - 0.5|.
+    assert_eq!(
+        interpret_pd_mean(&mean(0.45, 0.1, 16)).class,
+        PdClass::NotDistinguishable
+    );
+    assert_eq!(
+        interpret_pd_mean(&mean(0.62, 0.01, 1)).class,
+        PdClass::OutsideStatedRanges
+    );
+    assert_eq!(
+        interpret_pd_mean(&mean(0.51, 0.5, 3)).class,
+        PdClass::HealthyVariability
+    );
 }

@@ -92,3 +92,31 @@ fn a_longer_right_leg_takes_longer_steps() {
         same.pd_heel_strike.sd
     );
 }
+
+/// The CLI's default model walk (both legs Bulgarian, 9 deg and 0.1 rad/s, 20 s): the
+/// motion is not periodic, so each stride's knee PD is the fixed delay over a stride
+/// time that varies, and their mean lands 0.02 off 0.5 with a circular SD of 0.08 over
+/// 13 strides. No reading of identical legs may call that a lead or a pathology: every
+/// PD mean is healthy or not distinguishable from anti-phase.
+#[test]
+fn identical_legs_are_never_read_as_pathological() {
+    use model_core::analysis::asymmetry::PdClass;
+    let leg = PaperLeg::bulgarian();
+    let start = [9f64.to_radians(), 9f64.to_radians(), 0.1, 0.1];
+    let walk = bilateral_gait(&leg, &leg, &start, &BilateralOptions::default()).unwrap();
+    let report = analyse(&walk.gait, &AsymmetryOptions::default()).unwrap();
+    let readings = [
+        ("heel strikes", report.pd_heel_strike_reading),
+        ("hip", report.hip.pd_xcorr_reading),
+        ("knee", report.knee.pd_xcorr_reading),
+    ];
+    for (what, r) in readings {
+        assert!(
+            matches!(
+                r.class,
+                PdClass::HealthyVariability | PdClass::NotDistinguishable
+            ),
+            "{what}: {r:?}"
+        );
+    }
+}
