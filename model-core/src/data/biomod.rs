@@ -19,7 +19,12 @@
 //! **Angles.** biorbd's joint angles are relative, q_i = theta_i - theta_{i-1}, so
 //! theta = T q with T the lower-triangular matrix of ones and biorbd's mass matrix is
 //! T^T M T of limb's M in absolute angles. A range (`ranges`, `rangesQ`) is on q_i,
-//! which is limb's relative joint angle.
+//! which is limb's relative joint angle theta_i - theta_{i-1} with the same sign (a
+//! positive q turns the segment from d towards f, forward in limb): it becomes the
+//! joint's `range`, unchanged, for either axis.
+//!
+//! **Joint names.** A bioMod names no joints; each is called as a model file calls a
+//! joint it does not name, `<segment>_joint` (`model_symbolic::declaration`).
 //!
 //! **The last segment's length** is the `d` component of the marker `<segment>_tip`
 //! on it, or of the last marker on its axis.
@@ -29,6 +34,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::model_numbers::{float, JointNumbers, ModelNumbers, SegmentNumbers};
+use model_symbolic::declaration::default_joint_label;
 use model_symbolic::InertiaReference;
 use std::fmt::Write as _;
 
@@ -600,11 +606,11 @@ fn build(
             com_line,
         ));
         if let Some(((lo, hi), line)) = seg.range {
-            if !(lo <= hi) {
-                return Err(r.error(line, format!("the range of segment `{}` is [{}, {}] rad: the lower bound must not exceed the upper", seg.name, float(lo), float(hi))));
+            if !(lo < hi) {
+                return Err(r.error(line, format!("the range of segment `{}` is [{}, {}] rad: the lower bound must be below the upper (`rangesQ LOWER UPPER`, biorbd's relative angle q)", seg.name, float(lo), float(hi))));
             }
             joints.push(JointNumbers {
-                name: String::new(),
+                name: default_joint_label(&seg.name),
                 segment: i,
                 torque: false,
                 damping: None,
@@ -629,33 +635,12 @@ fn build(
             return Err(r.error(*com_line, format!("the `com` of segment `{}` lies {} m along its axis, beyond its length {} m: limb reads a centre of mass between the segment's joints", seg.name, float(seg.com), float(seg.length))));
         }
     }
-    let mut model = ModelNumbers {
+    Ok(ModelNumbers {
         name: origin_stem(r.origin),
         gravity: g,
         segments: out.into_iter().map(|(s, _)| s).collect(),
         joints,
-    };
-    let names: Vec<String> = model
-        .joints
-        .iter()
-        .map(|j| default_joint_name(j.segment))
-        .collect();
-    for (j, name) in model.joints.iter_mut().zip(names) {
-        j.name = name;
-    }
-    Ok(model)
-}
-
-/// The name limb gives the joint at the proximal end of segment `i` when a file does not
-/// name it: `hip`, `knee`, then `joint<i+1>`.
-fn default_joint_name(i: usize) -> String {
-    ModelNumbers {
-        name: String::new(),
-        gravity: 0.0,
-        segments: Vec::new(),
-        joints: Vec::new(),
-    }
-    .joint_name(i)
+    })
 }
 
 /// The file's name without its directory and extension, the model's name.

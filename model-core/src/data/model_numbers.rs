@@ -7,6 +7,7 @@
 
 use super::model_file::ModelFile;
 use crate::model::chain::ChainParameters;
+use model_symbolic::declaration::default_joint_label;
 use model_symbolic::{Expr, InertiaReference};
 use std::fmt::Write as _;
 
@@ -74,7 +75,8 @@ pub struct ModelNumbers {
     pub gravity: f64,
     /// Segments, proximal first.
     pub segments: Vec<SegmentNumbers>,
-    /// Joints with elements or a range, proximal first, at most one per segment.
+    /// Joints with elements, a range or a name of their own, proximal first, at most one
+    /// per segment; a segment's joint not listed is called `<segment>_joint`.
     pub joints: Vec<JointNumbers>,
 }
 
@@ -121,26 +123,44 @@ impl ModelNumbers {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let joints = spec
-            .joints
-            .iter()
-            .map(|j| {
+        // One entry per segment whose joint has elements, a range or a declared name
+        // (a label other than the default `<segment>_joint`).
+        let mut joints = Vec::new();
+        for (i, seg) in spec.segments.iter().enumerate() {
+            let label = file
+                .joint_labels
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| default_joint_label(&seg.name));
+            let range = file.joint_ranges.get(i).copied().flatten();
+            let mut numbers = JointNumbers {
+                name: label,
+                segment: i,
+                torque: false,
+                damping: None,
+                stiffness: None,
+                rest: None,
+                range,
+            };
+            let elements = spec.joints.iter().find(|j| j.segment == i);
+            if let Some(j) = elements {
                 let opt = |e: &Option<Expr>, k: &str| {
                     e.as_ref()
                         .map(|e| value(e, &format!("{k} of joint {}", j.name)))
                         .transpose()
                 };
-                Ok(JointNumbers {
-                    name: j.name.clone(),
-                    segment: j.segment,
-                    torque: j.torque,
-                    damping: opt(&j.damping, "damping")?,
-                    stiffness: opt(&j.stiffness, "stiffness")?,
-                    rest: opt(&j.rest, "rest")?,
-                    range: None,
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+                numbers.torque = j.torque;
+                numbers.damping = opt(&j.damping, "damping")?;
+                numbers.stiffness = opt(&j.stiffness, "stiffness")?;
+                numbers.rest = opt(&j.rest, "rest")?;
+            }
+            if elements.is_some()
+                || range.is_some()
+                || numbers.name != default_joint_label(&seg.name)
+            {
+                joints.push(numbers);
+            }
+        }
         Ok(ModelNumbers {
             name: file.name.clone(),
             gravity: value(&spec.gravity, "gravity")?,
@@ -150,8 +170,16 @@ impl ModelNumbers {
     }
 
     /// The numbers of a chain from data (a population or an individual): moments about
-    /// the proximal joints, centres of mass on the axes, no joint elements.
+    /// the proximal joints, centres of mass on the axes, no joint elements. The joints
+    /// take the names limb's commands give such a chain: `hip` and `knee` for the
+    /// paper's two segments, `joint1`, `joint2`, ... for any other count.
     pub fn from_chain(name: &str, chain: &ChainParameters) -> ModelNumbers {
+        let n = chain.segments.len();
+        let joint = |i: usize| match (n, i) {
+            (2, 0) => "hip".to_string(),
+            (2, _) => "knee".to_string(),
+            _ => format!("joint{}", i + 1),
+        };
         ModelNumbers {
             name: name.to_string(),
             gravity: chain.gravity,
@@ -168,20 +196,27 @@ impl ModelNumbers {
                     inertia_about: InertiaReference::ProximalJoint,
                 })
                 .collect(),
-            joints: Vec::new(),
+            joints: (0..n)
+                .map(|i| JointNumbers {
+                    name: joint(i),
+                    segment: i,
+                    torque: false,
+                    damping: None,
+                    stiffness: None,
+                    rest: None,
+                    range: None,
+                })
+                .collect(),
         }
     }
 
     /// The name of the joint at the proximal end of segment `i`: the declared one, or
-    /// `hip`, `knee` and `joint<i+1>` beyond (the names limb gives undeclared joints).
+    /// `<segment>_joint` ([`default_joint_label`]), the name a model file gives a joint
+    /// it does not name.
     pub fn joint_name(&self, i: usize) -> String {
         match self.joints.iter().find(|j| j.segment == i) {
             Some(j) => j.name.clone(),
-            None => match i {
-                0 => "hip".to_string(),
-                1 => "knee".to_string(),
-                _ => format!("joint{}", i + 1),
-            },
+            None => default_joint_label(self.segments.get(i).map_or("", |s| s.name.as_str())),
         }
     }
 
@@ -231,9 +266,18 @@ impl ModelNumbers {
             if let Some(j) = self.joints.iter().find(|j| j.segment == i) {
                 let elements =
                     j.torque || j.damping.is_some() || j.stiffness.is_some() || j.rest.is_some();
-                if elements {
+                let named = j.name != default_joint_label(&seg.name);
+                if elements || named || j.range.is_some() {
                     let _ = writeln!(s, "\n[segment.joint]");
                     let _ = writeln!(s, "name = {}", toml_string(&j.name));
+                    if let Some((lo, hi)) = j.range {
+                        let _ = writeln!(
+                            s,
+                            "range = [{}, {}]  # rad, theta_j - theta_(j-1)",
+                            float(lo),
+                            float(hi)
+                        );
+                    }
                     if j.torque {
                         let _ = writeln!(s, "torque = true");
                     }

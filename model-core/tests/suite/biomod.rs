@@ -82,7 +82,206 @@ fn a_biomod_survives_the_round_trip_through_a_model_file() {
     let back = biomod::read(&written, "back.bioMod").expect("reads back");
     assert_eq!(back.gravity, first.gravity);
     assert_eq!(back.segments, first.segments);
+    // The range of `a` survives, on the same joint, and `b` has none.
+    assert_eq!(back.joints, first.joints);
+    assert_eq!(back.joints.len(), 1);
     assert!(written.starts_with("// limb test\n"));
+    // Through the TOML text itself, as `limb convert --to FILE.toml` writes it.
+    let toml = again.to_toml("limb test");
+    assert!(
+        toml.contains("range = [-31.41592653589793, 31.41592653589793]"),
+        "{toml}"
+    );
+    let from_toml = ModelFile::from_toml_str(&toml, "two.toml").expect("a model file");
+    assert_eq!(from_toml.joint_ranges, file.joint_ranges);
+    assert_eq!(from_toml.joint_labels, file.joint_labels);
+}
+
+/// biorbd's position of each segment's centre of mass at relative angles q, from the
+/// frames directly (segment i turned by q_0 + .. + q_i about `axis`, each frame at its
+/// parent's translated by the rotated `rt`), and the potential energy g sum m_i z_i of
+/// `gravity 0 0 -g`.
+fn biorbd_potential(segs: &[Seg], axis: usize, q: &[f64], g: f64) -> f64 {
+    let mut phi = 0.0;
+    let mut origin = Vector3::zeros();
+    let mut v = 0.0;
+    for (i, s) in segs.iter().enumerate() {
+        if i > 0 {
+            let t = Vector3::new(0.0, 0.0, -segs[i - 1].length);
+            origin += rotation(axis, phi).0 * t;
+        }
+        phi += q[i];
+        let com = origin + rotation(axis, phi).0 * Vector3::from(s.com);
+        v += s.mass * g * com.z;
+    }
+    v
+}
+
+/// `ranges` and `rangesQ` are the joints' ranges in limb, for rotations about x and
+/// about y: biorbd's q_i is limb's relative angle theta_i - theta_(i-1) with the same
+/// sign, so an asymmetric range reads as written, and the chain at q on a bound is the
+/// same chain in limb at theta = T q (the potential energy of both, the centres of mass
+/// off the axis so that a wrong sign would show).
+#[test]
+fn ranges_about_x_and_y_are_the_joints_ranges() {
+    let segs = [
+        Seg {
+            length: 0.42,
+            mass: 3.0,
+            com: [0.0, 0.0, -0.2],
+            inertia: [[0.05, 0.0, 0.0], [0.0, 0.04, 0.0], [0.0, 0.0, 0.01]],
+        },
+        Seg {
+            length: 0.37,
+            mass: 1.5,
+            com: [0.0, 0.0, -0.15],
+            inertia: [[0.02, 0.0, 0.0], [0.0, 0.03, 0.0], [0.0, 0.0, 0.004]],
+        },
+        Seg {
+            length: 0.2,
+            mass: 0.8,
+            com: [0.0, 0.0, -0.08],
+            inertia: [[0.004, 0.0, 0.0], [0.0, 0.005, 0.0], [0.0, 0.0, 0.001]],
+        },
+    ];
+    let pi = std::f64::consts::PI;
+    let ranges = [(-0.25, 1.3), (-pi / 6.0, 2.0 * pi / 3.0), (-1.1, -0.4)];
+    for (axis, name) in [(0usize, 'x'), (1, 'y')] {
+        // A centre of mass ahead of the axis: +y about x, -x about y (forward).
+        let mut segs = segs.clone();
+        for s in &mut segs {
+            s.com[1 - axis] = if axis == 0 { 0.03 } else { -0.03 };
+        }
+        let mut text = biomod_text(&segs, name);
+        // The ranges after each `rotations` line: a plain pair, arithmetic, rangesQ.
+        let lines = [
+            "ranges -0.25 1.3",
+            "ranges -pi/6 2*pi/3",
+            "rangesQ -1.1 -0.4",
+        ];
+        let mut k = 0;
+        text = text
+            .lines()
+            .map(|l| {
+                let mut l = l.to_string();
+                if l.trim_start().starts_with("rotations") {
+                    l = format!("{l}\n {}", lines[k]);
+                    k += 1;
+                }
+                l
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let file = ModelFile::from_biomod_str(&text, "ranged.bioMod").expect("a model");
+        assert_eq!(
+            file.joint_ranges,
+            ranges.map(Some).to_vec(),
+            "rotations {name}"
+        );
+        assert_eq!(file.joint_labels, ["s0_joint", "s1_joint", "s2_joint"]);
+        let model = runtime(&file);
+        let zero = [0.0; 3];
+        for corner in 0..8 {
+            let q: Vec<f64> = (0..3)
+                .map(|i| {
+                    if corner >> i & 1 == 0 {
+                        ranges[i].0
+                    } else {
+                        ranges[i].1
+                    }
+                })
+                .collect();
+            let theta: Vec<f64> = q
+                .iter()
+                .scan(0.0, |s, x| {
+                    *s += x;
+                    Some(*s)
+                })
+                .collect();
+            let got = model.potential_energy(&theta) - model.potential_energy(&zero);
+            let want = biorbd_potential(&segs, axis, &q, 9.81)
+                - biorbd_potential(&segs, axis, &zero, 9.81);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "rotations {name}, q = {q:?}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+/// A range in a model file, written by limb's `.bioMod` writer and read back, is the
+/// same range on the same joint; so is one in multiples of pi.
+#[test]
+fn a_range_written_as_a_biomod_reads_back() {
+    let toml = "name = \"ranged\"\ngravity = 9.81\n[[segment]]\nname = \"thigh\"\nlength = 0.5\nmass = 8.0\ncom = 0.2\ninertia_cm = 0.1\n[segment.joint]\nname = \"hip\"\nrange = [\"-30deg\", \"120deg\"]\n[[segment]]\nname = \"shank\"\nlength = 0.4\nmass = 3.0\ncom = 0.17\ninertia_cm = 0.04\n[segment.joint]\nname = \"knee\"\nrange = [\"-135deg\", \"0deg\"]\n[[segment]]\nname = \"foot\"\nlength = 0.25\nmass = 1.0\ncom = 0.1\ninertia_cm = 0.004\n";
+    let file = ModelFile::from_toml_str(toml, "ranged.toml").expect("a model file");
+    let numbers = ModelNumbers::from_model_file(&file).expect("numbers");
+    let written = biomod::write(&numbers, "limb test");
+    assert!(written.contains("rangesQ "), "{written}");
+    let back = ModelFile::from_biomod_str(&written, "ranged.bioMod").expect("reads back");
+    let deg = std::f64::consts::PI / 180.0;
+    let want = [
+        Some((-30.0 * deg, 120.0 * deg)),
+        Some((-135.0 * deg, 0.0)),
+        None,
+    ];
+    for (got, want) in back.joint_ranges.iter().zip(&want) {
+        match (got, want) {
+            (Some((a, b)), Some((c, d))) => {
+                assert!(
+                    close(*a, *c, 1e-15) && (b - d).abs() <= 1e-15,
+                    "{got:?} vs {want:?}"
+                );
+            }
+            (None, None) => {}
+            _ => panic!("{got:?} vs {want:?}"),
+        }
+    }
+    assert_eq!(back.joint_ranges, file.joint_ranges);
+    // A bioMod names no joints: the hip's and the knee's names are lost.
+    assert_eq!(
+        back.joint_labels,
+        ["thigh_joint", "shank_joint", "foot_joint"]
+    );
+
+    let pi = std::f64::consts::PI;
+    let text = "version 4\nsegment a\n rotations y\n rangesQ -10*pi 10*pi\n mass 1\n com 0 0 -0.5\n inertia 0.1 0 0 0 0.1 0 0 0 0.01\nendsegment\nsegment b\n parent a\n rt 0 0 0 xyz 0 0 -1\n rotations y\n ranges -pi/2 3*pi/4\n mass 1\n com 0 0 -0.5\n inertia 0.1 0 0 0 0.1 0 0 0 0.01\nendsegment\nmarker b_tip\n parent b\n position 0 0 -1\nendmarker\n";
+    let file = ModelFile::from_biomod_str(text, "pi.bioMod").expect("a model");
+    assert_eq!(
+        file.joint_ranges,
+        [
+            Some((-10.0 * pi, 10.0 * pi)),
+            Some((-pi / 2.0, 3.0 * pi / 4.0))
+        ]
+    );
+    let equal = text.replace("-pi/2 3*pi/4", "pi/2 2*pi/4");
+    let e = refusal(&equal);
+    assert_eq!(e.line, 13);
+    assert!(e.message.contains("lower bound must be below"), "{e}");
+}
+
+/// The joints of a bioMod are named as a model file names a joint it does not name,
+/// `<segment>_joint`; a model file's own names and ranges reach the other formats.
+#[test]
+fn joints_are_named_from_their_segments() {
+    let file = ModelFile::from_biomod_str(PAPER_LEG_BIOMOD, "paper-leg.bioMod").expect("a model");
+    assert_eq!(file.joint_labels, ["thigh_joint", "shank_joint"]);
+    let numbers = biomod::read(PAPER_LEG_BIOMOD, "paper-leg.bioMod").expect("reads");
+    assert_eq!(numbers.joint_name(0), "thigh_joint");
+    assert_eq!(numbers.joint_name(1), "shank_joint");
+    // The same chain as a model file without joint tables names them alike.
+    let toml = numbers.to_toml("");
+    assert!(!toml.contains("[segment.joint]"), "{toml}");
+    let unnamed = ModelFile::from_toml_str(&toml, "p.toml").expect("a model file");
+    assert_eq!(unnamed.joint_labels, file.joint_labels);
+    // leg-with-foot names its ankle: the name survives into the numbers (the .osim's
+    // coordinate), where it used to become `joint3`.
+    let foot = numbers_of_toml("leg-with-foot");
+    let names: Vec<String> = (0..3).map(|i| foot.joint_name(i)).collect();
+    assert_eq!(names, ["hip", "knee", "ankle"]);
+    let osim = model_core::data::osim::write(&foot, "limb test");
+    assert!(osim.contains("<Coordinate name=\"ankle\">"), "{osim}");
+    assert!(!osim.contains("joint3"), "{osim}");
 }
 
 fn refusal(text: &str) -> BioModError {
