@@ -47,10 +47,10 @@ pub fn recorded_file(path: &str) -> Option<String> {
 }
 
 /// The text of a model or walker file named on the command line, for the meta: the
-/// recorded text in a rerun, else the file's. `None` for a shipped model's name.
+/// recorded text in a rerun, else the file's. `None` for a shipped model's name. A path
+/// is what `--model` reads as one (`.toml`, `.bioMod` or a path separator).
 pub fn file_text(argument: &str) -> Option<String> {
-    let is_path = argument.ends_with(".toml") || argument.contains(['/', '\\']);
-    if !is_path {
+    if !model_core::data::model_file::is_path_argument(argument) {
         return None;
     }
     recorded_file(argument).or_else(|| std::fs::read_to_string(argument).ok())

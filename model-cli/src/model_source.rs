@@ -185,8 +185,12 @@ impl ModelDescription {
 /// name of a shipped model. Every mistake of the file is bad input (exit 2), listed as
 /// `FILE:LINE:COL: message`.
 pub fn load_description(arg: &str) -> CliResult<ModelDescription> {
-    // A rerun (`--from-meta`) rebuilds the model from the text its meta recorded.
+    // A rerun (`--from-meta`) rebuilds the model from the text its meta recorded, read
+    // in the format the path's extension names, as `ModelFile::from_path` reads it.
     let file = match crate::meta::recorded_file(arg) {
+        Some(text) if model_core::data::model_file::is_biomod(arg) => {
+            ModelFile::from_biomod_str(&text, arg)
+        }
         Some(text) => ModelFile::from_toml_str(&text, arg),
         None => ModelFile::load(arg),
     }

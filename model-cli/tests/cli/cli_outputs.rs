@@ -314,6 +314,81 @@ fn simulate_from_meta_rebuilds_a_model_file_that_is_gone() {
     );
 }
 
+/// A `.bioMod` run reruns from its meta: the recorded text is read as a bioMod (not as
+/// TOML), by a path and by a bare file name in the working directory (which names a
+/// file as well), after the file is gone.
+#[test]
+fn simulate_from_meta_rebuilds_a_biomod_that_is_gone() {
+    let dir = scratch("from-meta-biomod");
+    let model = dir.join("leg.bioMod");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/leg-with-foot.bioMod"
+    );
+    std::fs::copy(shipped, &model).unwrap();
+    let m = model.to_str().unwrap().to_string();
+    let run = |m: &str| {
+        [
+            "simulate",
+            "--model",
+            m,
+            "--t-end",
+            "1s",
+            "--theta",
+            "20deg,10deg,0deg",
+            "--omega",
+            "0rad/s,1rad/s,0rad/s",
+            "--format",
+            "json",
+        ]
+        .map(String::from)
+    };
+    let args = run(&m);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    rerun_is_identical(&args, || std::fs::remove_file(&model).unwrap());
+
+    // `--model leg.bioMod` in the working directory, `--out run.json` beside it.
+    std::fs::copy(shipped, &model).unwrap();
+    let in_dir = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_limb"))
+            .args(args)
+            .current_dir(&*dir)
+            .output()
+            .expect("limb runs");
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let first = run("leg.bioMod");
+    let mut first: Vec<&str> = first.iter().map(String::as_str).collect();
+    first.extend(["--out", "run.json"]);
+    let (code, err) = in_dir(&first);
+    assert_eq!(code, 0, "{err}");
+    let recorded = std::fs::read_to_string(dir.join("run.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&recorded).unwrap();
+    assert_eq!(v["meta"]["model"]["file"]["path"], "leg.bioMod");
+    std::fs::remove_file(&model).unwrap();
+    let (code, err) = in_dir(&["simulate", "--from-meta", "run.json", "--out", "again.json"]);
+    assert_eq!(code, 0, "{err}");
+    let again = std::fs::read_to_string(dir.join("again.json")).unwrap();
+    let strip_out = |t: &str| {
+        let mut v: serde_json::Value = serde_json::from_str(&strip_date(t)).unwrap();
+        v["meta"]["command_line"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(strip_out(&again), strip_out(&recorded), "the rerun differs");
+    // The command line differs only by the --out given to the rerun.
+    let line = |t: &str| {
+        let v: serde_json::Value = serde_json::from_str(t).unwrap();
+        v["meta"]["command_line"].clone()
+    };
+    let mut want = line(&recorded);
+    let n = want.as_array().unwrap().len();
+    want[n - 1] = "again.json".into();
+    assert_eq!(line(&again), want);
+}
+
 #[test]
 fn from_meta_refuses_a_change_to_the_run_and_another_command() {
     let dir = scratch("from-meta-refuse");
