@@ -75,6 +75,11 @@ impl Bar {
         Bar::styled(total, what, &template)
     }
 
+    /// No bar: every call on it does nothing.
+    pub fn none() -> Bar {
+        Bar(None)
+    }
+
     /// A bar of a fraction, shown in per cent (for a simulation's time).
     pub fn fraction(what: &str) -> Bar {
         Bar::styled(

@@ -14,7 +14,8 @@ use crate::state_json::StateJson;
 use clap::Args;
 use model_core::data::units;
 use model_core::gait::fit::{
-    fit_gait, FitBounds, FitOptions, FitOutcome, FitStatus, GaitTarget, Interval, UNKNOWNS,
+    fit_gait_with_progress, FitBounds, FitOptions, FitOutcome, FitStatus, GaitTarget, Interval,
+    UNKNOWNS,
 };
 use model_core::gait::sensitivity::GaitDefinitions;
 use model_core::gait::{HalfPeriodDefinition, StepDefinition};
@@ -240,13 +241,27 @@ fn fit_of<D: Dynamics + Sync>(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> CliResult<FitOutcome> {
-    fit_gait(leg, target, start, bounds, options).map_err(|e| match &e {
+    let bar = start_progress(options.starts);
+    let fit = fit_gait_with_progress(leg, target, start, bounds, options, |done, _| {
+        bar.set(done as u64)
+    });
+    bar.finish();
+    fit.map_err(|e| match &e {
         model_core::gait::fit::FitError::InvalidInput { field, .. } => match flag_of(field) {
             Some(flag) => CliError::input(format!("{flag}: {e}")),
             None => CliError::input(e.to_string()),
         },
         other => CliError::failure(other.to_string()),
     })
+}
+
+/// A progress bar of the fit's starts on stderr (see [`crate::progress`]); none for a
+/// single start, which has no count to show, nor for a count the fit refuses.
+fn start_progress(starts: usize) -> crate::progress::Bar {
+    if !(2..=model_core::gait::fit::MAX_STARTS).contains(&starts) {
+        return crate::progress::Bar::none();
+    }
+    crate::progress::Bar::new(starts as u64, "fitting the swing", "starts")
 }
 
 /// The flag behind a field the fit names in its errors, if it has one.

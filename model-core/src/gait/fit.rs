@@ -440,6 +440,24 @@ pub fn fit_gait<D: Dynamics + Sync>(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> Result<FitOutcome, FitError> {
+    fit_gait_with_progress(model, target, start, bounds, options, |_, _| {})
+}
+
+/// [`fit_gait`], calling `progress(finished, total)` (from worker threads) each time a
+/// start ends, cancelled ones included, for a progress display; the result does not
+/// depend on it.
+pub fn fit_gait_with_progress<D, P>(
+    model: &D,
+    target: &GaitTarget,
+    start: &[f64; 4],
+    bounds: &FitBounds,
+    options: &FitOptions,
+    progress: P,
+) -> Result<FitOutcome, FitError>
+where
+    D: Dynamics + Sync,
+    P: Fn(usize, usize) + Sync,
+{
     check_inputs(target, start, bounds, options)?;
     let started = std::time::Instant::now();
     let settings = SensitivitySettings::default();
@@ -454,6 +472,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
         options,
         &settings,
         &integrations,
+        &progress,
     );
     let integrations = integrations.into_inner();
     let best = pick_best(runs, options.tolerance)?;
@@ -556,7 +575,9 @@ fn check_inputs(
 /// Runs the trust-region solver from every start in parallel, counting the
 /// integrations. A start that reaches the target cancels the starts after it (not those
 /// before), so the lowest-index start that reaches always runs to the end: the result
-/// does not depend on the number of cores or on timing.
+/// does not depend on the number of cores or on timing. `progress(finished, total)` is
+/// called as each start ends.
+#[allow(clippy::too_many_arguments)]
 fn run_starts<D: Dynamics + Sync>(
     model: &D,
     target: &GaitTarget,
@@ -565,6 +586,7 @@ fn run_starts<D: Dynamics + Sync>(
     options: &FitOptions,
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<Result<Solution<Evaluate>, TrustRegionError<Evaluate>>> {
     let constraints = bounds.constraints();
     let tr = TrustRegionOptions {
@@ -573,6 +595,7 @@ fn run_starts<D: Dynamics + Sync>(
         ..TrustRegionOptions::default()
     };
     let lowest_reached = AtomicUsize::new(usize::MAX);
+    let finished = AtomicUsize::new(0);
     starts
         .par_iter()
         .enumerate()
@@ -591,6 +614,7 @@ fn run_starts<D: Dynamics + Sync>(
                     lowest_reached.fetch_min(i, Ordering::Relaxed);
                 }
             }
+            progress(finished.fetch_add(1, Ordering::Relaxed) + 1, starts.len());
             run
         })
         .collect()
