@@ -14,7 +14,7 @@ use crate::cmd::run::{KneeName, RunArgs, RunSetup};
 use crate::error::{CliError, CliResult};
 use crate::meta::{json_with_meta, Meta};
 use crate::model_source::{load, refuse_population_flags, LoadedModel, MODEL_FILE_INERTIA};
-use crate::output::{check_writable, print_stdout, write_atomic};
+use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{line_plot, Series};
 use crate::render::method_text;
 use clap::builder::ArgPredicate;
@@ -79,6 +79,20 @@ pub struct ChaosArgs {
     /// Number of angles of --sweep, equally spaced, both ends included (default 18).
     #[arg(long, value_name = "N", requires = "sweep", allow_hyphen_values = true)]
     pub steps: Option<usize>,
+    /// With --sweep, write the table of lambda_max against the initial angle to this
+    /// CSV file (columns theta_rad, lambda_max_per_s, threshold_per_s, classification,
+    /// spread_per_s, energy_drift), after `#` lines of the run's meta.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// No `#` metadata lines above the header of the --out CSV file (for tools that
+    /// cannot skip comments).
+    #[arg(long)]
+    pub no_csv_meta: bool,
+    /// Angles in degrees (rates in deg/s) in the Poincare section plot and the --out
+    /// CSV, whose angle columns then end in `_deg` (the sweep plot's angle axis is in
+    /// degrees either way).
+    #[arg(long)]
+    pub degrees: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -185,8 +199,17 @@ fn checked<M>(
     setup(&args.run)
 }
 
-/// Refuses a --plot or --poincare that is not an .svg file in an existing directory.
+/// Refuses a --plot or --poincare that is not an .svg file in an existing directory,
+/// and an --out without --sweep or that cannot be written.
 fn check_svg_paths(args: &ChaosArgs) -> CliResult {
+    if let Some(out) = &args.out {
+        if args.sweep.is_none() {
+            return Err(CliError::input(
+                "--out applies to --sweep (the table of lambda_max against the initial angle)",
+            ));
+        }
+        check_writable(out).map_err(|e| CliError::input(format!("--out: {e}")))?;
+    }
     for (flag, path) in [("--plot", &args.plot), ("--poincare", &args.poincare)] {
         if let Some(p) = path {
             if !is_svg(p) {
@@ -379,7 +402,7 @@ fn write_single_plots<M>(args: &ChaosArgs, inputs: &Inputs<M>, run: &SingleRun) 
     if let (Some(path), Some(section)) = (&args.poincare, &run.section) {
         write_atomic(
             path,
-            poincare_plot(&title_prefix(&inputs.label), section)?.as_bytes(),
+            poincare_plot(&title_prefix(&inputs.label), section, args.degrees)?.as_bytes(),
         )?;
     }
     Ok(())
@@ -640,10 +663,20 @@ fn title_prefix(label: &str) -> String {
     }
 }
 
-/// The Poincare section as points, theta2 against omega2. `prefix` starts the title.
-pub fn poincare_plot(prefix: &str, section: &PoincareSection) -> CliResult<String> {
-    let theta2: Vec<f64> = section.points.iter().map(|p| p.theta2_rad).collect();
-    let omega2: Vec<f64> = section.points.iter().map(|p| p.omega2_rad_per_s).collect();
+/// The Poincare section as points, theta2 against omega2, in degrees (deg, deg/s) when
+/// `degrees`. `prefix` starts the title.
+pub fn poincare_plot(prefix: &str, section: &PoincareSection, degrees: bool) -> CliResult<String> {
+    let (k, a, r) = if degrees {
+        (180.0 / std::f64::consts::PI, "deg", "deg/s")
+    } else {
+        (1.0, "rad", "rad/s")
+    };
+    let theta2: Vec<f64> = section.points.iter().map(|p| k * p.theta2_rad).collect();
+    let omega2: Vec<f64> = section
+        .points
+        .iter()
+        .map(|p| k * p.omega2_rad_per_s)
+        .collect();
     let x = &section.initial_state;
     line_plot(
         &format!(
@@ -651,12 +684,15 @@ pub fn poincare_plot(prefix: &str, section: &PoincareSection) -> CliResult<Strin
             section.t_end_s,
             section.points.len()
         ),
-        "theta2 [rad]",
-        "omega2 [rad/s]",
+        &format!("theta2 [{a}]"),
+        &format!("omega2 [{r}]"),
         &[Series {
             label: &format!(
-                "from theta = ({:.4}, {:.4}) rad, omega = ({}, {}) rad/s",
-                x[0], x[1], x[2], x[3]
+                "from theta = ({:.4}, {:.4}) {a}, omega = ({}, {}) {r}",
+                k * x[0],
+                k * x[1],
+                k * x[2],
+                k * x[3]
             ),
             x: &theta2,
             y: &omega2,
@@ -693,6 +729,13 @@ fn run_sweep<M: Dynamics + Sync>(
     if let Some(path) = &args.plot {
         write_atomic(path, sweep_plot(&inputs.label, &report)?.as_bytes())?;
     }
+    let meta = chaos_meta(inputs, inertia);
+    if let Some(out) = &args.out {
+        let comments = (!args.no_csv_meta).then(|| meta.csv_comments());
+        write_atomic_with(out, |w| {
+            write_sweep_csv(w, &report, comments.as_deref(), args.degrees)
+        })?;
+    }
     if args.json {
         return print_stdout(&json_with_meta(
             &SweepJson {
@@ -700,7 +743,7 @@ fn run_sweep<M: Dynamics + Sync>(
                 leg: &inputs.label,
                 inertia,
             },
-            &chaos_meta(inputs, inertia),
+            &meta,
             CHAOS_UNITS,
         )?);
     }
@@ -795,6 +838,42 @@ fn render_sweep_summary(report: &SweepReport, plot: Option<&Path>, wall_s: f64) 
         wall_s, report.stats.rhs_evaluations
     );
     s
+}
+
+/// The sweep's rows as CSV, after the meta's `#` lines when given; the angle in
+/// degrees (column `theta_deg`) when `degrees`. Numbers are printed as the shortest
+/// decimals that read back to the same f64.
+fn write_sweep_csv(
+    w: &mut dyn std::io::Write,
+    r: &SweepReport,
+    comments: Option<&str>,
+    degrees: bool,
+) -> std::io::Result<()> {
+    if let Some(c) = comments {
+        w.write_all(c.as_bytes())?;
+    }
+    let (column, k) = if degrees {
+        ("theta_deg", 180.0 / std::f64::consts::PI)
+    } else {
+        ("theta_rad", 1.0)
+    };
+    writeln!(
+        w,
+        "{column},lambda_max_per_s,threshold_per_s,classification,spread_per_s,energy_drift"
+    )?;
+    for row in &r.sweep {
+        writeln!(
+            w,
+            "{},{},{},{},{},{}",
+            k * row.theta_rad,
+            row.lyapunov_max_per_s,
+            r.threshold_per_s,
+            row.classification.as_str(),
+            row.spread_per_s,
+            row.energy_drift
+        )?;
+    }
+    Ok(())
 }
 
 /// lambda_max against theta in degrees, with the threshold.

@@ -53,9 +53,20 @@ pub struct WalkArgs {
     /// diagram.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<std::path::PathBuf>,
-    /// Angles in degrees (rates in deg/s) in the gait plot of one --slope.
+    /// Angles in degrees (rates in deg/s) in the gait plot of one --slope, and in the
+    /// bifurcation diagram and the --out CSV of --sweep (whose angle columns then end
+    /// in `_deg`).
     #[arg(long)]
     pub degrees: bool,
+    /// With --sweep, write the bifurcation diagram's points to this CSV file (columns
+    /// slope_rad, curve, stance_angle_rad; curve `attractor` or `period_one`), after `#`
+    /// lines of the run's meta.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<std::path::PathBuf>,
+    /// No `#` metadata lines above the header of the --out CSV file (for tools that
+    /// cannot skip comments).
+    #[arg(long)]
+    pub no_csv_meta: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -198,6 +209,9 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
             steps: args.steps.unwrap_or(walk_sweep::DEFAULT_STEPS),
             strides: args.strides.unwrap_or(walk_sweep::DEFAULT_STRIDES),
             plot: args.plot.as_deref(),
+            out: args.out.as_deref(),
+            csv_meta: !args.no_csv_meta,
+            degrees: args.degrees,
             json: args.json,
         });
     }
@@ -206,6 +220,7 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
     for (flag, given) in [
         ("--steps", args.steps.is_some()),
         ("--strides", args.strides.is_some()),
+        ("--out", args.out.is_some()),
     ] {
         if given {
             return Err(CliError::input(format!(

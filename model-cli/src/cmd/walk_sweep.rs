@@ -6,7 +6,7 @@
 use super::walk::{json_eigenvalues, JsonEigenvalue};
 use crate::error::{CliError, CliResult, EXIT_OK, EXIT_UNREACHABLE};
 use crate::meta::json_with_meta;
-use crate::output::{check_writable, print_stdout, write_atomic};
+use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{line_plot, Series};
 use crate::walker_source::WalkerSource;
 use model_core::data::units;
@@ -35,6 +35,12 @@ pub struct SweepRequest<'a> {
     pub strides: usize,
     /// `--plot FILE.svg`.
     pub plot: Option<&'a Path>,
+    /// `--out FILE.csv`.
+    pub out: Option<&'a Path>,
+    /// `#` meta lines above the CSV's header (not `--no-csv-meta`).
+    pub csv_meta: bool,
+    /// `--degrees`: angles in degrees in the diagram and the CSV.
+    pub degrees: bool,
     /// `--json`.
     pub json: bool,
 }
@@ -199,6 +205,9 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
     if let Some(path) = request.plot {
         check_writable(path).map_err(|e| CliError::input(format!("--plot: {e}")))?;
     }
+    if let Some(path) = request.out {
+        check_writable(path).map_err(|e| CliError::input(format!("--out: {e}")))?;
+    }
     let source = WalkerSource::open(request.model)?;
     let options = SweepOptions::evenly(from, to, request.steps, request.strides);
     let started = Instant::now();
@@ -210,13 +219,22 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
     .map_err(|e| CliError::input(e.to_string()))?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(path) = request.plot {
-        write_atomic(path, diagram(request.model, &report)?.as_bytes())?;
+        write_atomic(
+            path,
+            diagram(request.model, &report, request.degrees)?.as_bytes(),
+        )?;
+    }
+    let walker = source.at_slope(from)?;
+    let meta = super::walk::walk_meta(request.model, walker.as_ref())
+        .with("sweep", serde_json::json!({"from_rad": from, "to_rad": to, "steps": request.steps, "strides": request.strides}));
+    if let Some(path) = request.out {
+        let comments = request.csv_meta.then(|| meta.csv_comments());
+        write_atomic_with(path, |w| {
+            write_csv(w, &report, comments.as_deref(), request.degrees)
+        })?;
     }
     let out = json(request.model, &report, &options);
     let text = if request.json {
-        let walker = source.at_slope(from)?;
-        let meta = super::walk::walk_meta(request.model, walker.as_ref())
-            .with("sweep", serde_json::json!({"from_rad": from, "to_rad": to, "steps": request.steps, "strides": request.strides}));
         json_with_meta(
             &out,
             &meta,
@@ -233,24 +251,80 @@ pub fn run(request: &SweepRequest) -> CliResult<i32> {
     })
 }
 
-/// The bifurcation diagram: the attractor's stance angles at each slope, and the
-/// period-one gait (stable or not) beside them.
-fn diagram(model: &str, report: &SweepReport) -> CliResult<String> {
-    let (mut ax, mut ay, mut gx, mut gy) = (vec![], vec![], vec![], vec![]);
-    for p in &report.points {
-        for &a in &p.distinct_stance_angles {
-            ax.push(p.slope);
-            ay.push(a);
+/// The points of the bifurcation diagram, (slope, stance angle) in rad: the
+/// attractor's stance angles at each slope, and the period-one gait (stable or not).
+struct DiagramPoints {
+    attractor: Vec<(f64, f64)>,
+    period_one: Vec<(f64, f64)>,
+}
+
+impl DiagramPoints {
+    fn of(report: &SweepReport) -> DiagramPoints {
+        let mut d = DiagramPoints {
+            attractor: vec![],
+            period_one: vec![],
+        };
+        for p in &report.points {
+            for &a in &p.distinct_stance_angles {
+                d.attractor.push((p.slope, a));
+            }
+            if let Some(g) = &p.period_one {
+                d.period_one.push((p.slope, g.stance_angle));
+            }
         }
-        if let Some(g) = &p.period_one {
-            gx.push(p.slope);
-            gy.push(g.stance_angle);
+        d
+    }
+}
+
+/// The factor from rad to the unit asked for, and the unit's name.
+fn angle_unit(degrees: bool) -> (f64, &'static str) {
+    if degrees {
+        (180.0 / std::f64::consts::PI, "deg")
+    } else {
+        (1.0, "rad")
+    }
+}
+
+/// The diagram's points as CSV, after the meta's `#` lines when given: one row per
+/// point, angles in degrees (columns `_deg`) when `degrees`. Numbers are printed as the
+/// shortest decimals that read back to the same f64.
+fn write_csv(
+    w: &mut dyn std::io::Write,
+    report: &SweepReport,
+    comments: Option<&str>,
+    degrees: bool,
+) -> std::io::Result<()> {
+    if let Some(c) = comments {
+        w.write_all(c.as_bytes())?;
+    }
+    let (k, unit) = angle_unit(degrees);
+    writeln!(w, "slope_{unit},curve,stance_angle_{unit}")?;
+    let d = DiagramPoints::of(report);
+    for (curve, points) in [("attractor", &d.attractor), ("period_one", &d.period_one)] {
+        for (slope, angle) in points {
+            writeln!(w, "{},{curve},{}", k * slope, k * angle)?;
         }
     }
+    Ok(())
+}
+
+/// The bifurcation diagram: the attractor's stance angles at each slope, and the
+/// period-one gait (stable or not) beside them; angles in degrees when `degrees`.
+fn diagram(model: &str, report: &SweepReport, degrees: bool) -> CliResult<String> {
+    let (k, unit) = angle_unit(degrees);
+    let d = DiagramPoints::of(report);
+    let xs = |p: &[(f64, f64)]| p.iter().map(|q| k * q.0).collect::<Vec<f64>>();
+    let ys = |p: &[(f64, f64)]| p.iter().map(|q| k * q.1).collect::<Vec<f64>>();
+    let (ax, ay, gx, gy) = (
+        xs(&d.attractor),
+        ys(&d.attractor),
+        xs(&d.period_one),
+        ys(&d.period_one),
+    );
     line_plot(
         &format!("Bifurcation diagram of the {model} walker"),
-        "slope gamma (rad)",
-        "stance angle after heel strike (rad)",
+        &format!("slope gamma ({unit})"),
+        &format!("stance angle after heel strike ({unit})"),
         &[
             Series {
                 label: "attractor",

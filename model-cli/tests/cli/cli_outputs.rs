@@ -75,6 +75,55 @@ fn without_a_terminal_or_the_variable_and_with_quiet_no_progress_is_printed() {
     assert!(!err.contains("sweep"), "--quiet silences it: {err}");
 }
 
+/// A fit with eight starts, as JSON, of a target the leg cannot reach: every start runs
+/// to its end (a start that reaches cancels the later ones, at a moment that depends on
+/// the threads, which would change the work tallies), so two runs print the same bytes
+/// but for the date and the solver's wall time.
+const FIT: [&str; 8] = [
+    "fit",
+    "--step-length",
+    "0.3m",
+    "--cadence",
+    "40/min",
+    "--starts",
+    "8",
+    "--json",
+];
+
+#[test]
+fn a_fit_of_many_starts_counts_them_on_stderr_and_leaves_stdout_alone() {
+    let (code, plain, err) = limb_env(&FIT, &[]);
+    assert_eq!(code, 3, "unreachable: {err}");
+    assert!(!err.contains("fitting"), "stderr is not a terminal: {err}");
+    let (code, shown, err) = limb_env(&FIT, &[("LIMB_PROGRESS", "1")]);
+    assert_eq!(code, 3, "unreachable: {err}");
+    let progress: Vec<&str> = err.lines().filter(|l| l.contains("fitting")).collect();
+    assert!(!progress.is_empty(), "no progress lines: {err}");
+    let last = progress.last().unwrap();
+    assert!(
+        last.contains("8/8 starts") && last.contains("ETA"),
+        "the last line counts every start: {progress:?}"
+    );
+    // The date and the solver's wall time are the only differences between two runs.
+    let strip = |b: &[u8]| {
+        let text = String::from_utf8(b.to_vec()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let ms = v["solve_ms"].to_string();
+        strip_date(&text).replace(&format!("\"solve_ms\": {ms}"), "MS")
+    };
+    assert!(strip(&plain).contains("MS"), "solve_ms is blanked");
+    assert_eq!(
+        strip(&plain),
+        strip(&shown),
+        "stdout differs beyond the times"
+    );
+    let mut quiet = FIT.to_vec();
+    quiet.push("--quiet");
+    let (code, _, err) = limb_env(&quiet, &[("LIMB_PROGRESS", "1")]);
+    assert_eq!(code, 3, "{err}");
+    assert!(!err.contains("fitting"), "--quiet silences it: {err}");
+}
+
 /// The rows of a CSV text without its `#` lines: (header, rows of numbers).
 fn csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
@@ -131,6 +180,158 @@ fn degrees_are_the_radians_times_180_over_pi_to_the_last_digit() {
             }
         }
     }
+}
+
+/// Checks that the CSV `deg` is the CSV `rad` with every angle column (`_rad`,
+/// `_rad_s`) renamed to `_deg`/`_deg_s` and its values times 180/pi to the bit (both
+/// are printed as shortest round-trip decimals), every other column as it is.
+fn assert_degrees_of(rad: &str, deg: &str) {
+    let (h_rad, r_rad) = csv(rad);
+    let (h_deg, r_deg) = csv(deg);
+    let renamed: Vec<String> = h_rad
+        .iter()
+        .map(
+            |c| match (c.strip_suffix("_rad_s"), c.strip_suffix("_rad")) {
+                (Some(base), _) => format!("{base}_deg_s"),
+                (None, Some(base)) => format!("{base}_deg"),
+                _ => c.clone(),
+            },
+        )
+        .collect();
+    assert_eq!(h_deg, renamed);
+    assert!(h_rad.iter().any(|c| c.ends_with("_rad")), "{h_rad:?}");
+    assert!(!r_rad.is_empty());
+    assert_eq!(r_rad.len(), r_deg.len());
+    for (a, b) in r_rad.iter().zip(&r_deg) {
+        for (k, name) in h_rad.iter().enumerate() {
+            if name.ends_with("_rad") || name.ends_with("_rad_s") {
+                let (x, y): (f64, f64) = (a[k].parse().unwrap(), b[k].parse().unwrap());
+                assert_eq!(
+                    y,
+                    x * (180.0 / std::f64::consts::PI),
+                    "{name}: {x} rad, {y} deg"
+                );
+            } else {
+                assert_eq!(a[k], b[k], "{name} is not an angle and stays as it is");
+            }
+        }
+    }
+}
+
+#[test]
+fn chaos_sweep_csv_and_section_plot_in_degrees() {
+    let dir = scratch("chaos-degrees");
+    let (rad, deg) = (dir.join("rad.csv"), dir.join("deg.csv"));
+    for (path, extra) in [(&rad, None), (&deg, Some("--degrees"))] {
+        let mut args = vec![
+            "chaos",
+            "--sweep",
+            "theta=5deg..25deg",
+            "--steps",
+            "3",
+            "--t-end",
+            "5s",
+            "--out",
+            path.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, err) = limb(&args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (rad, deg) = (
+        std::fs::read_to_string(&rad).unwrap(),
+        std::fs::read_to_string(&deg).unwrap(),
+    );
+    assert!(rad.starts_with("# "), "meta lines first: {rad}");
+    assert!(deg.contains("\ntheta_deg,lambda_max_per_s,"), "{deg}");
+    assert_degrees_of(&rad, &deg);
+    // The sweep's first angle is 5 deg: the degree column says so.
+    let (_, rows) = csv(&deg);
+    assert!((rows[0][0].parse::<f64>().unwrap() - 5.0).abs() < 1e-12);
+
+    // The Poincare section of one run, in degrees.
+    let svg = dir.join("section.svg");
+    let (code, _, err) = limb(&[
+        "chaos",
+        "--theta",
+        "25deg,25deg",
+        "--t-end",
+        "20s",
+        "--poincare",
+        svg.to_str().unwrap(),
+        "--degrees",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "theta2 [deg]",
+        "omega2 [deg/s]",
+        "from theta = (25.0000, 25.0000) deg",
+    ] {
+        assert!(svg.contains(label), "the section lacks {label}");
+    }
+    assert!(!svg.contains("[rad"), "no axis left in rad");
+    // --out is the sweep's table: refused for one run.
+    let (code, _, err) = limb(&["chaos", "--t-end", "5s", "--out", "x.csv"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--out") && err.contains("--sweep"), "{err}");
+}
+
+#[test]
+fn walk_sweep_csv_and_diagram_in_degrees() {
+    let dir = scratch("walk-degrees");
+    let (rad, deg) = (dir.join("rad.csv"), dir.join("deg.csv"));
+    let (svg_rad, svg_deg) = (dir.join("rad.svg"), dir.join("deg.svg"));
+    for (path, svg, extra) in [(&rad, &svg_rad, None), (&deg, &svg_deg, Some("--degrees"))] {
+        let mut args = vec![
+            "walk",
+            "--model",
+            "simplest",
+            "--sweep",
+            "slope=0.014rad..0.0195rad",
+            "--steps",
+            "4",
+            "--strides",
+            "40",
+            "--out",
+            path.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, err) = limb(&args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (rad, deg) = (
+        std::fs::read_to_string(&rad).unwrap(),
+        std::fs::read_to_string(&deg).unwrap(),
+    );
+    assert!(rad.starts_with("# "), "meta lines first: {rad}");
+    assert!(
+        rad.contains("\nslope_rad,curve,stance_angle_rad\n"),
+        "{rad}"
+    );
+    assert_degrees_of(&rad, &deg);
+    // The first slope of the sweep, 0.014 rad, in both files.
+    let (_, rows) = csv(&rad);
+    assert_eq!(rows[0][0].parse::<f64>().unwrap(), 0.014);
+    assert!(rows.iter().any(|r| r[1] == "attractor") && rows.iter().any(|r| r[1] == "period_one"));
+    let svg = std::fs::read_to_string(&svg_deg).unwrap();
+    assert!(
+        svg.contains("slope gamma (deg)") && svg.contains("stance angle after heel strike (deg)"),
+        "the diagram is in degrees"
+    );
+    let svg = std::fs::read_to_string(&svg_rad).unwrap();
+    assert!(
+        svg.contains("slope gamma (rad)"),
+        "and in rad without --degrees"
+    );
+    // --out belongs to --sweep.
+    let (code, _, err) = limb(&[
+        "walk", "--model", "simplest", "--slope", "0.01rad", "--out", "x.csv",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--out"), "{err}");
 }
 
 #[test]

@@ -48,7 +48,7 @@ pub fn figures(study: &Reproduction) -> CliResult<Vec<(String, String)>> {
     }
     out.push((
         POINCARE_FIGURE5_FILE.to_string(),
-        poincare_plot("Figure 5: ", &study.chaos.section)?,
+        poincare_plot("Figure 5: ", &study.chaos.section, false)?,
     ));
     Ok(out)
 }
