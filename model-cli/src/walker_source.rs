@@ -94,6 +94,21 @@ impl WalkerSource {
         })
     }
 
+    /// The names of the walker's leg segments, hip first (`thigh`, `shank` for a kneed
+    /// walker; one name for a straight leg), as its specification or file declares them.
+    pub fn segment_names(&self) -> Vec<String> {
+        let names = |spec: &WalkerSpec| spec.leg.segments.iter().map(|s| s.name.clone()).collect();
+        match &self.kind {
+            Kind::Builtin(name) => match name.as_str() {
+                "kneed" => names(&kneed_walker_spec(Expr::zero())),
+                "paper" => names(&paper_walker_spec(Expr::zero())),
+                // The straight walkers' legs are one rigid segment.
+                _ => vec!["leg".to_string()],
+            },
+            Kind::File(file) | Kind::KneedFile(file) => names(&file.folded),
+        }
+    }
+
     /// The walker on a slope of `slope` rad.
     pub fn at_slope(&self, slope: f64) -> CliResult<BoxedWalker> {
         match &self.kind {

@@ -246,7 +246,13 @@ pub fn run(args: &WalkArgs) -> CliResult<i32> {
         &args.plot,
         gaits.iter().find(|g| g.stable).or(gaits.first()),
     ) {
-        let svg = gait_figure(&args.model, walker.as_ref(), gait, args.degrees)?;
+        let svg = gait_figure(
+            &args.model,
+            walker.as_ref(),
+            &source.segment_names(),
+            gait,
+            args.degrees,
+        )?;
         write_atomic(plot, svg.as_bytes())?;
     } else if args.plot.is_some() {
         eprintln!("limb: --plot not written: no gait on this slope");
@@ -317,14 +323,44 @@ fn write_animation(
     animate::write(request, &motion)
 }
 
-/// The gait as a picture: (a) the stance and swing angles over one stride, (b) their
-/// phase portrait with the states just before and just after the heel strike marked.
-fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) -> CliResult<String> {
+/// The labels of a walker's angles, stance leg first: `stance leg (theta1)`, then the
+/// swing leg's segments by their declared names (`swing thigh (theta2)`, `swing shank
+/// (theta3)`), or `swing leg (theta2)` for a leg of one segment.
+fn angle_labels(segments: &[String]) -> Vec<String> {
+    let mut labels = vec!["stance leg (theta1)".to_string()];
+    if segments.len() < 2 {
+        labels.push("swing leg (theta2)".into());
+    } else {
+        labels.extend(
+            segments
+                .iter()
+                .enumerate()
+                .map(|(i, name)| format!("swing {name} (theta{})", i + 2)),
+        );
+    }
+    labels
+}
+
+/// The gait as a picture: (a) every segment's angle over one stride (the stance leg,
+/// then the swing leg's segments; a kneed walker's shank follows its thigh once the
+/// knee locks), (b) their phase portrait with the states just before and just after
+/// the heel strike marked. `segments` are the names of the leg's segments, hip first.
+fn gait_figure(
+    model: &str,
+    walker: &dyn Walking,
+    segments: &[String],
+    gait: &Gait,
+    degrees: bool,
+) -> CliResult<String> {
     let z = &gait.z;
     let dt = gait.step_period / 400.0;
-    if walker.state_names().len() != 4 {
-        return Err(CliError::input(format!(
-            "--plot at one --slope draws straight-legged walkers only (simplest, compass or a straight-legged walker file); walker {model} has knees"
+    // The full state is (angles, rates) of the stance leg and the swing leg's segments.
+    let n = walker.state_names().len() / 2;
+    let labels = angle_labels(segments);
+    if labels.len() != n {
+        return Err(CliError::failure(format!(
+            "cannot draw the gait: walker {model} has {n} angles but {} named segments",
+            labels.len()
         )));
     }
     let (t, x): (Vec<f64>, Vec<Vec<f64>>) = walker
@@ -338,14 +374,16 @@ fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) ->
         1.0
     };
     let col = |i: usize| x.iter().map(|s| k * s[i]).collect::<Vec<f64>>();
-    let (stance, swing, w_stance, w_swing) = (col(0), col(1), col(2), col(3));
-    let before = &gait.stride.before;
-    let after = &gait.after_strike;
-    let strike_before = (
-        [k * before[0], k * before[1]],
-        [k * before[2], k * before[3]],
-    );
-    let strike_after = ([k * after[0], k * after[1]], [k * after[2], k * after[3]]);
+    let angles: Vec<Vec<f64>> = (0..n).map(col).collect();
+    let rates: Vec<Vec<f64>> = (n..2 * n).map(col).collect();
+    let marks = |state: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        (
+            state[..n].iter().map(|v| k * v).collect(),
+            state[n..2 * n].iter().map(|v| k * v).collect(),
+        )
+    };
+    let strike_before = marks(&gait.stride.before);
+    let strike_after = marks(&gait.after_strike);
     let (a, r) = if degrees {
         ("deg", "deg/s")
     } else {
@@ -367,41 +405,34 @@ fn gait_figure(model: &str, walker: &dyn Walking, gait: &Gait, degrees: bool) ->
         if gait.stable { "stable" } else { "unstable" },
         gait.step_period
     );
+    let over_time: Vec<Series> = labels
+        .iter()
+        .zip(&angles)
+        .map(|(label, y)| Series { label, x: &t, y })
+        .collect();
+    // The phase portrait's curves without the angle symbol: `stance leg`, `swing thigh`.
+    let short: Vec<&str> = labels
+        .iter()
+        .map(|l| l.split(" (").next().unwrap_or(l))
+        .collect();
+    let portrait: Vec<Series> = short
+        .iter()
+        .zip(angles.iter().zip(&rates))
+        .map(|(label, (x, y))| Series { label, x, y })
+        .collect();
     side_by_side_marked(
         &title,
         (
             "(a) angles over a stride",
             time,
             &format!("angle from the slope normal [{a}]"),
-            &[
-                Series {
-                    label: "stance leg (theta1)",
-                    x: &t,
-                    y: &stance,
-                },
-                Series {
-                    label: "swing leg (theta2)",
-                    x: &t,
-                    y: &swing,
-                },
-            ],
+            &over_time,
         ),
         (
             "(b) phase portrait",
             &format!("theta [{a}]"),
             &rate,
-            &[
-                Series {
-                    label: "stance leg",
-                    x: &stance,
-                    y: &w_stance,
-                },
-                Series {
-                    label: "swing leg",
-                    x: &swing,
-                    y: &w_swing,
-                },
-            ],
+            &portrait,
         ),
         &[
             Series {

@@ -1,5 +1,5 @@
 //! `limb walk --model kneed|paper`: the walkers with knees end to end, through the
-//! JSON contract of `limb walk`.
+//! JSON contract of `limb walk` and the gait plot of `--plot`.
 
 use crate::common::limb;
 
@@ -62,4 +62,45 @@ fn walk_kneed_down_a_cliff_is_no_gait() {
     assert_eq!(code, 3);
     let v: serde_json::Value = serde_json::from_str(&stdout).expect("valid JSON");
     assert_eq!(v["status"], "no_gait");
+}
+
+#[test]
+fn walk_kneed_plot_draws_every_segment_by_its_name() {
+    let dir = crate::common::scratch("walk-kneed-plot");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/kneed-walker.toml"
+    );
+    for (model, slope) in [
+        ("kneed", "0.0504rad"),
+        (file, "0.0504rad"),
+        ("paper", "0.05rad"),
+    ] {
+        let svg = dir.join("gait.svg");
+        let (code, _, stderr) = limb(&[
+            "walk",
+            "--model",
+            model,
+            "--slope",
+            slope,
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{model}: {stderr}");
+        let text = std::fs::read_to_string(&svg).expect("the SVG is written");
+        assert!(text.starts_with("<svg"), "{model}");
+        // The shipped kneed walkers and the file name their segments thigh and shank.
+        for label in [
+            "stance leg (theta1)",
+            "swing thigh (theta2)",
+            "swing shank (theta3)",
+            "just before heel strike",
+            "just after heel strike",
+            "angle from the slope normal [rad]",
+            "omega [rad/s]",
+        ] {
+            assert!(text.contains(label), "{model}: the plot lacks {label}");
+        }
+        std::fs::remove_file(&svg).unwrap();
+    }
 }
