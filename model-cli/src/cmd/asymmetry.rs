@@ -4,6 +4,7 @@
 
 use crate::data::DataArgs;
 use crate::error::{CliError, CliResult};
+use crate::meta::Meta;
 use crate::output::print_stdout;
 use crate::render;
 use clap::{Args, ValueEnum};
@@ -83,6 +84,8 @@ pub struct AsymmetryArgs {
 struct Source {
     text: String,
     json: String,
+    /// The run's meta: the legs or the trial, and for a walk its start and integrator.
+    meta: Meta,
 }
 
 /// The two model legs of a walk, and the right one's population name.
@@ -105,9 +108,25 @@ fn model_walk(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, StepLengthAsymme
             args.left, legs.right_name, args.right_scale, args.data.inertia.as_str(), walk.right_clock_scale, walk.right_delay_s
         )
     };
+    let meta = Meta::new()
+        .with(
+            "model",
+            serde_json::json!({
+                "name": format!("left {}, right {}", args.left, legs.right_name),
+                "source": "a model walk of two legs (Section 7.2)",
+                "left": args.left,
+                "right": legs.right_name,
+                "right_length_scale": args.right_scale,
+                "inertia": args.data.inertia.as_str(),
+            }),
+        )
+        .initial_state(&x0)
+        .integrator(&options.simulation.method, options.simulation.knee.as_str())
+        .with("t_end_s", serde_json::json!(options.t_end));
     let source = Source {
         text: describe(render::timing(options.timing)),
         json: describe(&format!("{:?}", options.timing)),
+        meta,
     };
     Ok((walk.gait, walk.step_lengths, source))
 }
@@ -323,7 +342,12 @@ pub fn run(args: &AsymmetryArgs) -> CliResult {
     let report = analyse(&gait, &options)
         .map_err(|e| CliError::failure(format!("the asymmetry analysis failed: {e}")))?;
     if args.json {
-        return print_stdout(&report_json(&report, steps.as_ref(), source.json)?);
+        return print_stdout(&report_json(
+            &report,
+            steps.as_ref(),
+            source.json,
+            &source.meta,
+        )?);
     }
     print_stdout(&report_text(&source.text, &report, steps.as_ref()))
 }
@@ -333,9 +357,17 @@ fn gait_of(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, Option<StepLengthAs
     match &args.measured {
         Some(path) => {
             let (g, src) = measured(path, &args.heel_strikes)?;
+            let meta = Meta::new().with(
+                "model",
+                serde_json::json!({
+                    "name": path.display().to_string(),
+                    "source": "a measured trial",
+                }),
+            );
             let source = Source {
                 text: src.clone(),
                 json: src,
+                meta,
             };
             Ok((g, None, source))
         }
@@ -346,11 +378,35 @@ fn gait_of(args: &AsymmetryArgs) -> CliResult<(MeasuredGait, Option<StepLengthAs
     }
 }
 
-/// The report's JSON with `step_length_m` (m; nulls for a measured gait) and `source`.
+/// Units of the asymmetry JSON's keys whose names do not say them. A phase difference
+/// PD (paper Section 7.2.2) is a time difference over the stride time, a fraction of
+/// the stride; its readings' `deviation` is PD - 0.5, and a PD's `mean` and `sd` (as
+/// `pd_xcorr.mean`, ...) take its unit. The correlation peak is a correlation
+/// coefficient; the harmonic number `k` and the options are counts.
+const ASYMMETRY_UNITS: &[(&str, &str)] = &[
+    ("pd", "1 (fraction of the stride time)"),
+    ("equivalent_pd", "1 (fraction of the stride time)"),
+    ("deviation", "1 (fraction of the stride time)"),
+    ("pd_xcorr", "1 (fraction of the stride time)"),
+    ("pd_harmonic", "1 (fraction of the stride time)"),
+    ("pd_heel_strike", "1 (fraction of the stride time)"),
+    ("hip_pd_xcorr", "1 (fraction of the stride time)"),
+    ("knee_pd_xcorr", "1 (fraction of the stride time)"),
+    ("peak_correlation", "1 (correlation coefficient)"),
+    ("k", "1 (harmonic number)"),
+    ("strides", "1"),
+    ("harmonics", "1"),
+    ("points_per_cycle", "1"),
+    ("right_length_scale", "1"),
+];
+
+/// The report's JSON with `step_length_m` (m; nulls for a measured gait), `source`,
+/// the run's `meta` and the `units` of every number.
 fn report_json(
     report: &AsymmetryReport,
     steps: Option<&StepLengthAsymmetry>,
     source: String,
+    meta: &Meta,
 ) -> CliResult<String> {
     let mut v = serde_json::to_value(report).map_err(|e| CliError::failure(e.to_string()))?;
     v["step_length_m"] = match steps {
@@ -360,5 +416,5 @@ fn report_json(
         None => serde_json::json!({"left": null, "right": null}),
     };
     v["source"] = serde_json::Value::String(source);
-    crate::meta::json_with_meta(&v, &crate::meta::Meta::new(), &[])
+    crate::meta::json_with_meta(&v, meta, ASYMMETRY_UNITS)
 }

@@ -662,6 +662,41 @@ fn chaos_gait_and_modes_json_carry_meta_and_the_unit_of_every_number() {
 }
 
 #[test]
+fn asymmetry_json_names_the_unit_of_every_number_walked_or_measured() {
+    let trial = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/treadmill_walking.c3d"
+    );
+    for args in [
+        &["asymmetry", "--json"][..],
+        &[
+            "asymmetry",
+            "--right-scale",
+            "1.04",
+            "--harmonics",
+            "3",
+            "--json",
+        ][..],
+        &["asymmetry", "--measured", trial, "--json"][..],
+    ] {
+        let (code, out, err) = limb(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        let v = check_meta_and_units(&out, "asymmetry");
+        let units = &v["units"];
+        // A phase difference is a fraction of the stride time, its mean and SD too.
+        assert_eq!(units["pd_xcorr.mean"], "1 (fraction of the stride time)");
+        assert_eq!(units["stride_time_s.sd"], "s");
+        assert_eq!(units["mean_rad"], "rad");
+        if !args.contains(&"--measured") {
+            // A model walk records its legs, its start and its integrator.
+            assert!(v["meta"]["model"]["left"].is_string(), "{args:?}");
+            assert!(v["meta"]["initial_state"]["theta_rad"].is_array());
+            assert_eq!(v["meta"]["integrator"]["method"], "DOP853");
+        }
+    }
+}
+
+#[test]
 fn walk_at_one_slope_draws_the_gait_with_its_heel_strikes() {
     let dir = scratch("walk-gait-plot");
     let svg = dir.join("gait.svg");
