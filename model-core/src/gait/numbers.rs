@@ -94,6 +94,14 @@ pub enum GaitError {
         /// Time of the turning point without theta2 (s).
         t_s: f64,
     },
+    /// A step definition that needs the step point's position did not get it.
+    #[error("step definition `{definition}` needs the step point's position at every turning point; turning point at t = {t_s} s has none")]
+    MissingStepPoint {
+        /// The step definition asked for.
+        definition: &'static str,
+        /// Time of the turning point without a position (s).
+        t_s: f64,
+    },
     /// A leg length that is not a positive finite number.
     #[error("leg length {what} = {value} m must be positive and finite")]
     BadLength {
@@ -667,7 +675,95 @@ pub fn gait_numbers(
     l2: f64,
     options: &GaitOptions,
 ) -> Result<GaitReport, GaitError> {
-    check_gait_input(events, l1, l2, options)?;
+    check_gait_input(events, &[l1, l2], options)?;
+    let step_of = |sw: &Swing| swing_step_length(sw, l1, l2, options.step);
+    numbers_of(events, [l1, l2], l1 + l2, &step_of, options)
+}
+
+/// The position (m, x forward, y up, relative to the pivot) of the distal end of a
+/// chain of segments of `lengths` (m) at absolute angles `angles` (rad, from the
+/// downward vertical, positive forward): sum_k L_k (sin theta_k, -cos theta_k). With
+/// two segments it is [`ankle_position`].
+pub fn step_point_position(lengths: &[f64], angles: &[f64]) -> (f64, f64) {
+    lengths
+        .iter()
+        .zip(angles)
+        .fold((0.0, 0.0), |(x, y), (l, th)| {
+            (x + l * th.sin(), y - l * th.cos())
+        })
+}
+
+/// The leg of a step on a chain of any length (issue 22): the segments above the step
+/// point, and where the step point is at each turning point.
+#[derive(Clone, Copy, Debug)]
+pub struct StepLeg<'a> {
+    /// Lengths of the segments above the step point, proximal first (m); their sum is
+    /// L_leg of the paper's step L_leg sin(2 theta1,max).
+    pub lengths_m: &'a [f64],
+    /// The step point's position (m, [`step_point_position`]) at each entry of the
+    /// events' `turning_points`, in the same order; needed by the chord and ankle
+    /// definitions only.
+    pub step_points_m: Option<&'a [(f64, f64)]>,
+}
+
+/// The gait numbers of a run of a chain whose leg of a step is `leg` (the paper's
+/// definition with L_leg the summed length above the step point; the chord and ankle
+/// definitions with the step point's positions). With the two segments of the paper's
+/// leg this is [`gait_numbers`], number for number. `leg_lengths_m` of the report holds
+/// the leg's first two lengths (0 for a leg of one segment).
+pub fn chain_gait_numbers(
+    events: &GaitEvents,
+    leg: &StepLeg<'_>,
+    options: &GaitOptions,
+) -> Result<GaitReport, GaitError> {
+    check_gait_input(events, leg.lengths_m, options)?;
+    let tps = &events.turning_points;
+    if let Some(points) = leg.step_points_m {
+        if points.len() != tps.len() {
+            return Err(GaitError::LengthMismatch {
+                what: "step point positions",
+                expected: tps.len(),
+                found: points.len(),
+            });
+        }
+    }
+    let leg_m: f64 = leg.lengths_m.iter().sum();
+    let position = |tp: &TurningPoint| {
+        let missing = GaitError::MissingStepPoint {
+            definition: options.step.name(),
+            t_s: tp.t,
+        };
+        // The swings hold copies of the turning points: times match exactly.
+        let i = tps
+            .iter()
+            .position(|p| p.t == tp.t)
+            .ok_or(missing.clone())?;
+        leg.step_points_m.map(|p| p[i]).ok_or(missing)
+    };
+    let step_of = |sw: &Swing| -> Result<f64, GaitError> {
+        if options.step == StepDefinition::Paper {
+            return Ok(leg_m * (2.0 * sw.forward_extreme().theta1).sin());
+        }
+        let (xa, ya) = position(&sw.start)?;
+        let (xb, yb) = position(&sw.end)?;
+        Ok(match options.step {
+            StepDefinition::Chord => (xb - xa).hypot(yb - ya),
+            _ => (xb - xa).abs(),
+        })
+    };
+    let l = |i: usize| leg.lengths_m.get(i).copied().unwrap_or(0.0);
+    numbers_of(events, [l(0), l(1)], leg_m, &step_of, options)
+}
+
+/// The gait numbers of checked events, with each swing's step from `step_of` and the
+/// paper's step L_leg sin(2 theta1,max) from `leg_m` (m).
+fn numbers_of(
+    events: &GaitEvents,
+    leg_lengths_m: [f64; 2],
+    leg_m: f64,
+    step_of: &dyn Fn(&Swing) -> Result<f64, GaitError>,
+    options: &GaitOptions,
+) -> Result<GaitReport, GaitError> {
     let tps = &events.turning_points;
     let merged = merge_turning_points(tps);
     let all = swings(tps, &events.zero_crossings);
@@ -685,12 +781,9 @@ pub fn gait_numbers(
     let half_period = mean(&durations);
     let amplitudes: Vec<f64> = forward_extremes(&used).iter().map(|e| e.theta1).collect();
     let theta1_max = mean(&amplitudes);
-    let steps: Vec<f64> = used
-        .iter()
-        .map(|sw| swing_step_length(sw, l1, l2, options.step))
-        .collect::<Result<_, _>>()?;
+    let steps: Vec<f64> = used.iter().map(step_of).collect::<Result<_, _>>()?;
     let step_length = match options.step {
-        StepDefinition::Paper => paper_step_length(l1, l2, theta1_max),
+        StepDefinition::Paper => leg_m * (2.0 * theta1_max).sin(),
         _ => mean(&steps),
     };
     let cadence_items: Vec<f64> = durations.iter().map(|d| S_PER_MIN / d).collect();
@@ -702,7 +795,7 @@ pub fn gait_numbers(
         half_period_definition: options.half_period,
         step_definition: options.step,
         max_swings: options.max_swings,
-        leg_lengths_m: [l1, l2],
+        leg_lengths_m,
         swings: used.len(),
         swings_available: all.len(),
         raw_turning_points: tps.len(),
@@ -729,12 +822,19 @@ pub fn gait_numbers(
 /// limit, finite turning points and zero crossings, each in increasing time.
 fn check_gait_input(
     events: &GaitEvents,
-    l1: f64,
-    l2: f64,
+    lengths: &[f64],
     options: &GaitOptions,
 ) -> Result<(), GaitError> {
-    for (what, value) in [("L1", l1), ("L2", l2)] {
+    const NAMES: [&str; 6] = ["L1", "L2", "L3", "L4", "L5", "L6"];
+    if lengths.is_empty() {
+        return Err(GaitError::BadLength {
+            what: "L1",
+            value: f64::NAN,
+        });
+    }
+    for (i, &value) in lengths.iter().enumerate() {
         if !(value.is_finite() && value > 0.0) {
+            let what = NAMES.get(i).copied().unwrap_or("L7 or later");
             return Err(GaitError::BadLength { what, value });
         }
     }

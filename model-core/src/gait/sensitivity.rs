@@ -338,12 +338,38 @@ pub fn gait_sensitivities<D: Dynamics>(
     definitions: &GaitDefinitions,
     settings: &SensitivitySettings,
 ) -> Result<GaitSensitivities, SensitivityError> {
+    if model.dof() < 2 {
+        return Err(SensitivityError::UnsupportedDof { dof: model.dof() });
+    }
+    chain_gait_sensitivities(model, x0, swings, definitions, Some(2), settings)
+}
+
+/// [`gait_sensitivities`] on a chain of any length (issue 22), with the leg of a step
+/// ending at the proximal joint of segment `leg_segments` (0-based; the step point),
+/// `None` for the distal end of the last segment: the paper's step is L_leg sin(2
+/// theta1,max) with L_leg the summed length of the first `leg_segments` segments, the
+/// chord and ankle steps follow the step point ([`gait::step_point_position`]).
+/// `gait_sensitivities` is this with `Some(2)`, the ankle of the paper's leg.
+pub fn chain_gait_sensitivities<D: Dynamics>(
+    model: &D,
+    x0: &[f64],
+    swings: usize,
+    definitions: &GaitDefinitions,
+    leg_segments: Option<usize>,
+    settings: &SensitivitySettings,
+) -> Result<GaitSensitivities, SensitivityError> {
     check_request(model, x0, swings, settings)?;
     let dof = model.dof();
     let n = 2 * dof;
+    let k = leg_segments.unwrap_or(dof);
+    if !(1..=dof).contains(&k) {
+        return Err(SensitivityError::InvalidRequest(
+            "the step point must end 1 to N segments of the chain",
+        ));
+    }
     let mut lengths = vec![0.0; dof];
     model.segment_lengths(&mut lengths);
-    let (l1, l2) = (lengths[0], lengths[1]);
+    lengths.truncate(k);
 
     let system = Variational::new(model);
     let zc_needed = match definitions.half_period {
@@ -369,14 +395,18 @@ pub fn gait_sensitivities<D: Dynamics>(
         step: definitions.step,
         max_swings: Some(swings),
     };
-    let report = gait::gait_numbers(&events, l1, l2, &options)?;
+    let step_points = located.step_points(&lengths);
+    let leg = gait::StepLeg {
+        lengths_m: &lengths,
+        step_points_m: Some(&step_points),
+    };
+    let report = gait::chain_gait_numbers(&events, &leg, &options)?;
 
     let used = UsedSwings::new(&events, all_swings.into_iter().take(swings));
     located.check_used_gradients(&used, definitions, swings)?;
     let d = Differentiate {
         n,
-        l1,
-        l2,
+        leg: &lengths,
         turning_points: &located.turning_points,
         zero_crossings: &located.zero_crossings,
         used: &used,
@@ -438,9 +468,6 @@ fn check_request<D: Dynamics>(
 ) -> Result<(), SensitivityError> {
     let dof = model.dof();
     let n = 2 * dof;
-    if dof < 2 {
-        return Err(SensitivityError::UnsupportedDof { dof });
-    }
     if x0.len() != n {
         return Err(SensitivityError::DimensionMismatch {
             expected: n,
@@ -568,11 +595,20 @@ impl LocatedEvents {
                 .map(|e| TurningPoint {
                     t: e.t,
                     theta1: e.x[0],
-                    theta2: Some(e.x[1]),
+                    // x = (q, w): a second angle only on a chain of two or more.
+                    theta2: (e.x.len() >= 4).then(|| e.x[1]),
                 })
                 .collect(),
             zero_crossings: self.zero_crossings.iter().map(|e| e.t).collect(),
         }
+    }
+
+    /// The step point's position (m) at each turning point, for a leg of `lengths`.
+    fn step_points(&self, lengths: &[f64]) -> Vec<(f64, f64)> {
+        self.turning_points
+            .iter()
+            .map(|e| gait::step_point_position(lengths, &e.x))
+            .collect()
     }
 
     /// Every event the gait numbers use must have a gradient: a tangential one is an
@@ -635,9 +671,8 @@ impl UsedSwings {
 struct Differentiate<'a> {
     /// State dimension 2N.
     n: usize,
-    /// Thigh and shank lengths (m).
-    l1: f64,
-    l2: f64,
+    /// Lengths of the segments above the step point (m), proximal first.
+    leg: &'a [f64],
     turning_points: &'a [EventSensitivity],
     zero_crossings: &'a [EventSensitivity],
     used: &'a UsedSwings,
@@ -708,26 +743,29 @@ impl Differentiate<'_> {
         (amp, d_amp)
     }
 
-    /// The paper's step length (m) from the amplitude `amp` (rad) and its gradient.
+    /// The paper's step length L_leg sin(2 A) (m) from the amplitude `amp` (rad) and
+    /// its gradient.
     fn paper_step(&self, amp: f64, d_amp: &[f64]) -> (f64, Vec<f64>) {
-        let (l1, l2) = (self.l1, self.l2);
-        let s = gait::paper_step_length(l1, l2, amp);
-        let k = (l1 + l2) * 2.0 * (2.0 * amp).cos();
+        let leg_m: f64 = self.leg.iter().sum();
+        let s = leg_m * (2.0 * amp).sin();
+        let k = leg_m * 2.0 * (2.0 * amp).cos();
         (s, d_amp.iter().map(|v| k * v).collect())
     }
 
-    /// The ankle's position (m) at event e and the gradients of its x and y.
+    /// The step point's position (m) at event e and the gradients of its x and y:
+    /// d/dx0 sum_k L_k (sin theta_k, -cos theta_k) = sum_k L_k (cos, sin)(theta_k) row_k.
     fn ankle(&self, e: &EventSensitivity) -> ((f64, f64), Vec<f64>, Vec<f64>) {
-        let (l1, l2) = (self.l1, self.l2);
-        let (t1, t2) = (e.x[0], e.x[1]);
-        let (r1, r2) = (self.row(e, 0), self.row(e, 1));
-        let pos = gait::ankle_position(l1, l2, t1, t2);
-        let dxp: Vec<f64> = (0..self.n)
-            .map(|j| l1 * t1.cos() * r1[j] + l2 * t2.cos() * r2[j])
-            .collect();
-        let dyp: Vec<f64> = (0..self.n)
-            .map(|j| l1 * t1.sin() * r1[j] + l2 * t2.sin() * r2[j])
-            .collect();
+        let rows: Vec<Vec<f64>> = (0..self.leg.len()).map(|k| self.row(e, k)).collect();
+        let pos = gait::step_point_position(self.leg, &e.x);
+        let along = |f: fn(f64) -> f64, j: usize| {
+            self.leg
+                .iter()
+                .zip(&rows)
+                .enumerate()
+                .fold(0.0, |acc, (k, (l, r))| acc + l * f(e.x[k]) * r[j])
+        };
+        let dxp: Vec<f64> = (0..self.n).map(|j| along(f64::cos, j)).collect();
+        let dyp: Vec<f64> = (0..self.n).map(|j| along(f64::sin, j)).collect();
         (pos, dxp, dyp)
     }
 
