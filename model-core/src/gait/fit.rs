@@ -2,7 +2,9 @@
 //! length and cadence under the model (docs/conventions.md "Fitting"), or the plain statement
 //! that the passive leg cannot, with the closest gait it reaches and what stops it.
 //!
-//! Unknowns: x0 = (theta1, theta2, omega1, omega2) (rad, rad/s), any subset free.
+//! Unknowns: x0 = (theta1..thetaN, omega1..omegaN) (rad, rad/s) of a chain of N = 1 to
+//! 6 segments ([`fit_chain`]; [`fit_gait`] is the paper's two-segment leg), any subset
+//! free.
 //! Residuals: the relative errors of the step length and the cadence, both computed as
 //! `limb gait --swings N` computes them (the mean over the first N complete swings,
 //! [`crate::gait`]), with exact gradients from the variational equations and the
@@ -14,10 +16,13 @@
 //! Default bounds follow Table 2 of the paper: hip angle theta1 in [-20, 30] deg, knee
 //! flexion theta1 - theta2 in [0, 70] deg (never hyperextended at the start), angular
 //! velocities within +-5 rad/s; theta2's own box [-90, 30] deg is the one those imply.
+//! On a longer chain ([`ChainFitBounds::table2`]) the knee row and theta2's box belong to
+//! the joint named `knee`; any other segment's angle is within +-90 deg of the vertical,
+//! and joint ranges of the relative angles theta_j - theta_(j-1) add rows.
 
 use crate::data::units;
 use crate::gait::sensitivity::{
-    gait_sensitivities, GaitDefinitions, SensitivityError, SensitivitySettings,
+    chain_gait_sensitivities, GaitDefinitions, SensitivityError, SensitivitySettings,
 };
 use crate::gait::{GaitOptions, GaitReport};
 use crate::model::dynamics::Dynamics;
@@ -31,8 +36,20 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Names of the unknowns, in order.
+/// Names of the unknowns of the two-segment leg, in order.
 pub const UNKNOWNS: [&str; 4] = ["theta1", "theta2", "omega1", "omega2"];
+
+/// The longest chain a fit takes (segments).
+pub const MAX_SEGMENTS: usize = 6;
+
+/// Names of the unknowns of a chain of `dof` segments, in order: theta1..thetaN, then
+/// omega1..omegaN.
+pub fn unknown_names(dof: usize) -> Vec<String> {
+    (1..=dof)
+        .map(|i| format!("theta{i}"))
+        .chain((1..=dof).map(|i| format!("omega{i}")))
+        .collect()
+}
 
 /// The most starts of one fit: 10^4, each at most a few hundred integrations.
 pub const MAX_STARTS: usize = 10_000;
@@ -95,6 +112,195 @@ impl Default for FitBounds {
     }
 }
 
+/// The sense of a row on a joint's angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointSense {
+    /// The relative angle theta_j - theta_(j-1) (docs/conventions.md "Joint elements").
+    Relative,
+    /// The flexion theta_(j-1) - theta_j, the knee's sense in the paper's Table 2.
+    Flexion,
+}
+
+/// A row `lower <= angle of joint j <= upper` (rad) of a chain's fit.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointRow {
+    /// The name the bound diagnosis gives the row (the model's joint name).
+    pub name: String,
+    /// The joint, 1..N-1 (joint j acts between segments j - 1 and j, 0-based).
+    pub joint: usize,
+    /// Relative angle or flexion.
+    pub sense: JointSense,
+    /// The allowed range (rad).
+    pub range: Interval,
+}
+
+impl JointRow {
+    /// The row's coefficients on x = (theta, omega) of a chain of `dof` segments.
+    fn coefficients(&self, dof: usize) -> Vec<f64> {
+        let mut c = vec![0.0; 2 * dof];
+        let s = match self.sense {
+            JointSense::Relative => -1.0,
+            JointSense::Flexion => 1.0,
+        };
+        c[self.joint - 1] = s;
+        c[self.joint] = -s;
+        c
+    }
+
+    /// Moves the distal angle of the row (or, if that is held, the proximal one) so
+    /// that the row is within its range.
+    fn pull_in(&self, x: &mut [f64], free: &[bool]) {
+        let (p, d) = (self.joint - 1, self.joint);
+        let clamp = |v: f64| v.clamp(self.range.lower, self.range.upper);
+        match self.sense {
+            JointSense::Flexion => {
+                let flexion = clamp(x[p] - x[d]);
+                if free[d] {
+                    x[d] = x[p] - flexion;
+                } else if free[p] {
+                    x[p] = x[d] + flexion;
+                }
+            }
+            JointSense::Relative => {
+                let relative = clamp(x[d] - x[p]);
+                if free[d] {
+                    x[d] = x[p] + relative;
+                } else if free[p] {
+                    x[p] = x[d] - relative;
+                }
+            }
+        }
+    }
+}
+
+/// Bounds of the unknowns of a chain of N segments (rad, rad/s), theta1..thetaN then
+/// omega1..omegaN, and rows on its joints' angles (rad).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChainFitBounds {
+    /// One interval per unknown, in the order of [`unknown_names`].
+    pub unknowns: Vec<Interval>,
+    /// Rows on joint angles, each pulled into its range in this order by the spread.
+    pub rows: Vec<JointRow>,
+}
+
+/// Halton bases of the spread: the first twelve primes, one per unknown of a chain of
+/// up to six segments.
+const HALTON_BASES: [usize; 2 * MAX_SEGMENTS] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+
+impl ChainFitBounds {
+    /// The defaults after the paper's Table 2 for a chain of `dof` segments whose joint
+    /// `knee` (1..N-1), if any, is the knee: theta1 in [-20, 30] deg, the knee's flexion
+    /// theta_(k-1) - theta_k in [0, 70] deg with theta_k in [-90, 30] deg when the knee
+    /// is joint 1 (the box those imply, as on the paper's leg), every other angle within
+    /// +-90 deg of the vertical, every rate within +-5 rad/s. On the two-segment leg
+    /// with its knee at joint 1 these are [`FitBounds::default`].
+    pub fn table2(dof: usize, knee: Option<usize>) -> Self {
+        let table = FitBounds::default();
+        let quarter = Interval {
+            lower: -std::f64::consts::FRAC_PI_2,
+            upper: std::f64::consts::FRAC_PI_2,
+        };
+        let mut unknowns = Vec::with_capacity(2 * dof);
+        for i in 0..dof {
+            unknowns.push(match i {
+                0 => table.unknowns[0],
+                1 if knee == Some(1) => table.unknowns[1],
+                _ => quarter,
+            });
+        }
+        unknowns.extend((0..dof).map(|_| table.unknowns[2]));
+        let rows = knee
+            .filter(|k| (1..dof).contains(k))
+            .map(|k| JointRow {
+                name: "knee".to_string(),
+                joint: k,
+                sense: JointSense::Flexion,
+                range: table.knee,
+            })
+            .into_iter()
+            .collect();
+        ChainFitBounds { unknowns, rows }
+    }
+
+    /// Segments of the chain these bounds are for.
+    pub fn dof(&self) -> usize {
+        self.unknowns.len() / 2
+    }
+
+    /// Sets (or adds) the row named `row.name`.
+    pub fn set_row(&mut self, row: JointRow) {
+        match self.rows.iter_mut().find(|r| r.name == row.name) {
+            Some(r) => *r = row,
+            None => self.rows.push(row),
+        }
+    }
+
+    fn constraints(&self) -> Constraints {
+        let dof = self.dof();
+        self.rows.iter().fold(
+            Constraints::boxed(
+                self.unknowns.iter().map(|i| i.lower).collect(),
+                self.unknowns.iter().map(|i| i.upper).collect(),
+            ),
+            |c, r| {
+                c.with_row(
+                    r.name.clone(),
+                    r.coefficients(dof),
+                    r.range.lower,
+                    r.range.upper,
+                )
+            },
+        )
+    }
+
+    /// A deterministic spread of `k` points over the box (Halton sequence in the first
+    /// 2N primes on the free unknowns, the fixed ones from `start`), each with every
+    /// row pulled into its range ([`FitBounds::spread`] on the two-segment leg).
+    pub fn spread(&self, start: &[f64], free: &[bool], k: usize) -> Vec<Vec<f64>> {
+        let halton = |mut i: usize, base: usize| {
+            let (mut f, mut r) = (1.0, 0.0);
+            while i > 0 {
+                f /= base as f64;
+                r += f * (i % base) as f64;
+                i /= base;
+            }
+            r
+        };
+        (1..=k)
+            .map(|i| {
+                let mut x = start.to_vec();
+                for (j, b) in HALTON_BASES.iter().enumerate().take(x.len()) {
+                    if free[j] {
+                        let u = 0.1 + 0.8 * halton(i, *b);
+                        x[j] = self.unknowns[j].lower
+                            + u * (self.unknowns[j].upper - self.unknowns[j].lower);
+                    }
+                }
+                for row in &self.rows {
+                    row.pull_in(&mut x, free);
+                }
+                x
+            })
+            .collect()
+    }
+}
+
+impl From<&FitBounds> for ChainFitBounds {
+    /// The two-segment leg's bounds: the knee row is the flexion of joint 1.
+    fn from(b: &FitBounds) -> Self {
+        ChainFitBounds {
+            unknowns: b.unknowns.to_vec(),
+            rows: vec![JointRow {
+                name: "knee".to_string(),
+                joint: 1,
+                sense: JointSense::Flexion,
+                range: b.knee,
+            }],
+        }
+    }
+}
+
 /// How to fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
@@ -129,6 +335,64 @@ impl Default for FitOptions {
             max_iterations: 60,
             knee: KneePolicy::Ignore,
             spread_warning: 0.10,
+        }
+    }
+}
+
+/// How to fit a chain of N segments: [`FitOptions`] with one free flag per unknown and
+/// the step point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainFitOptions {
+    /// Swings averaged (first N complete swings after t = 0), >= 1.
+    pub swings: usize,
+    /// Definitions of T1/2 and of the step length.
+    pub definitions: GaitDefinitions,
+    /// The step point: the leg of a step is the first `leg_segments` segments (1..N);
+    /// `None` for the whole chain (the distal end of the last segment).
+    pub leg_segments: Option<usize>,
+    /// Which unknowns move, in the order of [`unknown_names`]; the others keep the
+    /// start's values.
+    pub free: Vec<bool>,
+    /// Reached when both |relative residuals| <= tolerance.
+    pub tolerance: f64,
+    /// Starts: 1 uses the user's start only; more adds a deterministic spread.
+    pub starts: usize,
+    /// Iteration limit per start.
+    pub max_iterations: usize,
+    /// Knee policy of the motion, as in [`FitOptions::knee`]; `Stop` and `Lock` only on
+    /// a chain of two segments.
+    pub knee: KneePolicy,
+    /// Warn when the swing durations spread by more than this fraction of T1/2.
+    pub spread_warning: f64,
+}
+
+impl ChainFitOptions {
+    /// The defaults of [`FitOptions`] on a chain of `dof` segments, every unknown free,
+    /// the step point at the distal end.
+    pub fn for_chain(dof: usize) -> Self {
+        FitOptions::default().to_chain(dof)
+    }
+}
+
+impl FitOptions {
+    /// These options on a chain of `dof` segments: the four free flags of the
+    /// two-segment leg when `dof` is 2, else every unknown free; the step point at the
+    /// distal end.
+    pub fn to_chain(&self, dof: usize) -> ChainFitOptions {
+        ChainFitOptions {
+            swings: self.swings,
+            definitions: self.definitions,
+            leg_segments: None,
+            free: if dof == 2 {
+                self.free.to_vec()
+            } else {
+                vec![true; 2 * dof]
+            },
+            tolerance: self.tolerance,
+            starts: self.starts,
+            max_iterations: self.max_iterations,
+            knee: self.knee,
+            spread_warning: self.spread_warning,
         }
     }
 }
@@ -174,13 +438,14 @@ pub struct Blocking {
     pub multiplier: f64,
 }
 
-/// The result of a fit.
+/// The result of a fit; `S` is the initial state's type: `[f64; 4]` for the
+/// two-segment leg ([`fit_gait`]), `Vec<f64>` of 2N values for a chain ([`fit_chain`]).
 #[derive(Clone, Debug, Serialize)]
-pub struct FitOutcome {
+pub struct FitOutcome<S = [f64; 4]> {
     /// Reached or unreachable.
     pub status: FitStatus,
-    /// The fitted (or closest) initial state (rad, rad/s).
-    pub initial_state: [f64; 4],
+    /// The fitted (or closest) initial state (rad, rad/s): theta1..thetaN, omega1..omegaN.
+    pub initial_state: S,
     /// The gait numbers it produces (as `limb gait --swings N`).
     pub achieved: GaitReport,
     /// (achieved - target)/target for the step length and the cadence.
@@ -194,7 +459,7 @@ pub struct FitOutcome {
     /// Iterations summed over all starts.
     pub total_iterations: usize,
     /// Trajectory integrations over all starts: one per residual evaluation with the
-    /// free knee (state and sensitivities together), nine with a knee stop or lock
+    /// free knee (state and sensitivities together), 4N + 1 with a knee stop or lock
     /// (the point and its central differences); the final check runs not counted.
     pub integrations: usize,
     /// Starts run.
@@ -205,10 +470,34 @@ pub struct FitOutcome {
     pub solve_ms: f64,
     /// What blocks the fit when it is unreachable.
     pub blocking: Vec<Blocking>,
-    /// Fraction of the check run (N swings' time) with the knee hyperextended.
+    /// Fraction of the check run (N swings' time) with the second segment ahead of the
+    /// first, theta2 > theta1 (the knee hyperextended on a leg); NaN on one segment.
     pub hyperextension_fraction: f64,
     /// Warnings, e.g. a large spread of swing durations.
     pub warnings: Vec<String>,
+}
+
+impl<S> FitOutcome<S> {
+    /// The same outcome with the initial state mapped by `f`.
+    fn map_state<T>(self, f: impl FnOnce(S) -> T) -> FitOutcome<T> {
+        FitOutcome {
+            status: self.status,
+            initial_state: f(self.initial_state),
+            achieved: self.achieved,
+            residual_step_length: self.residual_step_length,
+            residual_cadence: self.residual_cadence,
+            termination: self.termination,
+            iterations: self.iterations,
+            total_iterations: self.total_iterations,
+            integrations: self.integrations,
+            starts: self.starts,
+            starts_reached: self.starts_reached,
+            solve_ms: self.solve_ms,
+            blocking: self.blocking,
+            hyperextension_fraction: self.hyperextension_fraction,
+            warnings: self.warnings,
+        }
+    }
 }
 
 fn check_interval(name: &str, i: &Interval) -> Result<(), FitError> {
@@ -226,50 +515,14 @@ fn check_interval(name: &str, i: &Interval) -> Result<(), FitError> {
 }
 
 impl FitBounds {
-    fn constraints(&self) -> Constraints {
-        Constraints::boxed(
-            self.unknowns.iter().map(|i| i.lower).collect(),
-            self.unknowns.iter().map(|i| i.upper).collect(),
-        )
-        .with_row(
-            "knee",
-            vec![1.0, -1.0, 0.0, 0.0],
-            self.knee.lower,
-            self.knee.upper,
-        )
-    }
-
     /// A deterministic spread of `k` feasible points over the box (Halton sequence in
     /// bases 2, 3, 5, 7 on the free unknowns, the fixed ones from `start`), each with
-    /// the knee flexion pulled into its range.
+    /// the knee flexion pulled into its range ([`ChainFitBounds::spread`]).
     pub fn spread(&self, start: &[f64; 4], free: &[bool; 4], k: usize) -> Vec<[f64; 4]> {
-        let halton = |mut i: usize, base: usize| {
-            let (mut f, mut r) = (1.0, 0.0);
-            while i > 0 {
-                f /= base as f64;
-                r += f * (i % base) as f64;
-                i /= base;
-            }
-            r
-        };
-        (1..=k)
-            .map(|i| {
-                let mut x = *start;
-                for (j, b) in [2, 3, 5, 7].iter().enumerate() {
-                    if free[j] {
-                        let u = 0.1 + 0.8 * halton(i, *b);
-                        x[j] = self.unknowns[j].lower
-                            + u * (self.unknowns[j].upper - self.unknowns[j].lower);
-                    }
-                }
-                let flexion = (x[0] - x[1]).clamp(self.knee.lower, self.knee.upper);
-                if free[1] {
-                    x[1] = x[0] - flexion;
-                } else if free[0] {
-                    x[0] = x[1] + flexion;
-                }
-                x
-            })
+        ChainFitBounds::from(self)
+            .spread(start, free, k)
+            .into_iter()
+            .map(|x| [x[0], x[1], x[2], x[3]])
             .collect()
     }
 }
@@ -316,11 +569,11 @@ impl std::fmt::Display for GaitFailure {
 }
 
 /// The gait of the first N swings from x under a knee stop or lock, by the same code as
-/// `limb gait --knee ... --swings N` (a run of `t_max` seconds).
+/// `limb gait --knee ... --swings N` (a run of `t_max` seconds; two segments).
 fn simulated_gait<D: Dynamics>(
     model: &D,
     x: &[f64],
-    options: &FitOptions,
+    options: &ChainFitOptions,
     t_max: f64,
 ) -> Result<(GaitReport, f64), GaitFailure> {
     let run = simulate(
@@ -331,7 +584,7 @@ fn simulated_gait<D: Dynamics>(
     )
     .map_err(|e| GaitFailure::Simulation(e.to_string()))?;
     let report = run
-        .gait_numbers(&gait_options(options))
+        .gait_numbers(&gait_options_of(&options.definitions, options.swings))
         .map_err(|e| GaitFailure::Simulation(e.to_string()))?;
     Ok((report, run.hyperextension_fraction))
 }
@@ -353,7 +606,7 @@ fn evaluate<D: Dynamics>(
     model: &D,
     x: &[f64],
     target: &GaitTarget,
-    options: &FitOptions,
+    options: &ChainFitOptions,
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
 ) -> Result<Evaluation, GaitFailure> {
@@ -369,20 +622,28 @@ fn evaluate_exact<D: Dynamics>(
     model: &D,
     x: &[f64],
     target: &GaitTarget,
-    options: &FitOptions,
+    options: &ChainFitOptions,
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
 ) -> Result<Evaluation, GaitFailure> {
     integrations.fetch_add(1, Ordering::Relaxed);
-    let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
-        .map_err(GaitFailure::Sensitivity)?;
+    let s = chain_gait_sensitivities(
+        model,
+        x,
+        options.swings,
+        &options.definitions,
+        options.leg_segments,
+        settings,
+    )
+    .map_err(GaitFailure::Sensitivity)?;
     let cadence_target = target.cadence_steps_per_min / units::S_PER_MIN;
     let r = DVector::from_vec(vec![
         (s.step_length_m.value - target.step_length_m) / target.step_length_m,
         (s.cadence_steps_per_s.value - cadence_target) / cadence_target,
     ]);
-    let mut j = DMatrix::zeros(2, 4);
-    for k in 0..4 {
+    let n = x.len();
+    let mut j = DMatrix::zeros(2, n);
+    for k in 0..n {
         j[(0, k)] = s.step_length_m.gradient[k] / target.step_length_m;
         j[(1, k)] = s.cadence_steps_per_s.gradient[k] / cadence_target;
     }
@@ -398,7 +659,7 @@ fn evaluate_by_differences<D: Dynamics>(
     model: &D,
     x: &[f64],
     target: &GaitTarget,
-    options: &FitOptions,
+    options: &ChainFitOptions,
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
 ) -> Result<Evaluation, GaitFailure> {
@@ -408,8 +669,9 @@ fn evaluate_by_differences<D: Dynamics>(
     };
     let (g, _) = gait(x)?;
     let r = residuals_of(g.step_length_m, g.cadence_steps_per_min, target);
-    let mut j = DMatrix::zeros(2, 4);
-    for k in 0..4 {
+    let n = x.len();
+    let mut j = DMatrix::zeros(2, n);
+    for k in 0..n {
         let h = 1e-6 * x[k].abs().max(1.0);
         let mut xp = x.to_vec();
         let mut xm = x.to_vec();
@@ -432,7 +694,8 @@ fn evaluate_by_differences<D: Dynamics>(
 
 /// Fits the initial state of `model` (two segments) to `target` from `start`: checks
 /// the inputs, runs the starts in parallel, keeps the best, and reports the gait of the
-/// fitted state by the same code as `limb gait --swings N`.
+/// fitted state by the same code as `limb gait --swings N`. [`fit_chain`] on the
+/// two-segment leg, with its knee row at joint 1.
 pub fn fit_gait<D: Dynamics + Sync>(
     model: &D,
     target: &GaitTarget,
@@ -440,10 +703,33 @@ pub fn fit_gait<D: Dynamics + Sync>(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> Result<FitOutcome, FitError> {
+    let outcome = fit_chain(
+        model,
+        target,
+        start,
+        &ChainFitBounds::from(bounds),
+        &options.to_chain(2),
+    )?;
+    Ok(outcome.map_state(|x| [x[0], x[1], x[2], x[3]]))
+}
+
+/// Fits the initial state x0 = (theta1..thetaN, omega1..omegaN) of `model`, a chain of
+/// N = 1 to 6 segments, to `target` from `start`, within `bounds`, the step length
+/// measured at the step point of `options.leg_segments` (issue 22): checks the inputs,
+/// runs the starts in parallel, keeps the best, and reports the gait of the fitted
+/// state.
+pub fn fit_chain<D: Dynamics + Sync>(
+    model: &D,
+    target: &GaitTarget,
+    start: &[f64],
+    bounds: &ChainFitBounds,
+    options: &ChainFitOptions,
+) -> Result<FitOutcome<Vec<f64>>, FitError> {
+    check_chain(model.dof(), start, bounds, options)?;
     check_inputs(target, start, bounds, options)?;
     let started = std::time::Instant::now();
     let settings = SensitivitySettings::default();
-    let mut starts = vec![*start];
+    let mut starts = vec![start.to_vec()];
     starts.extend(bounds.spread(start, &options.free, options.starts - 1));
     let integrations = AtomicUsize::new(0);
     let runs = run_starts(
@@ -458,7 +744,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
     let integrations = integrations.into_inner();
     let best = pick_best(runs, options.tolerance)?;
     let sol = &best.solution;
-    let x: [f64; 4] = [sol.x[0], sol.x[1], sol.x[2], sol.x[3]];
+    let x = sol.x.clone();
     let status = if best.reached {
         FitStatus::Reached
     } else {
@@ -467,7 +753,7 @@ pub fn fit_gait<D: Dynamics + Sync>(
     let (achieved, hyperextension_fraction) = check_gait(model, &x, options, &settings)?;
     let warnings = spread_warnings(&achieved, options);
     let blocking = match (&status, &sol.active) {
-        (FitStatus::Unreachable, Some(Ok(active))) => describe_active(active),
+        (FitStatus::Unreachable, Some(Ok(active))) => describe_active(active, bounds.dof()),
         _ => Vec::new(),
     };
     let cadence_target = target.cadence_steps_per_min;
@@ -491,12 +777,79 @@ pub fn fit_gait<D: Dynamics + Sync>(
     })
 }
 
+/// Refuses a chain, start, bounds or options whose sizes do not agree with the model's
+/// `dof` segments, a step point off the chain, and a knee stop or lock off the
+/// two-segment leg.
+fn check_chain(
+    dof: usize,
+    start: &[f64],
+    bounds: &ChainFitBounds,
+    options: &ChainFitOptions,
+) -> Result<(), FitError> {
+    let bad = |field: &str, value: f64, allowed: String| {
+        Err(FitError::InvalidInput {
+            field: field.into(),
+            value,
+            allowed,
+        })
+    };
+    if !(1..=MAX_SEGMENTS).contains(&dof) {
+        return bad(
+            "segments",
+            dof as f64,
+            format!("a chain of 1 to {MAX_SEGMENTS} segments"),
+        );
+    }
+    for (field, len) in [
+        ("start", start.len()),
+        ("bounds", bounds.unknowns.len()),
+        ("free", options.free.len()),
+    ] {
+        if len != 2 * dof {
+            return bad(
+                field,
+                len as f64,
+                format!(
+                    "{} values, theta1..theta{dof} then omega1..omega{dof}, for the model's {dof} segments",
+                    2 * dof
+                ),
+            );
+        }
+    }
+    for row in &bounds.rows {
+        if !(1..dof).contains(&row.joint) {
+            return bad(
+                &format!("bound {}", row.name),
+                row.joint as f64,
+                format!("a joint between two segments, 1 to {}", dof - 1),
+            );
+        }
+    }
+    if let Some(k) = options.leg_segments {
+        if !(1..=dof).contains(&k) {
+            return bad(
+                "step point",
+                k as f64,
+                format!("the leg of a step ends 1 to {dof} segments down the chain"),
+            );
+        }
+    }
+    if options.knee != KneePolicy::Ignore && dof != 2 {
+        return bad(
+            "knee policy",
+            dof as f64,
+            "a knee stop or lock in a fit needs the two-segment leg; on a chain of another length the knee is free (`ignore`)".to_string(),
+        );
+    }
+    Ok(())
+}
+
 /// Refuses targets, options, bounds and fixed unknowns the fit cannot take.
 fn check_inputs(
     target: &GaitTarget,
-    start: &[f64; 4],
-    bounds: &FitBounds,
-    options: &FitOptions,
+    start: &[f64],
+    bounds: &ChainFitBounds,
+    options: &ChainFitOptions,
 ) -> Result<(), FitError> {
     let bad = |field: &str, value: f64, allowed: &str| {
         Err(FitError::InvalidInput {
@@ -528,18 +881,21 @@ fn check_inputs(
             "a relative residual in (0, 0.1): a looser one would call a gait over 10 % off its target reached",
         );
     }
+    let names = unknown_names(bounds.dof());
     if !options.free.iter().any(|f| *f) {
         return bad(
             "free",
             0.0,
-            "at least one of theta1, theta2, omega1, omega2",
+            &format!("at least one of {}", names.join(", ")),
         );
     }
-    for (name, i) in UNKNOWNS.iter().zip(&bounds.unknowns) {
+    for (name, i) in names.iter().zip(&bounds.unknowns) {
         check_interval(name, i)?;
     }
-    check_interval("knee", &bounds.knee)?;
-    for (j, name) in UNKNOWNS.iter().enumerate() {
+    for row in &bounds.rows {
+        check_interval(&row.name, &row.range)?;
+    }
+    for (j, name) in names.iter().enumerate() {
         let bound = &bounds.unknowns[j];
         // Not inside (NaN included).
         if !options.free[j] && !(bound.lower..=bound.upper).contains(&start[j]) {
@@ -560,9 +916,9 @@ fn check_inputs(
 fn run_starts<D: Dynamics + Sync>(
     model: &D,
     target: &GaitTarget,
-    starts: &[[f64; 4]],
-    bounds: &FitBounds,
-    options: &FitOptions,
+    starts: &[Vec<f64>],
+    bounds: &ChainFitBounds,
+    options: &ChainFitOptions,
     settings: &SensitivitySettings,
     integrations: &AtomicUsize,
 ) -> Vec<Result<Solution<Evaluate>, TrustRegionError<Evaluate>>> {
@@ -658,17 +1014,28 @@ fn pick_best(
 }
 
 /// The gait of the fitted state by the same code as `limb gait --swings N`, and the
-/// hyperextended time of that motion (of N swings' duration).
+/// hyperextended time of that motion (of N swings' duration; NaN on one segment).
 fn check_gait<D: Dynamics>(
     model: &D,
-    x: &[f64; 4],
-    options: &FitOptions,
+    x: &[f64],
+    options: &ChainFitOptions,
     settings: &SensitivitySettings,
 ) -> Result<(GaitReport, f64), FitError> {
     if options.knee == KneePolicy::Ignore {
-        let s = gait_sensitivities(model, x, options.swings, &options.definitions, settings)
-            .map_err(|e| FitError::NoStart(e.to_string()))?;
-        let check = simulate(model, x, s.t_end, &SimulationOptions::default()).ok();
+        let s = chain_gait_sensitivities(
+            model,
+            x,
+            options.swings,
+            &options.definitions,
+            options.leg_segments,
+            settings,
+        )
+        .map_err(|e| FitError::NoStart(e.to_string()))?;
+        let check = if model.dof() >= 2 {
+            simulate(model, x, s.t_end, &SimulationOptions::default()).ok()
+        } else {
+            None
+        };
         Ok((
             s.report,
             check
@@ -683,7 +1050,7 @@ fn check_gait<D: Dynamics>(
 
 /// A warning when the swing durations behind the averaged numbers spread by more than
 /// `options.spread_warning` of T1/2.
-fn spread_warnings(achieved: &GaitReport, options: &FitOptions) -> Vec<String> {
+fn spread_warnings(achieved: &GaitReport, options: &ChainFitOptions) -> Vec<String> {
     let mut warnings = Vec::new();
     let spread = achieved.half_period_spread_s;
     if spread.max - spread.min > options.spread_warning * achieved.half_period_s {
@@ -698,16 +1065,19 @@ fn spread_warnings(achieved: &GaitReport, options: &FitOptions) -> Vec<String> {
     warnings
 }
 
-fn describe_active(active: &ActiveSet) -> Vec<Blocking> {
+/// The active bounds and rows, by the unknowns' names of a chain of `dof` segments
+/// and the rows' own names.
+fn describe_active(active: &ActiveSet, dof: usize) -> Vec<Blocking> {
     let side = |s: Side| match s {
         Side::Lower => "lower",
         Side::Upper => "upper",
     };
+    let names = unknown_names(dof);
     active
         .bounds
         .iter()
         .map(|b| Blocking {
-            name: UNKNOWNS[b.index].to_string(),
+            name: names[b.index].clone(),
             side: side(b.side),
             value: b.value,
             multiplier: b.multiplier,
@@ -723,9 +1093,14 @@ fn describe_active(active: &ActiveSet) -> Vec<Blocking> {
 
 /// The gait options that match a fit's definitions and swings (for `limb gait`).
 pub fn gait_options(options: &FitOptions) -> GaitOptions {
+    gait_options_of(&options.definitions, options.swings)
+}
+
+/// The gait options of `definitions` over the first `swings` swings.
+fn gait_options_of(definitions: &GaitDefinitions, swings: usize) -> GaitOptions {
     GaitOptions {
-        half_period: options.definitions.half_period,
-        step: options.definitions.step,
-        max_swings: Some(options.swings),
+        half_period: definitions.half_period,
+        step: definitions.step,
+        max_swings: Some(swings),
     }
 }

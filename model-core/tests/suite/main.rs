@@ -18,6 +18,7 @@ mod elements_energy;
 mod elements_leg;
 mod elements_support;
 mod elements_torque;
+mod fit_chain;
 mod fit_core;
 mod fit_error_norm;
 mod gait;
