@@ -16,6 +16,7 @@ mod plot;
 mod progress;
 mod render;
 mod state_json;
+mod targets;
 mod walker_source;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};

@@ -18,6 +18,7 @@ use crate::model_source::{
 use crate::output::{check_writable, print_stdout, write_atomic, write_atomic_with};
 use crate::plot::{side_by_side, stacked, Series};
 use crate::state_json::StateJson;
+use crate::targets;
 use clap::{Args, ValueEnum};
 use model_core::control::sweep::{
     sweep_swing_with_progress, SweepPoint, SweepResult, SweepSpec, SweepVariable, FIT_ABOVE_PASSIVE,
@@ -331,47 +332,26 @@ fn parse_options(args: &ControlArgs, joints: &Joints) -> CliResult<ControlOption
 /// leg of `leg_m` (m): cadence 2 * 60 s / T, step L sin(2A) (the paper's definition,
 /// A <= 45 deg) or 2 L sin(A) (chord, A up to 90 deg).
 fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlTarget>> {
-    let (a, t) = match (&args.amplitude, &args.period) {
-        (None, None) => return Ok(None),
-        (Some(a), Some(t)) => (a, t),
-        _ => {
-            return Err(CliError::input(
-                "--amplitude and --period go together (the amplitude of theta1 and the stride's period)",
-            ))
-        }
+    let Some(ap) = targets::parse_amplitude_period(
+        args.amplitude.as_deref(),
+        args.period.as_deref(),
+        &[
+            ("--step-length", args.step_length.is_some()),
+            ("--cadence", args.cadence.is_some()),
+            ("--sweep", args.sweep.is_some()),
+        ],
+    )?
+    else {
+        return Ok(None);
     };
-    for (flag, given) in [
-        ("--step-length", args.step_length.is_some()),
-        ("--cadence", args.cadence.is_some()),
-        ("--sweep", args.sweep.is_some()),
-    ] {
-        if given {
-            return Err(CliError::input(format!(
-                "{flag} cannot be given with --amplitude and --period (the same target in other words)"
-            )));
-        }
-    }
-    let amplitude =
-        units::parse_angle(a).map_err(|e| CliError::input(format!("--amplitude: {e}")))?;
-    let period = units::parse_time(t).map_err(|e| CliError::input(format!("--period: {e}")))?;
-    if !(amplitude > 0.0 && amplitude < std::f64::consts::FRAC_PI_2) {
-        return Err(CliError::input(format!(
-            "--amplitude {a} is out of range: it must be above 0 and below 90 deg"
-        )));
-    }
-    if !(period > 0.0 && period.is_finite()) {
-        return Err(CliError::input(format!(
-            "--period {t} is out of range: it must be above 0 s"
-        )));
-    }
-    let paper = amplitude <= std::f64::consts::FRAC_PI_4;
+    let paper = ap.amplitude_rad <= std::f64::consts::FRAC_PI_4;
     Ok(Some(ControlTarget {
         step_length_m: if paper {
-            leg_m * (2.0 * amplitude).sin()
+            ap.paper_step_m(leg_m)
         } else {
-            2.0 * leg_m * amplitude.sin()
+            ap.chord_step_m(leg_m)
         },
-        cadence_steps_per_min: 2.0 * 60.0 / period,
+        cadence_steps_per_min: ap.cadence_steps_per_min(),
         definition: if paper {
             AmplitudeDefinition::Paper
         } else {
@@ -382,8 +362,8 @@ fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlT
 
 /// The leg length of a step: the summed length of the segments above the step point.
 fn leg_length(chain: &ChainParameters, options: &ControlOptions) -> f64 {
-    let k = options.leg_segments.unwrap_or(chain.segments.len());
-    chain.segments[..k].iter().map(|s| s.length).sum()
+    let lengths: Vec<f64> = chain.segments.iter().map(|s| s.length).collect();
+    targets::leg_length(&lengths, options.leg_segments)
 }
 
 /// Refuses output paths with the wrong extension before any work.
