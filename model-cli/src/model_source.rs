@@ -164,20 +164,6 @@ impl ModelDescription {
             self.segment_names.join(", ")
         )
     }
-
-    /// An error unless the model has exactly `n` segments, for `what` (a command that
-    /// needs them).
-    pub fn require_segments(&self, n: usize, what: &str) -> CliResult {
-        if self.dof() == n {
-            return Ok(());
-        }
-        Err(CliError::input(format!(
-            "{what} needs a model of {n} segments; model `{}` ({}) has {}",
-            self.name,
-            self.origin,
-            self.segments_text()
-        )))
-    }
 }
 
 /// Reads and checks the model file (or shipped model) `arg`: its declaration only. A

@@ -13,6 +13,7 @@ mod cli_convert;
 mod cli_elements;
 mod cli_findings;
 mod cli_fit;
+mod cli_fit_chain;
 mod cli_inverse_dynamics;
 mod cli_limits;
 mod cli_model_file;
