@@ -594,6 +594,7 @@ fn parse_free(names: Option<&[String]>, dof: usize) -> CliResult<Vec<bool>> {
 /// The fit's options from the arguments: swings, definitions, tolerance, starts, knee,
 /// the step point.
 fn fit_options(args: &FitArgs, free: Vec<bool>, leg_segments: Option<usize>) -> ChainFitOptions {
+    let defaults = ChainFitOptions::for_chain(free.len() / 2);
     ChainFitOptions {
         swings: args.swings,
         definitions: GaitDefinitions {
@@ -612,7 +613,7 @@ fn fit_options(args: &FitArgs, free: Vec<bool>, leg_segments: Option<usize>) -> 
         tolerance: args.tol,
         starts: args.starts,
         knee: args.knee.policy(),
-        ..ChainFitOptions::for_chain(0)
+        ..defaults
     }
 }
 

@@ -189,7 +189,7 @@ fn the_extra_coordinates_and_targets_are_refused_with_the_flag_and_the_allowed_v
             &foot,
             &[
                 &target[..],
-                &["--free", "theta1,omega1", "--theta", "40deg,10deg,10deg"],
+                &["--free", "theta1,omega1", "--theta", "15deg,40deg,10deg"],
             ]
             .concat(),
         ),
