@@ -32,18 +32,18 @@ use serde::Serialize;
 pub struct FitArgs {
     /// Target step length, with unit (e.g. 0.30m, 30cm), measured at the step point;
     /// with --cadence, or give --amplitude and --period instead.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub step_length: Option<String>,
     /// Target cadence, with unit (e.g. 84/min, 5040/h).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub cadence: Option<String>,
     /// Target amplitude A of theta1, with unit (e.g. 20deg), above 0 and below 45 deg:
     /// the generic target, with --period, instead of --step-length and --cadence (the
     /// paper's step L_leg sin(2A)).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub amplitude: Option<String>,
     /// Target period T of the stride (two steps), with unit (e.g. 1.1s), with --amplitude.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub period: Option<String>,
     /// The joint that ends the leg of a step (L_leg is the summed length of the
     /// segments above it; the chord and ankle steps follow it); overrides the model's
