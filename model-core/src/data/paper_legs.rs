@@ -12,7 +12,8 @@ use crate::model::leg::{DrivenLeg, PaperLeg};
 /// The chain of the Bulgarian population of the embedded Table 1 (Nikolova and Toshev),
 /// each moment of inertia by the paper's Eq. 32.
 fn bulgarian_chain() -> ChainParameters {
-    // The embedded table is parsed and validated by the suite (tests/suite/population.rs);
+    // The embedded table is parsed and validated by the suite
+    // (model-core/tests/suite/population.rs);
     // it is not user input, so a failure here is a build defect.
     PopulationTable::embedded_chain("bulgarian", InertiaConvention::Paper)
         .expect("the embedded Table 1 holds a valid Bulgarian population")
