@@ -171,17 +171,33 @@ fn wait_for_temporary_file(dir: &std::path::Path, child: &mut std::process::Chil
     }
 }
 
+/// Starts the child with SIGINT at its default action, whatever the test runner
+/// inherited: a shell ignores SIGINT in a command it starts in the background (`&`,
+/// POSIX), and limb keeps a signal its caller ignores ignored, so a suite run as a
+/// background job would otherwise see the interrupted run go on to its end.
+fn default_sigint(command: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: only an async-signal-safe call between fork and exec.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+}
+
 #[test]
 fn an_interrupted_run_leaves_no_temporary_file() {
     let dir = scratch("limits-interrupt");
     let out = dir.join("long.csv");
     // 10^7 rows: far longer than the test waits.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_limb"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_limb"));
+    command
         .args(["simulate", "--t-end", "1000s", "--sample", "0.1ms", "--out"])
         .arg(&out)
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("limb starts");
+        .stderr(Stdio::null());
+    default_sigint(&mut command);
+    let mut child = command.spawn().expect("limb starts");
     wait_for_temporary_file(&dir, &mut child);
     let pid = libc::pid_t::try_from(child.id()).expect("a pid");
     // SAFETY: kill only sends a signal to the child started above.
@@ -344,6 +360,7 @@ fn a_signal_the_caller_ignores_stays_ignored() {
     unsafe {
         command.pre_exec(|| {
             libc::signal(libc::SIGHUP, libc::SIG_IGN);
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
             Ok(())
         });
     }
