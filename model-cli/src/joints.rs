@@ -36,6 +36,12 @@ impl Joints {
         }
     }
 
+    /// Whether the second joint is named `knee`: only then is theta2 - theta1 above 0 a
+    /// knee's hyperextension, and only then do reports speak of a knee.
+    pub fn second_is_knee(&self) -> bool {
+        self.labels.get(1).is_some_and(|l| l == "knee")
+    }
+
     /// Number of joints (= segments).
     pub fn len(&self) -> usize {
         self.labels.len()

@@ -179,8 +179,8 @@ fn model_inputs<'m, M: Dynamics>(
     Ok(Inputs {
         method: setup.options.method,
         tau: renormalisation_interval(args, setup.t_end)?,
-        free: match loaded.description.joint_labels.as_slice() {
-            [_, knee] if knee == "knee" => "free knee",
+        free: match loaded.description.joints() {
+            j if j.len() == 2 && j.second_is_knee() => "free knee",
             _ => "free joints",
         },
         setup,

@@ -234,14 +234,6 @@ pub struct Names<'a> {
     pub joints: &'a Joints,
 }
 
-impl Names<'_> {
-    /// Whether the second joint is a knee: only then does the report speak of the
-    /// knee and its hyperextension (theta2 > theta1).
-    fn has_knee(&self) -> bool {
-        self.joints.labels.get(1).is_some_and(|l| l == "knee")
-    }
-}
-
 /// The human-readable report: the run, the turning points and swings, the table of gait
 /// numbers with their spreads, then the knee, energy and work figures.
 pub fn render(
@@ -261,7 +253,7 @@ pub fn render(
 /// The header: population, inertia, knee, method, duration and initial state.
 fn render_run(population: &str, inertia: &str, run: &Simulation, names: &Names<'_>) -> String {
     let x = &run.initial_state;
-    let knee = if names.has_knee() {
+    let knee = if names.joints.second_is_knee() {
         format!(", knee {}", run.knee.as_str())
     } else {
         String::new()
@@ -399,7 +391,7 @@ fn render_run_checks(run: &Simulation, names: &Names<'_>) -> String {
 
 /// [`render_run_checks`] without the joints.
 fn render_passive_checks(run: &Simulation, names: &Names<'_>) -> String {
-    let knee = if names.has_knee() {
+    let knee = if names.joints.second_is_knee() {
         format!(
             "  knee hyperextended (theta2 > theta1): {:.1} % of the run\n",
             100.0 * run.hyperextension_fraction

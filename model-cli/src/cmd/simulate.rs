@@ -296,9 +296,7 @@ pub fn run_model<M: Driven>(
             samples,
         )?;
     }
-    // theta2 - theta1 is a knee's hyperextension only where the second joint is a knee.
-    let knee = d.joint_labels.get(1).is_some_and(|l| l == "knee");
-    eprintln!("{}", summary(&run, knee));
+    eprintln!("{}", summary(&run, table.second_is_knee()));
     for line in crate::cmd::stops::event_lines(&run, &table) {
         eprintln!("{line}");
     }
