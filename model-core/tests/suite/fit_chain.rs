@@ -10,7 +10,7 @@
 //! lengths by the rules of docs/conventions.md "Gait numbers", written from the rules,
 //! not from `gait::gait_numbers`.
 
-use model_core::data::model_file::ModelFile;
+use crate::chain_support::{closed_form_acc, leg_with_foot, spec, Seg};
 use model_core::gait::fit::{
     fit_chain, ChainFitBounds, ChainFitOptions, FitStatus, GaitTarget, Interval,
 };
@@ -18,57 +18,17 @@ use model_core::gait::sensitivity::GaitDefinitions;
 use model_core::gait::StepDefinition;
 use model_core::model::runtime::RuntimeModel;
 use model_core::simulate::KneePolicy;
-use model_symbolic::{ChainSpec, Expr, InertiaReference, SegmentSpec};
-use nalgebra::{DMatrix, DVector};
-
-/// One segment in SI: length, mass, centre of mass from the proximal joint, moment of
-/// inertia about the proximal joint.
-#[derive(Clone, Copy, Debug)]
-struct Seg {
-    l: f64,
-    m: f64,
-    c: f64,
-    i: f64,
-}
-
-/// theta'' of the passive planar chain in absolute angles, from the closed form:
-/// sum_j mu_ij [cos(q_i - q_j) q_j'' + sin(q_i - q_j) w_j^2] + g G_i sin(q_i) = 0 with
-/// mu_ii = I_i + L_i^2 sum_{k>i} m_k, mu_ij = L_a (m_b C_b + L_b sum_{k>b} m_k) for
-/// a = min(i, j), b = max(i, j), and G_i = m_i C_i + L_i sum_{k>i} m_k.
-fn acc(g: f64, s: &[Seg], x: &[f64]) -> Vec<f64> {
-    let n = s.len();
-    let (q, w) = x.split_at(n);
-    let beyond = |i: usize| s[i + 1..].iter().map(|x| x.m).sum::<f64>();
-    let mu = |i: usize, j: usize| {
-        if i == j {
-            s[i].i + s[i].l * s[i].l * beyond(i)
-        } else {
-            let (a, b) = (i.min(j), i.max(j));
-            s[a].l * (s[b].m * s[b].c + s[b].l * beyond(b))
-        }
-    };
-    let mut m = DMatrix::zeros(n, n);
-    let mut rhs = DVector::zeros(n);
-    for i in 0..n {
-        let mut r = -g * (s[i].m * s[i].c + s[i].l * beyond(i)) * q[i].sin();
-        for j in 0..n {
-            m[(i, j)] = mu(i, j) * (q[i] - q[j]).cos();
-            r -= mu(i, j) * (q[i] - q[j]).sin() * w[j] * w[j];
-        }
-        rhs[i] = r;
-    }
-    m.lu()
-        .solve(&rhs)
-        .expect("M is positive definite")
-        .iter()
-        .copied()
-        .collect()
-}
 
 /// One classical RK4 step of size h from x.
 fn rk4(g: f64, s: &[Seg], x: &[f64], h: f64) -> Vec<f64> {
     let n = s.len();
-    let f = |x: &[f64]| -> Vec<f64> { x[n..].iter().copied().chain(acc(g, s, x)).collect() };
+    let f = |x: &[f64]| -> Vec<f64> {
+        x[n..]
+            .iter()
+            .copied()
+            .chain(closed_form_acc(g, s, &x[..n], &x[n..], &vec![0.0; n]))
+            .collect()
+    };
     let add = |x: &[f64], k: &[f64], a: f64| -> Vec<f64> {
         x.iter().zip(k).map(|(xi, ki)| xi + a * ki).collect()
     };
@@ -192,50 +152,8 @@ fn independent_gait(g: f64, s: &[Seg], x0: &[f64], swings: usize, k: usize) -> G
     }
 }
 
-/// A chain spec of numbers (inertia about the proximal joint).
-fn spec(g: f64, s: &[Seg]) -> ChainSpec {
-    ChainSpec {
-        name: "chain".into(),
-        gravity: Expr::float(g),
-        segments: s
-            .iter()
-            .enumerate()
-            .map(|(k, x)| SegmentSpec {
-                name: format!("s{k}"),
-                length: Expr::float(x.l),
-                mass: Expr::float(x.m),
-                com: Expr::float(x.c),
-                com_offset: Expr::zero(),
-                inertia: Expr::float(x.i),
-                inertia_reference: InertiaReference::ProximalJoint,
-            })
-            .collect(),
-        joints: Vec::new(),
-    }
-}
-
 fn model(g: f64, s: &[Seg]) -> RuntimeModel {
     RuntimeModel::new(&spec(g, s), &[]).unwrap()
-}
-
-/// The shipped leg with a foot in SI, the foot's inertia moved to the ankle.
-fn leg_with_foot() -> (f64, Vec<Seg>) {
-    let file = ModelFile::shipped("leg-with-foot").unwrap();
-    let v = |n: &str| file.value(n).unwrap();
-    let seg = |k: u8, i: f64| Seg {
-        l: v(&format!("L{k}")),
-        m: v(&format!("m{k}")),
-        c: v(&format!("C{k}")),
-        i,
-    };
-    (
-        v("g"),
-        vec![
-            seg(1, v("I1")),
-            seg(2, v("I2")),
-            seg(3, v("I3") + v("m3") * v("C3") * v("C3")),
-        ],
-    )
 }
 
 fn deg(d: f64) -> f64 {

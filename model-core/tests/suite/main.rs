@@ -8,6 +8,7 @@ mod bilateral;
 mod biomod;
 mod bsp;
 mod butterworth;
+mod chain_support;
 mod chaos;
 mod control_chain;
 mod control_leg;
