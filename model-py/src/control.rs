@@ -158,24 +158,25 @@ impl Core {
                     }
                 },
             };
-            let options = ControlOptions {
-                actuation: actuation(&actuate)?,
-                knee: match knee {
-                    "free" => KneeRange::FREE,
-                    "no-hyperextension" => KneeRange::NO_HYPEREXTENSION,
-                    other => {
-                        return Err(argument(
+            let options =
+                ControlOptions {
+                    actuation: actuation(&actuate)?,
+                    knee: match knee {
+                        "free" => KneeRange::FREE,
+                        "no-hyperextension" => KneeRange::NO_HYPEREXTENSION,
+                        other => return Err(argument(
                             "knee",
-                            format!("unknown knee range `{other}`; allowed: free, no-hyperextension"),
-                        ))
-                    }
-                },
-                nodes,
-                // The CLI's default (`limb control --starts 2`): a knee-flexed start
-                // beside the modal one, the lowest optimum kept, so both solve the same.
-                starts: CLI_STARTS,
-                ..ControlOptions::default()
-            };
+                            format!(
+                                "unknown knee range `{other}`; allowed: free, no-hyperextension"
+                            ),
+                        )),
+                    },
+                    nodes,
+                    // The CLI's default (`limb control --starts 2`): a knee-flexed start
+                    // beside the modal one, the lowest optimum kept, so both solve the same.
+                    starts: CLI_STARTS,
+                    ..ControlOptions::default()
+                };
             let solution = self.solve(&target, &options)?;
             let value = control_json(&solution, &target, self);
             Ok((solution, value))
@@ -184,8 +185,14 @@ impl Core {
         let s = &solution.samples;
         let n = s.first().map_or(0, |x| x.state.len() / 2);
         d.set_item("t", array1(py, s.iter().map(|x| x.t_s).collect()))?;
-        let q = s.iter().flat_map(|x| x.state[..n].iter().copied()).collect();
-        let w = s.iter().flat_map(|x| x.state[n..].iter().copied()).collect();
+        let q = s
+            .iter()
+            .flat_map(|x| x.state[..n].iter().copied())
+            .collect();
+        let w = s
+            .iter()
+            .flat_map(|x| x.state[n..].iter().copied())
+            .collect();
         d.set_item("theta", array2(py, s.len(), n, q)?)?;
         d.set_item("omega", array2(py, s.len(), n, w)?)?;
         let torque = PyDict::new(py);

@@ -34,15 +34,17 @@ fn fit_bounds(bounds: &[(String, f64, f64)]) -> Outcome<FitBounds> {
         };
         match name.as_str() {
             "knee" => out.knee = interval,
-            _ => match UNKNOWNS.iter().position(|u| u == name) {
-                Some(i) => out.unknowns[i] = interval,
-                None => {
-                    return Err(argument(
+            _ => {
+                match UNKNOWNS.iter().position(|u| u == name) {
+                    Some(i) => out.unknowns[i] = interval,
+                    None => return Err(argument(
                         "bounds",
-                        format!("unknown name `{name}`; allowed: theta1, theta2, omega1, omega2, knee"),
-                    ))
+                        format!(
+                            "unknown name `{name}`; allowed: theta1, theta2, omega1, omega2, knee"
+                        ),
+                    )),
                 }
-            },
+            }
         }
     }
     Ok(out)
@@ -178,7 +180,9 @@ impl Core {
                 Built::File { runtime, .. } => {
                     fit_of(runtime.as_ref(), &target, &start, &bounds, &options)?
                 }
-                Built::Chain { leg, .. } => fit_of(leg.as_ref(), &target, &start, &bounds, &options)?,
+                Built::Chain { leg, .. } => {
+                    fit_of(leg.as_ref(), &target, &start, &bounds, &options)?
+                }
             };
             Ok(fit_json(&outcome, &target, self, swings))
         })?;

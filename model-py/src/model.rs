@@ -61,6 +61,17 @@ pub struct Core {
     pub label: String,
     /// The inertia convention the CLI reports (`as in the model file` for a file).
     pub inertia: String,
+    /// The names a run's output carries, made once (a call's boundary cost is what
+    /// `model-py/bench/speed.py` measures).
+    pub run_names: RunNames,
+}
+
+/// The joints of a run's `torque` and `work` (empty without joint elements) and the
+/// CLI's CSV column names.
+#[derive(Default)]
+pub struct RunNames {
+    pub joints: Vec<String>,
+    pub columns: Vec<String>,
 }
 
 /// What `limb` reports as a model file's inertia convention (the CLI's words).
@@ -91,10 +102,9 @@ impl Core {
             }
             Source::Population { name, inertia } => {
                 let conv = convention(inertia)?;
-                let table = PopulationTable::embedded().map_err(|e| Failure::Work(e.to_string()))?;
-                let population = table
-                    .get(name)
-                    .map_err(|e| argument("population", e))?;
+                let table =
+                    PopulationTable::embedded().map_err(|e| Failure::Work(e.to_string()))?;
+                let population = table.get(name).map_err(|e| argument("population", e))?;
                 let chain = population.chain_parameters(conv);
                 Self::from_chain(source.clone(), chain, name.clone(), conv)
             }
@@ -107,17 +117,14 @@ impl Core {
             } => {
                 let conv = convention(inertia)?;
                 let sex_value = sex.parse().map_err(|e| argument("sex", e))?;
-                let individual = Individual::new(*height, *mass, sex_value).map_err(|e| {
-                    match &e {
+                let individual =
+                    Individual::new(*height, *mass, sex_value).map_err(|e| match &e {
                         model_core::data::bsp::BspError::OutOfRange { field, .. } => {
                             argument(field, &e)
                         }
                         _ => Failure::Argument(e.to_string()),
-                    }
-                })?;
-                let table: BspTable = bsp
-                    .parse()
-                    .map_err(|e| argument("bsp", format!("{e}")))?;
+                    })?;
+                let table: BspTable = bsp.parse().map_err(|e| argument("bsp", format!("{e}")))?;
                 let chain = individual_chain(&individual, table, conv)
                     .map_err(|e| argument("inertia", e))?;
                 Self::from_chain(source.clone(), chain, "individual".into(), conv)
@@ -141,7 +148,9 @@ impl Core {
                 file: Box::new(file),
                 runtime: Box::new(runtime),
             },
-        })
+            run_names: RunNames::default(),
+        }
+        .with_run_names())
     }
 
     fn from_chain(
@@ -159,7 +168,9 @@ impl Core {
                 chain,
                 leg: Box::new(leg),
             },
-        })
+            run_names: RunNames::default(),
+        }
+        .with_run_names())
     }
 
     /// Where the model came from, for messages (the CLI's words).

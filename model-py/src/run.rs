@@ -5,16 +5,17 @@
 
 use crate::convert::{array1, array2, to_py};
 use crate::errors::{argument, released, Failure, Outcome};
-use crate::model::{Built, Core};
+use crate::model::{Built, Core, RunNames};
 use model_core::analysis::modes::normal_modes;
 use model_core::data::units;
 use model_core::gait::{GaitOptions, GaitReport, HalfPeriodDefinition, StepDefinition};
 use model_core::integrate::Method;
 use model_core::simulate::{
-    csv_header_with_joints, simulate_driven_with, simulate_with, KneePolicy, SampleRow, SampleSink, Simulation,
-    SimulationOptions, SinkError,
+    csv_header_with_joints, simulate_driven_with, simulate_with, KneePolicy, SampleRow, SampleSink,
+    Simulation, SimulationOptions, SinkError,
 };
 use model_core::{Driven, Dynamics, ZeroInputs};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::json;
@@ -27,7 +28,10 @@ pub fn method(name: &str, rtol: f64, atol: f64, step: Option<f64>) -> Outcome<Me
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(argument(arg, format!("must be a positive finite number, got {v}")))
+            Err(argument(
+                arg,
+                format!("must be a positive finite number, got {v}"),
+            ))
         }
     };
     let adaptive = matches!(name, "dopri5" | "dop853");
@@ -39,7 +43,12 @@ pub fn method(name: &str, rtol: f64, atol: f64, step: Option<f64>) -> Outcome<Me
     }
     let step = match step {
         Some(h) if h > 0.0 && h.is_finite() => h,
-        Some(h) => return Err(argument("step", format!("must be positive and finite (s), got {h}"))),
+        Some(h) => {
+            return Err(argument(
+                "step",
+                format!("must be positive and finite (s), got {h}"),
+            ))
+        }
         None => 1e-3,
     };
     Ok(match name {
@@ -72,7 +81,9 @@ pub fn knee_policy(knee: Option<&str>) -> Outcome<KneePolicy> {
         other => {
             return Err(argument(
                 "knee",
-                format!("unknown knee policy `{other}`; allowed: None (= ignore), ignore, stop, lock"),
+                format!(
+                    "unknown knee policy `{other}`; allowed: None (= ignore), ignore, stop, lock"
+                ),
             ))
         }
     })
@@ -111,7 +122,10 @@ pub fn initial_state(
             ));
         }
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(argument(arg, format!("value {} is {}, not a finite number", i + 1, v[i])));
+            return Err(argument(
+                arg,
+                format!("value {} is {}, not a finite number", i + 1, v[i]),
+            ));
         }
         Ok(v)
     };
@@ -131,7 +145,10 @@ pub fn positive(arg: &str, v: f64) -> Outcome<f64> {
     if v > 0.0 && v.is_finite() {
         Ok(v)
     } else {
-        Err(argument(arg, format!("must be positive and finite (s), got {v}")))
+        Err(argument(
+            arg,
+            format!("must be positive and finite (s), got {v}"),
+        ))
     }
 }
 
@@ -202,6 +219,15 @@ fn run_model<M: Driven + ?Sized>(
 impl Core {
     /// The joints a driven run reports (as `simulate_driven` names them); empty for a
     /// passive run.
+    /// The model with its [`RunNames`] filled in.
+    pub fn with_run_names(mut self) -> Core {
+        let joints = self.run_joints();
+        let header = csv_header_with_joints(self.dof(), &joints);
+        let columns = header.trim_end().split(',').map(str::to_string).collect();
+        self.run_names = RunNames { joints, columns };
+        self
+    }
+
     fn run_joints(&self) -> Vec<String> {
         match &self.built {
             Built::File { file, runtime } if !file.spec.joints.is_empty() => (0..runtime.dof())
@@ -232,35 +258,56 @@ impl Core {
                 options,
                 sink,
             ),
-            Built::Chain { leg, .. } => {
-                simulate_with(leg.as_ref(), x0, t_end, options, sink, None).map_err(|e| {
+            Built::Chain { leg, .. } => simulate_with(leg.as_ref(), x0, t_end, options, sink, None)
+                .map_err(|e| {
                     if e.is_input_error() {
                         Failure::Argument(format!("the simulation cannot start: {e}"))
                     } else {
                         Failure::Work(format!("the simulation failed: {e}"))
                     }
-                })
-            }
+                }),
         }
     }
 }
 
-/// The summary of a run (the CLI's words and units).
-fn summary(run: &Simulation) -> serde_json::Value {
-    json!({
-        "method": run.method.name(),
-        "knee": run.knee.as_str(),
-        "t_end_requested_s": run.t_end_requested_s,
-        "t_end_s": run.t_end_s,
-        "end": run.end,
-        "initial_state": run.initial_state,
-        "final_state": run.final_state,
-        "max_energy_drift": run.energy.max_drift,
-        "hyperextension_fraction": run.hyperextension_fraction,
-        "accepted_steps": run.stats.accepted_steps,
-        "rhs_evaluations": run.stats.rhs_evaluations,
-        "joint_work_j": run.joints.as_ref().map(|j| j.work_j.clone()),
-    })
+/// A float as the CLI's JSON has it: None when not finite.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+fn finite_all(v: &[f64]) -> Vec<Option<f64>> {
+    v.iter().copied().map(finite).collect()
+}
+
+/// The summary of a run (the CLI's words and units), built as a dict directly: the
+/// same keys and values as the CLI's JSON summary through `to_py`, without the JSON tree.
+fn summary<'py>(py: Python<'py>, run: &Simulation) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(intern!(py, "method"), run.method.name())?;
+    d.set_item(intern!(py, "knee"), run.knee.as_str())?;
+    d.set_item(
+        intern!(py, "t_end_requested_s"),
+        finite(run.t_end_requested_s),
+    )?;
+    d.set_item(intern!(py, "t_end_s"), finite(run.t_end_s))?;
+    d.set_item(intern!(py, "end"), to_py(py, &run.end)?)?;
+    d.set_item(intern!(py, "initial_state"), finite_all(&run.initial_state))?;
+    d.set_item(intern!(py, "final_state"), finite_all(&run.final_state))?;
+    d.set_item(
+        intern!(py, "max_energy_drift"),
+        finite(run.energy.max_drift),
+    )?;
+    d.set_item(
+        intern!(py, "hyperextension_fraction"),
+        finite(run.hyperextension_fraction),
+    )?;
+    d.set_item(intern!(py, "accepted_steps"), run.stats.accepted_steps)?;
+    d.set_item(intern!(py, "rhs_evaluations"), run.stats.rhs_evaluations)?;
+    d.set_item(
+        intern!(py, "joint_work_j"),
+        run.joints.as_ref().map(|j| finite_all(&j.work_j)),
+    )?;
+    Ok(d)
 }
 
 #[pymethods]
@@ -300,23 +347,31 @@ impl Core {
         })?;
         let d = PyDict::new(py);
         let rows_n = rows.t.len();
-        let joints = self.run_joints();
-        d.set_item("theta", array2(py, rows_n, n, rows.theta)?)?;
-        d.set_item("omega", array2(py, rows_n, n, rows.omega)?)?;
-        d.set_item("t", array1(py, rows.t))?;
-        d.set_item("energy", array1(py, rows.energy))?;
+        let joints = &self.run_names.joints;
+        d.set_item(intern!(py, "theta"), array2(py, rows_n, n, rows.theta)?)?;
+        d.set_item(intern!(py, "omega"), array2(py, rows_n, n, rows.omega)?)?;
+        d.set_item(intern!(py, "t"), array1(py, rows.t))?;
+        d.set_item(intern!(py, "energy"), array1(py, rows.energy))?;
         if !joints.is_empty() {
-            d.set_item("torque", array2(py, rows_n, joints.len(), rows.torque)?)?;
-            d.set_item("work", array2(py, rows_n, joints.len(), rows.work)?)?;
+            d.set_item(
+                intern!(py, "torque"),
+                array2(py, rows_n, joints.len(), rows.torque)?,
+            )?;
+            d.set_item(
+                intern!(py, "work"),
+                array2(py, rows_n, joints.len(), rows.work)?,
+            )?;
         }
-        let header = csv_header_with_joints(n, &joints);
-        let columns: Vec<&str> = header.trim_end().split(',').collect();
-        d.set_item("columns", columns)?;
-        d.set_item("joints", joints)?;
-        d.set_item("summary", to_py(py, &summary(&run))?)?;
+        d.set_item(intern!(py, "columns"), &self.run_names.columns)?;
+        d.set_item(intern!(py, "joints"), joints)?;
+        let (theta_end, omega_end) = run.final_state.split_at(n.min(run.final_state.len()));
+        d.set_item(intern!(py, "final_theta"), array1(py, theta_end.to_vec()))?;
+        d.set_item(intern!(py, "final_omega"), array1(py, omega_end.to_vec()))?;
+        let summary = summary(py, &run)?;
         // The wall time of the run itself in Rust (s), samples included: what the
         // boundary's overhead is measured against (model-py/bench/speed.py).
-        d.set_item("rust_wall_s", wall_s)?;
+        summary.set_item(intern!(py, "rust_wall_s"), wall_s)?;
+        d.set_item(intern!(py, "summary"), summary)?;
         Ok(d)
     }
 
@@ -374,7 +429,11 @@ impl Core {
         let omega = modes.iter().map(|m| m.omega).collect();
         let period = modes.iter().map(|m| m.period).collect();
         let shape = modes.iter().flat_map(|m| m.shape.iter().copied()).collect();
-        Ok((array1(py, omega), array1(py, period), array2(py, modes.len(), n, shape)?))
+        Ok((
+            array1(py, omega),
+            array1(py, period),
+            array2(py, modes.len(), n, shape)?,
+        ))
     }
 }
 
@@ -385,7 +444,10 @@ pub fn gait_options(
     swings: Option<usize>,
 ) -> Outcome<GaitOptions> {
     if swings == Some(0) {
-        return Err(argument("swings", "must be at least 1 (or None for every swing)"));
+        return Err(argument(
+            "swings",
+            "must be at least 1 (or None for every swing)",
+        ));
     }
     Ok(GaitOptions {
         half_period: half_period_definition(half_period)?,

@@ -8,8 +8,8 @@ use crate::errors::{argument, model_file, released, Failure, Outcome};
 use model_core::data::walker_file::WalkerFile;
 use model_core::walk::sweep::{MAX_SLOPES, MAX_STRIDES};
 use model_core::walk::{
-    builtin_walker, find_gaits, sweep, BoxedWalker, GaitSearch, KneedRuntimeWalker,
-    RuntimeWalker, SweepOptions, BUILTIN_NAMES,
+    builtin_walker, find_gaits, sweep, BoxedWalker, GaitSearch, KneedRuntimeWalker, RuntimeWalker,
+    SweepOptions, BUILTIN_NAMES,
 };
 use model_symbolic::declaration::SLOPE_PARAMETER;
 use model_symbolic::walker::WalkerSpec;
@@ -66,7 +66,8 @@ impl Source {
                 kneed,
             } => {
                 let values = [(SLOPE_PARAMETER, slope)];
-                let fail = |e: &dyn std::fmt::Display| Failure::Work(format!("walker `{name}`: {e}"));
+                let fail =
+                    |e: &dyn std::fmt::Display| Failure::Work(format!("walker `{name}`: {e}"));
                 Ok(if *kneed {
                     let w = KneedRuntimeWalker::new(folded, &values).map_err(|e| fail(&e))?;
                     if *dimensionless {
@@ -92,7 +93,11 @@ fn downhill(x: f64) -> bool {
 }
 
 fn eigenvalues(e: &[(f64, f64)]) -> Value {
-    Value::Array(e.iter().map(|&(re, im)| json!({"re": re, "im": im})).collect())
+    Value::Array(
+        e.iter()
+            .map(|&(re, im)| json!({"re": re, "im": im}))
+            .collect(),
+    )
 }
 
 /// The gaits' names in `limb walk`: one period-one gait, or the long and the short one.
@@ -115,13 +120,20 @@ fn walk_json(model: &str, slope: f64) -> Outcome<Value> {
     let walker = source.at_slope(slope)?;
     let gaits = find_gaits(walker.as_ref(), &GaitSearch::default());
     let names = walker.state_names();
-    let unit = if walker.dimensionless() { "sqrt(L/g)" } else { "s" };
+    let unit = if walker.dimensionless() {
+        "sqrt(L/g)"
+    } else {
+        "s"
+    };
     let list: Vec<Value> = kinds(gaits.len())
         .into_iter()
         .zip(&gaits)
         .map(|(kind, g)| {
-            let state: BTreeMap<String, f64> =
-                names.iter().cloned().zip(g.after_strike.iter().copied()).collect();
+            let state: BTreeMap<String, f64> = names
+                .iter()
+                .cloned()
+                .zip(g.after_strike.iter().copied())
+                .collect();
             json!({
                 "kind": kind,
                 "period": 1,
@@ -145,18 +157,29 @@ fn walk_json(model: &str, slope: f64) -> Outcome<Value> {
 
 fn sweep_json(model: &str, from: f64, to: f64, steps: usize, strides: usize) -> Outcome<Value> {
     if !(downhill(from) && downhill(to)) {
-        return Err(argument("slope", "both slopes must be downhill, 0 < slope < pi/2 rad"));
+        return Err(argument(
+            "slope",
+            "both slopes must be downhill, 0 < slope < pi/2 rad",
+        ));
     }
     if to <= from {
-        return Err(argument("slope", format!("({from}, {to}): FROM must be below TO")));
+        return Err(argument(
+            "slope",
+            format!("({from}, {to}): FROM must be below TO"),
+        ));
     }
     if !(2..=MAX_SLOPES).contains(&steps) {
-        return Err(argument("steps", format!("{steps}: a sweep takes 2 to {MAX_SLOPES} slopes")));
+        return Err(argument(
+            "steps",
+            format!("{steps}: a sweep takes 2 to {MAX_SLOPES} slopes"),
+        ));
     }
     if !(4..=MAX_STRIDES).contains(&strides) {
         return Err(argument(
             "strides",
-            format!("{strides}: 4 to {MAX_STRIDES} strides per slope (half are discarded as transient)"),
+            format!(
+                "{strides}: 4 to {MAX_STRIDES} strides per slope (half are discarded as transient)"
+            ),
         ));
     }
     let source = Source::open(model)?;

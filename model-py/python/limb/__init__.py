@@ -86,6 +86,8 @@ def _vector(name: str, value: Optional[ArrayLike]) -> Optional[List[float]]:
     """A 1-D sequence of floats as a list (one per segment), or None."""
     if value is None:
         return None
+    if type(value) is list and all(type(x) is float for x in value):
+        return value  # already what the core takes: no copy through NumPy
     try:
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
@@ -106,6 +108,15 @@ def _choice(name: str, value: Any, allowed: Sequence[str]) -> str:
             f"{name}: unknown value {value!r}; allowed: {', '.join(allowed)}"
         )
     return value
+
+
+def _assemble(cls: Any, fields: Dict[str, Any]) -> Any:
+    """An instance of the frozen dataclass ``cls`` from all of its fields, without its
+    generated ``__init__`` (one ``object.__setattr__`` per field): what keeps a short
+    call's cost at the boundary small. ``fields`` must name every field."""
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
 
 
 _METHODS = ("rk4", "dopri5", "dop853", "gauss", "gauss3")
@@ -714,22 +725,20 @@ class Model:
             step_s,
             None if knee is None else _choice("knee", knee, _KNEES),
         )
-        s = d["summary"]
-        s["rust_wall_s"] = d["rust_wall_s"]
-        n = len(s["final_state"]) // 2
-        return Trajectory(
-            t=d["t"],
-            theta=d["theta"],
-            omega=d["omega"],
-            energy=d["energy"],
-            torque=d.get("torque"),
-            work=d.get("work"),
-            joints=d["joints"],
-            columns=d["columns"],
-            final_state=State(
-                theta=np.array(s["final_state"][:n]), omega=np.array(s["final_state"][n:])
+        return _assemble(  # type: ignore[no-any-return]
+            Trajectory,
+            dict(
+                t=d["t"],
+                theta=d["theta"],
+                omega=d["omega"],
+                energy=d["energy"],
+                torque=d.get("torque"),
+                work=d.get("work"),
+                joints=d["joints"],
+                columns=d["columns"],
+                final_state=_assemble(State, dict(theta=d["final_theta"], omega=d["final_omega"])),
+                summary=d["summary"],
             ),
-            summary=s,
         )
 
     def gait(
