@@ -322,9 +322,9 @@ fn reproduce_states_the_verdict_on_figures_4_and_5() {
     use model_core::data::population::{InertiaConvention, PaperResults, PopulationTable};
     use model_core::model::leg::PaperLeg;
 
-    let dir = scratch("reproduce");
-    let (code, _, stderr) = limb(&["reproduce", "--out-dir", dir.to_str().unwrap()]);
-    assert_eq!(code, 0, "{stderr}");
+    let run = crate::common::reproduced();
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let dir = &run.dir;
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     let chaos = md
         .find("## 6. Chaos: the claim of Section 5.2 tested")
@@ -397,5 +397,4 @@ fn reproduce_states_the_verdict_on_figures_4_and_5() {
         std::fs::read_to_string(dir.join(c["poincare_figure5_file"].as_str().unwrap())).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("theta2 [rad]"));
     assert!(c["poincare_figure5_crossings"].as_u64().unwrap() > 500);
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -7,7 +7,6 @@ use model_core::gait::GaitOptions;
 use model_core::model::leg::PaperLeg;
 use model_core::simulate::{simulate, SimulationOptions};
 use model_core::Dynamics;
-use std::process::Command;
 
 /// The report's numbers and the library's agree to rounding (the binary and this test
 /// are compiled separately, so the last bit may differ).
@@ -17,22 +16,13 @@ fn same(a: f64, b: f64) -> bool {
 
 #[test]
 fn reproduce_writes_a_report_matching_the_library() {
-    let dir = std::env::temp_dir().join(format!("limb-reproduce-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let out = Command::new(env!("CARGO_BIN_EXE_limb"))
-        .args(["reproduce", "--out-dir"])
-        .arg(&dir)
-        .output()
-        .expect("limb runs");
+    let run = crate::common::reproduced();
+    assert!(run.code == 0, "{}", run.stderr);
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        String::from_utf8_lossy(&out.stdout).contains("report.md"),
+        run.stdout.contains("report.md"),
         "it says where the report is"
     );
+    let dir = &run.dir;
 
     let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
     for heading in [
@@ -214,5 +204,4 @@ fn reproduce_writes_a_report_matching_the_library() {
     assert!((speed - pg["step_length"].as_f64().unwrap() / period).abs() < 1e-12);
     assert!((w["paper_hip_mass_kg"].as_f64().unwrap() - 49.1).abs() < 1e-9);
     assert!(md.contains("The paper's leg as a passive walker"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

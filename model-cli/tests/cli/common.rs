@@ -49,3 +49,31 @@ pub fn scratch(name: &str) -> Scratch {
     std::fs::create_dir_all(&dir).expect("scratch directory");
     Scratch(dir)
 }
+
+/// What `limb reproduce --out-dir DIR` on its default data did: run once per test binary
+/// and shared by the tests that read its report (it is the slowest command, about 30 s
+/// in the test build).
+pub struct Reproduced {
+    pub dir: PathBuf,
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// The shared run of `limb reproduce` (see [`Reproduced`]); its directory is left in
+/// the temporary directory, since no one test owns it.
+pub fn reproduced() -> &'static Reproduced {
+    static RUN: std::sync::OnceLock<Reproduced> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir =
+            std::env::temp_dir().join(format!("limb-cli-test-{}-reproduce", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (code, stdout, stderr) = limb(&["reproduce", "--out-dir", &dir.to_string_lossy()]);
+        Reproduced {
+            dir,
+            code,
+            stdout,
+            stderr,
+        }
+    })
+}
