@@ -111,6 +111,11 @@ pub enum Node {
 struct Inner {
     node: Node,
     hash: u64,
+    /// Whether any symbol below is a coordinate, velocity, acceleration or momentum:
+    /// made once here, since the order of a sum's terms asks it of every factor at
+    /// every comparison (a walk of the whole subtree each time was half of a kneed
+    /// walker's derivation).
+    state: bool,
 }
 
 /// A canonical expression (cheap to clone: a reference-counted pointer). The count is
@@ -219,6 +224,12 @@ pub fn factors_of(e: &Expr) -> Vec<(Expr, i32)> {
     }
 }
 
+/// True for a coordinate, velocity, acceleration or momentum symbol (anything but a
+/// parameter or a quantity derived from parameters).
+fn is_state_symbol(s: &Symbol) -> bool {
+    !matches!(s.kind, SymbolKind::Param | SymbolKind::Derived)
+}
+
 /// True for factors that depend on no state variable (parameters, numbers, and
 /// derived or compound quantities of those).
 fn is_parametric_factor(e: &Expr) -> bool {
@@ -232,16 +243,57 @@ pub fn term_order(a: &Expr, b: &Expr) -> Ordering {
     if a == b {
         return Ordering::Equal;
     }
-    let fa = factors_of(a);
-    let fb = factors_of(b);
-    let (sa, pa): (Vec<_>, Vec<_>) = fa.into_iter().partition(|(e, _)| !is_parametric_factor(e));
-    let (sb, pb): (Vec<_>, Vec<_>) = fb.into_iter().partition(|(e, _)| !is_parametric_factor(e));
-    sa.len()
-        .cmp(&sb.len())
-        .then_with(|| cmp_factor_lists(&sa, &sb))
-        .then_with(|| pa.len().cmp(&pb.len()))
-        .then_with(|| cmp_factor_lists(&pa, &pb))
+    // Borrowed factors, no vectors: a sum's canonical form compares its terms this way
+    // at every insertion.
+    state_factors(a)
+        .count()
+        .cmp(&state_factors(b).count())
+        .then_with(|| cmp_factor_seqs(state_factors(a), state_factors(b)))
+        .then_with(|| {
+            parametric_factors(a)
+                .count()
+                .cmp(&parametric_factors(b).count())
+        })
+        .then_with(|| cmp_factor_seqs(parametric_factors(a), parametric_factors(b)))
         .then_with(|| a.cmp(b))
+}
+
+/// The factors of a term as borrowed (base, exponent) pairs, as [`factors_of`].
+fn factor_seq(e: &Expr) -> impl Iterator<Item = (&Expr, i32)> {
+    let (many, one): (&[(Expr, i32)], Option<&Expr>) = match e.node() {
+        Node::Mul(_, f) => (f, None),
+        Node::Num(_) => (&[], None),
+        _ => (&[], Some(e)),
+    };
+    many.iter().map(|(f, k)| (f, *k)).chain(one.map(|f| (f, 1)))
+}
+
+fn state_factors(e: &Expr) -> impl Iterator<Item = (&Expr, i32)> {
+    factor_seq(e).filter(|(f, _)| !is_parametric_factor(f))
+}
+
+fn parametric_factors(e: &Expr) -> impl Iterator<Item = (&Expr, i32)> {
+    factor_seq(e).filter(|(f, _)| is_parametric_factor(f))
+}
+
+/// [`cmp_factor_lists`] of two sequences: pair by pair, then the shorter first.
+fn cmp_factor_seqs<'a>(
+    mut a: impl Iterator<Item = (&'a Expr, i32)>,
+    mut b: impl Iterator<Item = (&'a Expr, i32)>,
+) -> Ordering {
+    loop {
+        match (a.next(), b.next()) {
+            (Some((ea, ka)), Some((eb, kb))) => {
+                let o = ea.cmp(eb).then(ka.cmp(&kb));
+                if o != Ordering::Equal {
+                    return o;
+                }
+            }
+            (None, None) => return Ordering::Equal,
+            (None, Some(_)) => return Ordering::Less,
+            (Some(_), None) => return Ordering::Greater,
+        }
+    }
 }
 
 #[derive(Clone)]
@@ -267,9 +319,17 @@ impl Expr {
     fn make(node: Node) -> Expr {
         let mut h = DefaultHasher::new();
         node.hash(&mut h);
+        let state = match &node {
+            Node::Num(_) => false,
+            Node::Sym(s) => is_state_symbol(s),
+            Node::Add(_, ts) => ts.iter().any(|(t, _)| t.0.state),
+            Node::Mul(_, fs) => fs.iter().any(|(b, _)| b.0.state),
+            Node::Sin(a) | Node::Cos(a) => a.0.state,
+        };
         Expr(Arc::new(Inner {
             node,
             hash: h.finish(),
+            state,
         }))
     }
 
@@ -538,7 +598,7 @@ impl Expr {
     /// True if the expression contains any coordinate, velocity, acceleration or
     /// momentum symbol.
     pub fn depends_on_state(&self) -> bool {
-        self.any_symbol(&mut |x| !matches!(x.kind, SymbolKind::Param | SymbolKind::Derived))
+        self.0.state
     }
 
     /// True if any symbol satisfies `pred`.
