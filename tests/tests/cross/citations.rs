@@ -76,7 +76,9 @@ fn text_files(root: &Path) -> Vec<(String, String)> {
                 continue;
             }
             if path.is_dir() {
-                stack.push(path);
+                if !ignores_itself(&path) {
+                    stack.push(path);
+                }
                 continue;
             }
             if SKIPPED_SUFFIXES.iter().any(|s| rel.ends_with(s)) {
@@ -93,6 +95,13 @@ fn text_files(root: &Path) -> Vec<(String, String)> {
     }
     out.sort();
     out
+}
+
+/// A directory whose own `.gitignore` ignores everything in it: the caches that pytest,
+/// mypy and the like make wherever they run (`.pytest_cache`, `.mypy_cache`).
+fn ignores_itself(dir: &Path) -> bool {
+    fs::read_to_string(dir.join(".gitignore"))
+        .is_ok_and(|text| text.lines().map(str::trim).any(|line| line == "*"))
 }
 
 fn relative(root: &Path, path: &Path) -> String {
