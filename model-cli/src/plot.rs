@@ -422,6 +422,24 @@ pub fn side_by_side(
     side_by_side_marked(title, left, right, &[])
 }
 
+/// Three panels in a row sharing a title, each with its own axes (e.g. a joint's
+/// angle, moment and power against the gait cycle). Returns SVG text, 1500 x 460.
+pub fn three_across(title: &str, panels: [(&str, &str, &str, &[Series]); 3]) -> CliResult<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1500, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        for (area, (caption, x_desc, y_desc, series)) in
+            root.split_evenly((1, 3)).iter().zip(panels)
+        {
+            draw_panel(area, caption, x_desc, y_desc, series, false)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
 /// Refuses, before any work, a `flag` path that does not name an .svg file or cannot
 /// be written.
 pub fn check_svg_path(flag: &str, path: &std::path::Path) -> CliResult {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use model_core::analysis::inverse_dynamics::body::{body_rows, BodyRows};
-use model_core::analysis::inverse_dynamics::cycles::{percent, Side};
+use model_core::analysis::inverse_dynamics::cycles::{percent, CycleCurve, Side};
 use model_core::analysis::inverse_dynamics::recording::{
     analyse, analyse_angles, events_from_rows, Analysis, LegResult, MarkerMap, Recording, Request,
 };
@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::error::{CliError, CliResult};
 use crate::output::{check_writable, json_text, print_stdout, write_atomic};
-use crate::plot::{side_by_side, Series};
+use crate::plot::{three_across, Series};
 
 /// Which legs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -435,47 +435,54 @@ fn cycles_csv(legs: &[LegResult]) -> String {
     s
 }
 
+/// A leg's mean and mean +- SD of one cycle quantity, each value through `scale`, as
+/// three labelled curves against % cycle.
+fn band(
+    side: &str,
+    x: &[f64],
+    c: &CycleCurve,
+    scale: impl Fn(f64) -> f64,
+) -> [(String, Vec<f64>, Vec<f64>); 3] {
+    let mean: Vec<f64> = c.mean.iter().map(|&v| scale(v)).collect();
+    let sd: Vec<f64> = c.sd.iter().map(|&v| scale(v).abs()).collect();
+    let shifted = |sign: f64| mean.iter().zip(&sd).map(|(m, s)| m + sign * s).collect();
+    let (plus, minus) = (shifted(1.0), shifted(-1.0));
+    [
+        (format!("{side} mean"), x.to_vec(), mean),
+        (format!("{side} +SD"), x.to_vec(), plus),
+        (format!("{side} -SD"), x.to_vec(), minus),
+    ]
+}
+
 /// The gait-cycle figure: per joint, angle (deg), moment (N m/kg) and power (W/kg)
-/// against % cycle, mean and mean +- SD per leg, toe off as a vertical line.
+/// against % cycle, mean and mean +- SD per leg, toe off as a vertical line in each
+/// panel.
 fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
     let x = percent();
     let mut panels: Vec<String> = Vec::new();
     for joint in ["hip", "knee", "ankle"] {
-        let mut owned: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        let mut owned_r: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+        // angle, moment, power: (cycle key, scale to the plotted unit)
+        let quantities: [(String, fn(f64) -> f64); 3] = [
+            (format!("{joint}_angle_rad"), f64::to_degrees),
+            (format!("{joint}_moment_nm_per_kg"), |v| v),
+            (format!("{joint}_power_w_per_kg"), |v| v),
+        ];
+        let mut curves: [Vec<(String, Vec<f64>, Vec<f64>)>; 3] = Default::default();
         for l in legs {
             let side = l.side.name();
-            if let Some(c) = l.cycles.get(&format!("{joint}_angle_rad")) {
-                let deg = |v: &Vec<f64>| v.iter().map(|a| a.to_degrees()).collect::<Vec<_>>();
-                let (m, s) = (deg(&c.mean), deg(&c.sd));
-                owned.push((format!("{side} mean"), x.clone(), m.clone()));
-                owned.push((
-                    format!("{side} +SD"),
-                    x.clone(),
-                    m.iter().zip(&s).map(|(a, b)| a + b).collect(),
-                ));
-                owned.push((
-                    format!("{side} -SD"),
-                    x.clone(),
-                    m.iter().zip(&s).map(|(a, b)| a - b).collect(),
-                ));
+            for ((key, scale), out) in quantities.iter().zip(curves.iter_mut()) {
+                if let Some(c) = l.cycles.get(key) {
+                    out.extend(band(side, &x, c, scale));
+                }
             }
-            if let Some(c) = l.cycles.get(&format!("{joint}_moment_nm_per_kg")) {
-                owned_r.push((format!("{side} mean"), x.clone(), c.mean.clone()));
-                owned_r.push((
-                    format!("{side} +SD"),
-                    x.clone(),
-                    c.mean.iter().zip(&c.sd).map(|(a, b)| a + b).collect(),
-                ));
-                owned_r.push((
-                    format!("{side} -SD"),
-                    x.clone(),
-                    c.mean.iter().zip(&c.sd).map(|(a, b)| a - b).collect(),
-                ));
+        }
+        for l in legs {
+            let to = l.toe_off_percent;
+            if !to.is_finite() {
+                continue;
             }
-            if l.toe_off_percent.is_finite() {
-                let to = l.toe_off_percent;
-                let (lo, hi) = owned
+            for out in curves.iter_mut() {
+                let (lo, hi) = out
                     .iter()
                     .flat_map(|o| o.2.iter().copied())
                     .filter(|v| v.is_finite())
@@ -483,41 +490,49 @@ fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
                         (a.min(v), b.max(v))
                     });
                 if lo.is_finite() {
-                    owned.push((
-                        format!("{side} toe off {to:.0} %"),
+                    out.push((
+                        format!("{} toe off {to:.0} %", l.side.name()),
                         vec![to, to],
                         vec![lo, hi],
                     ));
                 }
             }
         }
-        let series: Vec<Series> = owned
+        let series: Vec<Vec<Series>> = curves
             .iter()
-            .map(|(l, x, y)| Series { label: l, x, y })
+            .map(|c| {
+                c.iter()
+                    .map(|(l, x, y)| Series { label: l, x, y })
+                    .collect()
+            })
             .collect();
-        let series_r: Vec<Series> = owned_r
-            .iter()
-            .map(|(l, x, y)| Series { label: l, x, y })
-            .collect();
-        panels.push(side_by_side(
+        panels.push(three_across(
             &format!("{joint}: mean +- SD over strides"),
-            (
-                &format!("{joint} angle"),
-                "gait cycle [%]",
-                "angle [deg]",
-                &series,
-            ),
-            (
-                &format!("{joint} moment"),
-                "gait cycle [%]",
-                "moment [N m/kg]",
-                &series_r,
-            ),
+            [
+                (
+                    &format!("{joint} angle"),
+                    "gait cycle [%]",
+                    "angle [deg]",
+                    &series[0],
+                ),
+                (
+                    &format!("{joint} moment"),
+                    "gait cycle [%]",
+                    "moment [N m/kg]",
+                    &series[1],
+                ),
+                (
+                    &format!("{joint} power"),
+                    "gait cycle [%]",
+                    "power [W/kg]",
+                    &series[2],
+                ),
+            ],
         )?);
     }
     // Stack the three SVGs vertically in one document.
     let mut out =
-        String::from("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1100\" height=\"1380\">\n");
+        String::from("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1500\" height=\"1380\">\n");
     for (i, p) in panels.iter().enumerate() {
         let body = p.split_once('>').map(|(_, b)| b).unwrap_or(p);
         let body = body.rsplit_once("</svg>").map(|(b, _)| b).unwrap_or(body);

@@ -89,7 +89,23 @@ fn the_trial_gives_the_contracted_json_and_files() {
         std::fs::read_to_string(&cyc).unwrap().lines().count(),
         1 + 2 * 101
     );
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    // The gait-cycle figure: angle, moment and power of each joint.
+    let figure = std::fs::read_to_string(&svg).unwrap();
+    assert!(figure.starts_with("<svg"));
+    for joint in ["hip", "knee", "ankle"] {
+        for (quantity, unit) in [
+            ("angle", "angle [deg]"),
+            ("moment", "moment [N m/kg]"),
+            ("power", "power [W/kg]"),
+        ] {
+            assert!(
+                figure.contains(&format!("{joint} {quantity}")),
+                "no {joint} {quantity} panel"
+            );
+            assert!(figure.contains(unit), "no axis `{unit}`");
+        }
+    }
+    assert!(figure.contains("right toe off"), "toe off is marked");
 }
 
 /// The comparison is reported for both joints, measured beside predicted, and states
