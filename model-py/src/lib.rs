@@ -7,6 +7,7 @@
 // `target_os = "qnx"`, a name this toolchain's cfg check does not know.
 #![allow(unexpected_cfgs)]
 
+mod chain;
 mod control;
 mod convert;
 mod errors;

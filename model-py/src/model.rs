@@ -191,19 +191,6 @@ impl Core {
         }
     }
 
-    /// An error unless the model has two segments (what fit and control solve today).
-    pub fn require_two(&self, what: &str) -> Outcome<()> {
-        if self.dof() == 2 {
-            return Ok(());
-        }
-        Err(Failure::Argument(format!(
-            "{what} needs a model of 2 segments; model `{}` ({}) has {}",
-            self.label,
-            self.origin(),
-            self.dof()
-        )))
-    }
-
     /// The chain in SI, inertia about the proximal joint (Steiner for a moment given
     /// about the centre of mass: I = I_cm + m C^2).
     pub fn chain(&self) -> Outcome<ChainParameters> {

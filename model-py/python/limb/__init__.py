@@ -323,10 +323,58 @@ class Gait:
 
 
 def _state(d: Mapping[str, float]) -> State:
+    """The state of the CLI's JSON keys ``theta1_rad``.. and ``omega1_rad_s``.. of an
+    N-segment chain."""
+    n = sum(1 for k in d if k.startswith("theta"))
     return State(
-        theta=np.array([d["theta1_rad"], d["theta2_rad"]]),
-        omega=np.array([d["omega1_rad_s"], d["omega2_rad_s"]]),
+        theta=np.array([d[f"theta{i}_rad"] for i in range(1, n + 1)]),
+        omega=np.array([d[f"omega{i}_rad_s"] for i in range(1, n + 1)]),
     )
+
+
+def _joint_ranges(name: str, value: Optional[Mapping[str, Tuple[float, float]]]) -> List[Tuple[str, float, float]]:
+    """A mapping of names to (low, high) as the core's list of (name, low, high)."""
+    if value is None:
+        return []
+    if not isinstance(value, Mapping):
+        raise InvalidArgument(
+            f"{name}: expected a dict of names to (low, high), got {value!r}"
+        )
+    out = []
+    for k, v in value.items():
+        try:
+            low, high = v
+        except (TypeError, ValueError):
+            raise InvalidArgument(
+                f"{name}[{k!r}]: expected a pair (low, high), got {v!r}"
+            ) from None
+        out.append((str(k), _float(f"{name}[{k!r}]", low), _float(f"{name}[{k!r}]", high)))
+    return out
+
+
+def _names(name: str, value: Union[str, Sequence[str]]) -> List[str]:
+    """Joint names: a sequence of str, or one str of comma-separated names (``"all"``
+    too)."""
+    if isinstance(value, str):
+        return [a.strip() for a in value.split(",")]
+    try:
+        items = list(value)
+    except TypeError:
+        raise InvalidArgument(f"{name}: expected joint names, got {value!r}") from None
+    for a in items:
+        if not isinstance(a, str):
+            raise InvalidArgument(f"{name}: expected joint names (str), got {a!r}")
+    return items
+
+
+def _optional_float(name: str, value: Any) -> Optional[float]:
+    return None if value is None else _float(name, value)
+
+
+def _optional_str(name: str, value: Any) -> Optional[str]:
+    if value is not None and not isinstance(value, str):
+        raise InvalidArgument(f"{name}: expected a joint's name (str), got {value!r}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -338,11 +386,14 @@ class Fit:
     status : str
         ``"reached"`` or ``"unreachable"`` (the CLI's exit 0 or 3); not an exception.
     initial_state : State
-        The fitted (or closest) initial state.
+        The fitted (or closest) initial state: N angles (rad) and N rates (rad/s).
     gait : Gait
         The gait numbers it produces.
     json : dict
-        The CLI's JSON (``limb fit --json``), keys as there.
+        The CLI's JSON (``limb fit --json``), keys as there (without ``meta``):
+        ``segments`` gives the state by the model's segment and joint names,
+        ``joint_rows`` the ranges kept on joint angles, ``leg_length_m`` and
+        ``step_point`` the leg of a step; ``report`` is added, the gait's numbers.
     """
 
     status: str
@@ -361,23 +412,28 @@ class Control:
         ``"optimal"``, ``"infeasible"`` or ``"failed"``, as the CLI's JSON; not an
         exception.
     effort : float
-        J = int (tau_h^2 + tau_k^2) dt over the stride (N^2 m^2 s).
+        J = int sum_j tau_j^2 dt over the stride, summed over the actuated joints
+        (N^2 m^2 s).
     period : float
         The stride's period (s).
     t : ndarray, shape (n,)
         Collocation times (s).
-    theta : ndarray, shape (n, 2)
-        Angles (rad).
-    omega : ndarray, shape (n, 2)
+    theta : ndarray, shape (n, N)
+        Angles of the N segments (rad).
+    omega : ndarray, shape (n, N)
         Angular velocities (rad/s).
     torque : dict of str to ndarray
-        ``"hip"`` and ``"knee"`` torques (N m; zero at a joint without input).
+        Each joint's torque by the model's joint name (N m; zero at a joint without
+        input), as the CLI's ``samples.torque_nm``; a two-segment chain also has
+        ``"hip"`` and ``"knee"`` (its first and second joint).
     initial_state : State
-        x(0).
+        x(0): N angles (rad) and N rates (rad/s).
     reason : str or None
         Why a solve is not optimal.
     json : dict
-        The CLI's JSON scalars (``limb control --json``), keys as there.
+        The CLI's JSON scalars (``limb control --json``, without ``samples`` and
+        ``meta``), keys as there: ``joints`` gives every joint's effort, peak, RMS and
+        work by name, ``joint_ranges`` the ranges imposed.
     """
 
     status: str
@@ -790,8 +846,8 @@ class Model:
 
     def fit(
         self,
-        step_length: float,
-        cadence: float,
+        step_length: Optional[float] = None,
+        cadence: Optional[float] = None,
         theta: Optional[ArrayLike] = None,
         omega: Optional[ArrayLike] = None,
         bounds: Optional[Mapping[str, Tuple[float, float]]] = None,
@@ -802,23 +858,38 @@ class Model:
         knee: Optional[str] = None,
         step_definition: str = "paper",
         half_period: str = "swings",
+        *,
+        amplitude: Optional[float] = None,
+        period: Optional[float] = None,
+        step_point: Optional[str] = None,
+        ranges: Optional[Mapping[str, Tuple[float, float]]] = None,
     ) -> Fit:
-        """The initial state whose swing makes a target gait (``limb fit``).
+        """The initial state whose passive swing makes a target gait (``limb fit``).
+
+        Any chain of 1 to 6 segments (docs/fit-chains.md): the unknowns are its N
+        initial angles and N rates. The target is a step length and a cadence, or an
+        amplitude and a period; the step is measured at the step point.
 
         Parameters
         ----------
-        step_length : float
-            Target step length (m).
-        cadence : float
+        step_length : float, optional
+            Target step length (m), at the step point; with ``cadence``.
+        cadence : float, optional
             Target cadence (steps/min).
-        theta, omega : array_like, shape (2,), optional
-            The start (rad, rad/s); default 15 deg, 10 deg and 0 rad/s. Unknowns not in
-            ``free`` stay at these values.
+        theta, omega : array_like, shape (N,), optional
+            The start (rad, rad/s), proximal first; default 15 deg and 10 deg on a
+            two-segment chain, 15 deg each on another, and 0 rad/s each. Unknowns not
+            in ``free`` stay at these values.
         bounds : dict of str to (float, float), optional
-            Bounds over the paper's Table 2 defaults: ``theta1``, ``theta2`` (rad),
-            ``omega1``, ``omega2`` (rad/s), ``knee`` (flexion theta1 - theta2, rad).
+            Bounds over the paper's Table 2 defaults, by name: ``theta1``..``thetaN``
+            (rad), ``omega1``..``omegaN`` (rad/s), ``knee`` (the flexion
+            theta_(k-1) - theta_k of the joint named knee, or the second joint of a
+            two-segment chain, rad). Defaults: theta1 in [-20, 30] deg, theta2 in
+            [-90, 30] deg where the second joint is the knee, any other angle in
+            [-90, 90] deg, every rate in [-5, 5] rad/s, knee in [0, 70] deg.
         free : sequence of str, optional
-            The unknowns to fit (default all four).
+            The unknowns to fit, from ``theta1``..``thetaN``, ``omega1``..``omegaN``
+            (default all 2N).
         tol : float, default 1e-6
             Relative residual of both targets to call the gait reached.
         swings : int, default 4
@@ -826,33 +897,53 @@ class Model:
         starts : int, default 8
             Starts of the multistart.
         knee : str, optional
-            ``ignore`` (None), ``stop`` or ``lock``.
+            ``ignore`` (None), ``stop`` or ``lock``; a stop or lock needs two segments.
         step_definition, half_period : str
             As :meth:`gait`.
+        amplitude : float, optional
+            Target amplitude A of theta1 (rad), above 0 and below pi/4, with ``period``
+            instead of ``step_length`` and ``cadence``: reached as the paper's step
+            L_leg sin(2A), so ``step_definition`` must be ``paper``.
+        period : float, optional
+            Target period of the stride, two steps (s): the cadence 2 x 60 s / period.
+        step_point : str, optional
+            The joint that ends the leg of a step (L_leg is the summed length of the
+            segments above it); default the model's ``step_point``, else the distal
+            end. Not the first joint.
+        ranges : dict of str to (float, float), optional
+            Range of a joint's relative angle theta_j - theta_(j-1) at the start (rad),
+            by the model's joint name (not the first), over the model file's ``range``
+            and, on the knee, the default knee bound.
 
         Returns
         -------
         Fit
             ``status`` ``"reached"`` or ``"unreachable"``: an unreachable gait is a
             status, not an exception.
+
+        Raises
+        ------
+        InvalidArgument
+            A bad target or option, naming the argument and what it allows (an
+            unknown joint lists the model's joints).
         """
-        bound_list = [
-            (str(k), _float(f"bounds[{k!r}]", v[0]), _float(f"bounds[{k!r}]", v[1]))
-            for k, v in (bounds or {}).items()
-        ]
         d = self._core.fit(
-            _float("step_length", step_length),
-            _float("cadence", cadence),
+            _optional_float("step_length", step_length),
+            _optional_float("cadence", cadence),
             _vector("theta", theta),
             _vector("omega", omega),
-            bound_list,
-            None if free is None else [str(f) for f in free],
+            _joint_ranges("bounds", bounds),
+            None if free is None else _names("free", free),
             _float("tol", tol),
             _int("swings", swings, 0),
             _int("starts", starts, 0),
             None if knee is None else _choice("knee", knee, _KNEES),
             _choice("step_definition", step_definition, ("paper", "chord", "ankle")),
             _choice("half_period", half_period, ("swings", "zero-crossings")),
+            _optional_float("amplitude", amplitude),
+            _optional_float("period", period),
+            _optional_str("step_point", step_point),
+            _joint_ranges("ranges", ranges),
         )
         return Fit(
             status=d["status"],
@@ -863,48 +954,88 @@ class Model:
 
     def control(
         self,
-        step_length: float,
-        cadence: float,
-        actuate: Sequence[str] = ("hip",),
-        knee: str = "free",
+        step_length: Optional[float] = None,
+        cadence: Optional[float] = None,
+        actuate: Union[str, Sequence[str]] = ("hip",),
+        knee: Optional[str] = None,
         step_definition: str = "paper",
         nodes: int = DEFAULT_NODES,
+        *,
+        amplitude: Optional[float] = None,
+        period: Optional[float] = None,
+        step_point: Optional[str] = None,
+        ranges: Optional[Mapping[str, Tuple[float, float]]] = None,
+        starts: int = 2,
     ) -> Control:
         """The minimum-effort periodic swing for a target gait (``limb control``).
 
-        Hermite-Simpson collocation of one stride, solved by sequential quadratic
-        programming; the GIL is released meanwhile.
+        Any chain of 1 to 6 segments (docs/control-chains.md): the torques at the
+        actuated joints of least int sum_j tau_j^2 dt over one stride, by
+        Hermite-Simpson collocation solved by sequential quadratic programming; the
+        GIL is released meanwhile.
 
         Parameters
         ----------
-        step_length : float
-            Target step length (m).
-        cadence : float
+        step_length : float, optional
+            Target step length (m), at the step point; with ``cadence``.
+        cadence : float, optional
             Target cadence (steps/min).
-        actuate : sequence of str, default ("hip",)
-            ``["hip"]`` or ``["hip", "knee"]``.
-        knee : str, default "free"
-            ``free`` or ``no-hyperextension``.
+        actuate : str or sequence of str, default ("hip",)
+            The joints with a torque, by the model's joint names (e.g. ``["hip",
+            "knee", "ankle"]``, or ``"hip,knee"``), or ``"all"``; the others are
+            passive. On a two-segment chain ``hip`` and ``knee`` name its first and
+            second joint whatever their names.
+        knee : str, optional
+            The flexion theta_(k-1) - theta_k allowed at the joint named knee (the
+            second of a two-segment chain): ``free`` (theta_k - theta_(k-1) in
+            [-90, 90] deg) or ``no-hyperextension`` ([-90, 0] deg). Default (None):
+            the model file's range of that joint if it declares one, else ``free``.
         step_definition : str, default "paper"
-            ``paper`` or ``chord``.
+            ``paper`` (L_leg sin(2A)) or ``chord`` (2 L_leg sin(A)).
         nodes : int, default 40
             Collocation intervals per stride (even, 4 to 2000).
+        amplitude : float, optional
+            Target amplitude A of theta1 (rad), above 0 and below pi/2, with ``period``
+            instead of ``step_length`` and ``cadence``: the step L_leg sin(2A) up to
+            pi/4, 2 L_leg sin(A) above (so ``step_definition`` is not given with it).
+        period : float, optional
+            Target period of the stride, two steps (s).
+        step_point : str, optional
+            The joint that ends the leg of a step (L_leg is the summed length of the
+            segments above it); default the model's ``step_point``, else the distal
+            end. Not the first joint.
+        ranges : dict of str to (float, float), optional
+            Range of a joint's relative angle theta_j - theta_(j-1) over the stride
+            (rad), any joint by name, actuated or not; over the model file's ``range``
+            and ``knee``.
+        starts : int, default 2
+            Starts of the solver (1 to 10): the slow mode, then with the knee flexed by
+            20 deg more each; the lowest optimal effort is kept.
 
         Returns
         -------
         Control
             ``status`` ``"optimal"``, ``"infeasible"`` or ``"failed"``: not an
             exception.
+
+        Raises
+        ------
+        InvalidArgument
+            A bad target or option, naming the argument and what it allows (an
+            unknown joint in ``actuate`` lists the model's joints).
         """
-        if isinstance(actuate, str):
-            actuate = [a.strip() for a in actuate.split(",")]
         d = self._core.control(
-            _float("step_length", step_length),
-            _float("cadence", cadence),
-            [str(a) for a in actuate],
-            _choice("knee", knee, ("free", "no-hyperextension")),
+            _optional_float("step_length", step_length),
+            _optional_float("cadence", cadence),
+            _names("actuate", actuate),
+            None if knee is None else _choice("knee", knee, ("free", "no-hyperextension")),
             _choice("step_definition", step_definition, ("paper", "chord")),
             _int("nodes", nodes, 0),
+            _optional_float("amplitude", amplitude),
+            _optional_float("period", period),
+            _optional_str("step_point", step_point),
+            _joint_ranges("ranges", ranges),
+            _int("starts", starts, 0),
         )
         t, theta, omega, torque = d.pop("t"), d.pop("theta"), d.pop("omega"), d.pop("torque")
         return Control(

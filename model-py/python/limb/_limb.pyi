@@ -59,8 +59,8 @@ class Core:
     ) -> Dict[str, Any]: ...
     def fit(
         self,
-        step_length: float,
-        cadence: float,
+        step_length: Optional[float],
+        cadence: Optional[float],
         theta: Optional[List[float]],
         omega: Optional[List[float]],
         bounds: List[Tuple[str, float, float]],
@@ -71,15 +71,24 @@ class Core:
         knee: Optional[str],
         step_definition: str,
         half_period: str,
+        amplitude: Optional[float],
+        period: Optional[float],
+        step_point: Optional[str],
+        ranges: List[Tuple[str, float, float]],
     ) -> Dict[str, Any]: ...
     def control(
         self,
-        step_length: float,
-        cadence: float,
+        step_length: Optional[float],
+        cadence: Optional[float],
         actuate: List[str],
-        knee: str,
+        knee: Optional[str],
         step_definition: str,
         nodes: int,
+        amplitude: Optional[float],
+        period: Optional[float],
+        step_point: Optional[str],
+        ranges: List[Tuple[str, float, float]],
+        starts: int,
     ) -> Dict[str, Any]: ...
 
 def walk(model: str, slope: float) -> Dict[str, Any]: ...
