@@ -111,6 +111,50 @@ def test_control_is_a_periodic_stride() -> None:
     assert abs(simpson - c.effort) < 1e-2 * c.effort
 
 
+def test_fit_on_three_segments_makes_its_gait() -> None:
+    """The leg with a foot: the fitted state, run again through `gait` over the same 4
+    swings, makes the target within the fit's tolerance; the leg of a step ends at the
+    model's step point, the ankle, so L_leg = L1 + L2 = 0.51 + 0.372 m (the file's
+    lengths)."""
+    foot = limb.Model("leg-with-foot")
+    f = foot.fit(step_length=0.55, cadence=76.0, theta=[0.3142, 0.2443, 0.2094],
+                 omega=[0.2, 0.1, 0.1], starts=1)
+    assert f.status == "reached"
+    assert f.initial_state.theta.shape == (3,) == f.initial_state.omega.shape
+    g = foot.gait(theta=f.initial_state.theta, omega=f.initial_state.omega, swings=4)
+    assert abs(g.step_length - 0.55) <= 1e-6 * 0.55
+    assert abs(g.cadence - 76.0) <= 1e-6 * 76.0
+    assert f.json["leg_length_m"] == 0.51 + 0.372 and f.json["step_point"] == "ankle"
+    assert [s["joint"] for s in f.json["segments"]] == ["hip", "knee", "ankle"]
+    # The amplitude-and-period target is the paper's step L_leg sin(2A) and the
+    # cadence 2 x 60 s / T.
+    a = foot.fit(amplitude=0.25, period=1.5, starts=1)
+    assert a.json["target"]["step_length_m"] == (0.51 + 0.372) * math.sin(0.5)
+    assert a.json["target"]["cadence_steps_per_min"] == 120.0 / 1.5
+
+
+def test_control_on_three_segments_is_a_periodic_stride() -> None:
+    """The leg with a foot, hip and knee driven: one stride of 2 steps, closed on
+    itself, the ankle without torque, and the amplitude the paper's step through the
+    ankle, asin(S / (L1 + L2)) / 2."""
+    foot = limb.Model("leg-with-foot")
+    c = foot.control(step_length=0.5, cadence=90.0, actuate=["hip", "knee"], nodes=20, starts=1)
+    assert c.status == "optimal" and c.effort > 0
+    assert abs(c.period - 120.0 / 90.0) < 1e-12
+    assert c.theta.shape[1] == 3 and c.omega.shape[1] == 3
+    np.testing.assert_allclose(c.theta[-1], c.theta[0], atol=1e-8)
+    np.testing.assert_allclose(c.omega[-1], c.omega[0], atol=1e-8)
+    assert sorted(c.torque) == ["ankle", "hip", "knee"] and np.all(c.torque["ankle"] == 0.0)
+    assert abs(c.json["amplitude_rad"] - math.asin(0.5 / (0.51 + 0.372)) / 2) < 1e-12
+    assert [j["actuated"] for j in c.json["joints"]] == [True, True, False]
+    # The arm by its own joint names, to an amplitude and period.
+    arm = limb.Model("arm")
+    c = arm.control(amplitude=0.2, period=1.4, actuate="shoulder", nodes=20, starts=1)
+    assert c.status == "optimal" and c.json["actuate"] == "shoulder"
+    assert abs(c.period - 1.4) < 1e-12 and abs(np.max(c.theta[:, 0]) - 0.2) < 1e-9
+    assert np.all(c.torque["elbow"] == 0.0) and np.all(c.torque["wrist"] == 0.0)
+
+
 def test_walkers() -> None:
     """Garcia, Chatterjee, Ruina and Coleman, "The simplest walking model: stability,
     complexity, and scaling" (J. Biomech. Eng. 120, 1998): at slope 0.009 the stable

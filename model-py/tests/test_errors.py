@@ -111,3 +111,69 @@ def test_a_rust_panic_becomes_limb_error() -> None:
             _limb._test_panic(released)  # type: ignore[attr-defined]
     # The interpreter and the module still work after it.
     assert limb.Model("paper-leg").modes().omega.shape == (2,)
+
+
+def test_chains_name_the_argument_and_the_allowed_values() -> None:
+    """On three segments, each option that names a joint or an unknown lists what the
+    model has; targets given twice or half are refused; all before any solve."""
+    foot = limb.Model("leg-with-foot")
+    arm = limb.Model("arm")
+    cases = [
+        (lambda: foot.control(step_length=0.5, cadence=90.0, actuate=["hip", "toe"]),
+         r"^actuate: `toe` is not a joint of this model; allowed: hip, knee, ankle, or \"all\""),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, actuate=["hip", "hip"]),
+         r"^actuate: `hip` is given twice"),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, actuate=[]),
+         r"^actuate: no joint given; .*hip, knee, ankle"),
+        (lambda: arm.control(step_length=0.3, cadence=90.0, actuate="shoulder", knee="free"),
+         r"^knee: applies to a joint named `knee`; this model's joints are shoulder, elbow, wrist"),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, ranges={"toe": (0.0, 1.0)}),
+         r"^ranges: `toe` is not a joint of this model; its joints are hip, knee, ankle"),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, ranges={"ankle": (1.0, 0.0)}),
+         r"^ranges: ankle: \(1, 0\) is empty, inverted or not finite"),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, step_point="hip"),
+         r"^step_point: `hip` is the first joint.*allowed: knee, ankle"),
+        (lambda: foot.control(step_length=0.5, cadence=90.0, starts=11),
+         r"^starts: 11 is out of range: it must be a whole number in \[1, 10\]"),
+        (lambda: foot.control(amplitude=0.2, cadence=90.0),
+         r"^period: amplitude and period go together"),
+        (lambda: foot.control(amplitude=0.2, period=1.2, step_length=0.5),
+         r"^step_length: cannot be given with amplitude and period"),
+        (lambda: foot.control(amplitude=2.0, period=1.2),
+         r"^amplitude: 2 rad is out of range: it must be above 0 and below pi/2"),
+        (lambda: foot.control(cadence=90.0), r"^step_length: control needs a target"),
+        (lambda: foot.fit(step_length=0.5), r"^cadence: fit needs a target"),
+        (lambda: foot.fit(amplitude=0.9, period=1.2),
+         r"^amplitude: 0.9 rad: fit reaches the amplitude through the paper's step"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, step_point="toe"),
+         r"^step_point: `toe` is not a joint of this model; its joints are hip, knee, ankle"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, bounds={"theta4": (0.0, 1.0)}),
+         r"^bounds: unknown name `theta4`; allowed: theta1, theta2, theta3, omega1, omega2, omega3, knee"),
+        (lambda: arm.fit(step_length=0.3, cadence=80.0, bounds={"knee": (0.0, 1.0)}),
+         r"^bounds: knee: this model has no joint named `knee` \(its joints are shoulder, elbow, wrist\)"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, free=["omega4"]),
+         r"^free: unknown name `omega4`; allowed: theta1, theta2, theta3, omega1, omega2, omega3"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, ranges={"hip": (0.0, 1.0)}),
+         r"^ranges: hip: the first joint's angle is theta1 itself"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, knee="stop"),
+         r"^knee: \"stop\": a knee stop or lock in fit needs a chain of two segments"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, theta=[0.1, 0.2]),
+         r"^theta: 2 values given, the model has 3 segments"),
+        (lambda: foot.fit(step_length=0.5, cadence=80.0, ranges={"knee": 0.5}),  # type: ignore[dict-item]
+         r"^ranges\['knee'\]: expected a pair \(low, high\)"),
+    ]
+    for call, message in cases:
+        with pytest.raises(limb.InvalidArgument, match=message):
+            call()
+
+
+def test_a_chain_of_seven_segments_is_refused(tmp_path: Path) -> None:
+    segment = '[[segment]]\nname = "s{k}"\nlength = "0.2 m"\nmass = "1 kg"\ncom = 0.1\ninertia = 0.01\n\n'
+    p = tmp_path / "seven.toml"
+    p.write_text('name = "seven"\ngravity = 9.81\n\n' + "".join(segment.format(k=k) for k in range(7)))
+    seven = limb.Model.from_file(p)
+    assert len(seven.segments) == 7
+    with pytest.raises(limb.InvalidArgument, match=r"^fit takes a chain of 1 to 6 segments; model `seven` .* has 7"):
+        seven.fit(step_length=0.3, cadence=80.0)
+    with pytest.raises(limb.InvalidArgument, match=r"^control takes a chain of 1 to 6 segments"):
+        seven.control(step_length=0.3, cadence=80.0)

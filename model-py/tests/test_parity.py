@@ -13,7 +13,7 @@ from typing import Any, Dict, List, Tuple
 import pytest
 
 import limb
-from conftest import cli, cli_text, column, same_bits
+from conftest import FIXTURES, cli, cli_text, column, same_bits
 
 THETA = [0.4363, 0.4363]
 OMEGA = [0.1, 0.1]
@@ -152,3 +152,146 @@ def test_walk_sweep() -> None:
     s = limb.walk_sweep("compass", slope=(0.07, 0.08), steps=5, strides=40)
     same_bits(s.json, want)
     same_bits([p["slope_rad"] for p in want["slopes"]], column(s.slope))
+
+
+# Chains of other than two segments (issue 24): fit and control on the three-segment
+# leg with a foot read from a model file (hip, knee, ankle; its step point the ankle)
+# and on the shipped arm (shoulder, elbow, wrist; the step at the hand), with the
+# options that name joints. Every number is the CLI's to the last bit; the control
+# targets are ones the CLI solves to `optimal` (and one it ends `failed`), at 20
+# collocation intervals so that the debug build of the CLI takes seconds.
+
+
+@pytest.fixture(scope="module")
+def foot_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A three-segment model file outside the shipped ones: the leg with a foot's file,
+    copied."""
+    p = tmp_path_factory.mktemp("models") / "my-foot.toml"
+    p.write_text((FIXTURES / "models" / "leg-with-foot.toml").read_text())
+    return p
+
+
+def cli_cadence(nominal: float, target: Dict[str, Any]) -> float:
+    """The CLI's parse of a cadence "N/min" (steps/s and back), checked to be N: the
+    same float goes to Python."""
+    cadence = float(target["cadence_steps_per_min"])
+    assert abs(cadence - nominal) < 1e-12
+    return cadence
+
+
+def chain_model(which: str, foot_file: Path) -> Tuple[limb.Model, List[str]]:
+    if which == "foot":
+        return limb.Model.from_file(foot_file), ["--model", str(foot_file)]
+    return limb.Model("arm"), ["--model", "arm"]
+
+
+# (model, CLI flags, Python keywords); angles in rad and times in s, which the CLI
+# parses to the same floats.
+CHAIN_FITS: List[Tuple[str, List[str], Dict[str, Any]]] = [
+    ("foot", ["--step-length", "0.55m", "--cadence", "76/min"], dict(step_length=0.55, cadence=76.0)),
+    (
+        "foot",
+        ["--step-length", "0.4m", "--cadence", "70/min", "--step-point", "knee",
+         "--range", "ankle=-0.3rad..0.6rad", "--free", "theta1,theta2,omega1,omega2",
+         "--starts", "2"],
+        dict(step_length=0.4, cadence=70.0, step_point="knee", ranges={"ankle": (-0.3, 0.6)},
+             free=["theta1", "theta2", "omega1", "omega2"], starts=2),
+    ),
+    (
+        "arm",
+        ["--amplitude", "0.2rad", "--period", "1.4s", "--theta", "0.2rad,0.1rad,0.1rad",
+         "--starts", "2"],
+        dict(amplitude=0.2, period=1.4, theta=[0.2, 0.1, 0.1], starts=2),
+    ),
+    (
+        "arm",
+        ["--amplitude", "0.15rad", "--period", "1.2s", "--starts", "2",
+         "--range", "elbow=-0.5rad..0.5rad", "--bound", "omega3=-2rad/s..2rad/s"],
+        dict(amplitude=0.15, period=1.2, starts=2, ranges={"elbow": (-0.5, 0.5)},
+             bounds={"omega3": (-2.0, 2.0)}),
+    ),
+]
+
+
+@pytest.mark.parametrize("which,flags,kwargs", CHAIN_FITS, ids=["foot", "foot-knee-step", "arm", "arm-unreachable"])
+def test_fit_on_a_chain(which: str, flags: List[str], kwargs: Dict[str, Any], foot_file: Path) -> None:
+    model, model_flags = chain_model(which, foot_file)
+    want = cli("fit", *model_flags, *flags, "--json", ok=(0, 3))
+    if "cadence" in kwargs:
+        kwargs = dict(kwargs, cadence=cli_cadence(kwargs["cadence"], want["target"]))
+    f = model.fit(**kwargs)
+    scheduling = ("solve_ms", "total_iterations", "trajectory_integrations", "starts_reached")
+    same_bits(drop(f.json, "report", *scheduling), drop(want, *scheduling))
+    assert f.status == want["status"] in ("reached", "unreachable")
+    assert len(f.json["segments"]) == 3 == f.initial_state.theta.shape[0]
+    same_bits(column(f.initial_state.theta), [s["theta_rad"] for s in want["segments"]])
+    same_bits(column(f.initial_state.omega), [s["omega_rad_s"] for s in want["segments"]])
+
+
+CHAIN_CONTROLS: List[Tuple[str, List[str], Dict[str, Any]]] = [
+    (
+        "foot",
+        ["--actuate", "hip,knee", "--step-length", "0.5m", "--cadence", "90/min", "--starts", "1"],
+        dict(actuate=["hip", "knee"], step_length=0.5, cadence=90.0, starts=1),
+    ),
+    (
+        "foot",
+        ["--actuate", "hip,knee", "--knee", "no-hyperextension", "--range", "ankle=-0.5rad..0.5rad",
+         "--step-length", "0.5m", "--cadence", "90/min", "--starts", "2"],
+        dict(actuate="hip,knee", knee="no-hyperextension", ranges={"ankle": (-0.5, 0.5)},
+             step_length=0.5, cadence=90.0, starts=2),
+    ),
+    (
+        "arm",
+        ["--actuate", "shoulder", "--amplitude", "0.2rad", "--period", "1.4s", "--starts", "1"],
+        dict(actuate="shoulder", amplitude=0.2, period=1.4, starts=1),
+    ),
+]
+
+
+@pytest.mark.parametrize("which,flags,kwargs", CHAIN_CONTROLS, ids=["foot", "foot-ranges", "arm"])
+def test_control_on_a_chain(which: str, flags: List[str], kwargs: Dict[str, Any], foot_file: Path) -> None:
+    model, model_flags = chain_model(which, foot_file)
+    want = cli("control", *model_flags, *flags, "--nodes", "20", "--json", ok=(0, 1, 3))
+    assert want["status"] == "optimal", want["reason"]
+    if "cadence" in kwargs:
+        kwargs = dict(kwargs, cadence=cli_cadence(kwargs["cadence"], want))
+    c = model.control(**kwargs, nodes=20)
+    check_control(c, want)
+
+
+def check_control(c: limb.Control, want: Dict[str, Any]) -> None:
+    """c is the CLI's `want`: its scalars, and every sample of every segment and joint."""
+    same_bits(drop(c.json, "solve_ms"), drop(want, "solve_ms", "samples"))
+    assert c.status == want["status"] and c.reason == want["reason"]
+    s = want["samples"]
+    dof = len(want["joints"])
+    assert c.theta.shape == (len(s["t_s"]), dof) == c.omega.shape
+    same_bits(s["t_s"], column(c.t), "t")
+    for i in range(dof):
+        same_bits(s[f"theta{i + 1}_rad"], column(c.theta[:, i]), f"theta{i + 1}")
+        same_bits(s[f"omega{i + 1}_rad_s"], column(c.omega[:, i]), f"omega{i + 1}")
+    assert sorted(c.torque) == sorted(s["torque_nm"])
+    for name, values in s["torque_nm"].items():
+        same_bits(values, column(c.torque[name]), f"torque[{name}]")
+    x = want["initial_state"]
+    same_bits(column(c.initial_state.theta), [x[f"theta{i + 1}_rad"] for i in range(dof)])
+    same_bits(column(c.initial_state.omega), [x[f"omega{i + 1}_rad_s"] for i in range(dof)])
+    assert c.effort == want["effort_n2m2s"]
+
+
+def test_a_failed_control_is_a_status_as_in_the_cli(foot_file: Path) -> None:
+    """All three joints of the leg with a foot at 12 intervals: the SQP stops without
+    converging (issue 22's open problem), and the CLI exits 1 with `failed`; Python
+    returns the same status, reason and numbers, not an exception."""
+    model, flags = chain_model("foot", foot_file)
+    want = cli(
+        "control", *flags, "--actuate", "all", "--step-length", "0.5m", "--cadence", "90/min",
+        "--nodes", "12", "--starts", "1", "--json", ok=(1,),
+    )
+    assert want["status"] == "failed"
+    c = model.control(
+        actuate="all", step_length=0.5, cadence=cli_cadence(90.0, want), nodes=12, starts=1
+    )
+    assert c.status == "failed" and c.reason
+    check_control(c, want)
