@@ -332,8 +332,11 @@ def _state(d: Mapping[str, float]) -> State:
     )
 
 
-def _joint_ranges(name: str, value: Optional[Mapping[str, Tuple[float, float]]]) -> List[Tuple[str, float, float]]:
-    """A mapping of names to (low, high) as the core's list of (name, low, high)."""
+def _joint_ranges(
+    name: str, value: Optional[Mapping[str, Tuple[float, float]]]
+) -> List[Tuple[str, float, float]]:
+    """A mapping of names to (low, high) (rad, or rad/s for a rate's bound) as the
+    core's list of (name, low, high), in the mapping's order."""
     if value is None:
         return []
     if not isinstance(value, Mapping):
