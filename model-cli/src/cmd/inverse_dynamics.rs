@@ -435,14 +435,15 @@ fn cycles_csv(legs: &[LegResult]) -> String {
     s
 }
 
+/// A labelled curve of the figure: (label, x, y).
+type Curve = (String, Vec<f64>, Vec<f64>);
+
+/// A quantity of the figure: its cycle key and the scale to the plotted unit.
+type Quantity = (String, fn(f64) -> f64);
+
 /// A leg's mean and mean +- SD of one cycle quantity, each value through `scale`, as
 /// three labelled curves against % cycle.
-fn band(
-    side: &str,
-    x: &[f64],
-    c: &CycleCurve,
-    scale: impl Fn(f64) -> f64,
-) -> [(String, Vec<f64>, Vec<f64>); 3] {
+fn band(side: &str, x: &[f64], c: &CycleCurve, scale: impl Fn(f64) -> f64) -> [Curve; 3] {
     let mean: Vec<f64> = c.mean.iter().map(|&v| scale(v)).collect();
     let sd: Vec<f64> = c.sd.iter().map(|&v| scale(v).abs()).collect();
     let shifted = |sign: f64| mean.iter().zip(&sd).map(|(m, s)| m + sign * s).collect();
@@ -461,13 +462,13 @@ fn cycle_figure(legs: &[LegResult]) -> CliResult<String> {
     let x = percent();
     let mut panels: Vec<String> = Vec::new();
     for joint in ["hip", "knee", "ankle"] {
-        // angle, moment, power: (cycle key, scale to the plotted unit)
-        let quantities: [(String, fn(f64) -> f64); 3] = [
+        // angle, moment, power
+        let quantities: [Quantity; 3] = [
             (format!("{joint}_angle_rad"), f64::to_degrees),
             (format!("{joint}_moment_nm_per_kg"), |v| v),
             (format!("{joint}_power_w_per_kg"), |v| v),
         ];
-        let mut curves: [Vec<(String, Vec<f64>, Vec<f64>)>; 3] = Default::default();
+        let mut curves: [Vec<Curve>; 3] = Default::default();
         for l in legs {
             let side = l.side.name();
             for ((key, scale), out) in quantities.iter().zip(curves.iter_mut()) {
