@@ -24,7 +24,8 @@ pub struct ModelArgs {
     /// called `<segment>_joint` (the foot's is `foot_joint`); the paper's leg has `hip`
     /// and `knee`. In a .bioMod the segments hang along gravity and turn about one axis
     /// r; forward is r x down (+y for `rotations x` with gravity along -z, -x for
-    /// `rotations y`), and its relative joint angles become limb's absolute ones
+    /// `rotations y`), its relative joint angles become limb's absolute ones, and its
+    /// `ranges` (or `rangesQ`) become the joints' ranges, as a TOML joint's `range` does
     /// (docs/formats.md).
     #[arg(long, value_name = "FILE|NAME")]
     pub model: Option<String>,

@@ -212,6 +212,7 @@ impl Core {
                     .iter()
                     .map(|s| {
                         let (mass, com) = (value(&s.mass)?, value(&s.com)?);
+                        let offset = value(&s.com_offset)?;
                         let inertia = value(&s.inertia)?;
                         Ok(SegmentParameters {
                             name: s.name.clone(),
@@ -220,7 +221,11 @@ impl Core {
                             com,
                             inertia: match s.inertia_reference {
                                 InertiaReference::ProximalJoint => inertia,
-                                InertiaReference::CentreOfMass => inertia + mass * com * com,
+                                // Steiner with the centre of mass at distance
+                                // sqrt(C^2 + D^2) from the joint (docs/formats.md).
+                                InertiaReference::CentreOfMass => {
+                                    inertia + mass * (com * com + offset * offset)
+                                }
                             },
                         })
                     })

@@ -6,6 +6,7 @@ shapes and dtypes, and the DataFrame has the CLI's columns."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +25,18 @@ def test_plain_data_of_the_paper_leg(paper_leg: limb.Model) -> None:
     damped = limb.Model("paper-leg-knee-damper")
     assert [j.name for j in damped.joints] == ["knee"]
     assert damped.joints[0].damping is not None and damped.joints[0].damping > 0
+
+
+def test_an_offset_centre_of_mass_moves_the_inertia_by_steiner(tmp_path: Path) -> None:
+    # I about the joint = I_cm + m (C^2 + D^2), the centre of mass at C along the axis
+    # and D off it (docs/formats.md), by hand from the file's numbers.
+    p = tmp_path / "offset.toml"
+    p.write_text(
+        'name = "offset pendulum"\ngravity = 9.81\n\n[[segment]]\nname = "rod"\n'
+        "length = 0.5\nmass = 2.0\ncom = 0.2\ncom_offset = 0.05\ninertia_cm = 0.03\n"
+    )
+    (rod,) = limb.Model.from_file(str(p)).segments
+    assert rod.inertia == pytest.approx(0.03 + 2.0 * (0.2**2 + 0.05**2), rel=1e-15)
 
 
 def test_modes(paper_leg: limb.Model) -> None:
