@@ -6,31 +6,8 @@
 use crate::error::{CliError, CliResult};
 use model_core::data::units;
 
-/// The amplitude A (rad) of theta1 and the period T (s) of the stride.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AmplitudePeriod {
-    /// A (rad), in (0, 90 deg).
-    pub amplitude_rad: f64,
-    /// T (s), > 0: two steps.
-    pub period_s: f64,
-}
-
-impl AmplitudePeriod {
-    /// The cadence of the stride, two steps per period: 2 * 60 s / T (steps/min).
-    pub fn cadence_steps_per_min(&self) -> f64 {
-        2.0 * 60.0 / self.period_s
-    }
-
-    /// The paper's step L_leg sin(2A) (m), Section 6, for a leg of `leg_m` (m).
-    pub fn paper_step_m(&self, leg_m: f64) -> f64 {
-        leg_m * (2.0 * self.amplitude_rad).sin()
-    }
-
-    /// The chord of a straight leg swinging from -A to A, 2 L_leg sin(A) (m).
-    pub fn chord_step_m(&self, leg_m: f64) -> f64 {
-        2.0 * leg_m * self.amplitude_rad.sin()
-    }
-}
+use model_core::gait::stride_target::AmplitudePeriodError;
+pub use model_core::gait::stride_target::{leg_length, AmplitudePeriod};
 
 /// `--amplitude A --period T`: both or neither (`None`), and none of the flags in
 /// `conflicts` (name, given) with them, since those state the same target in other
@@ -59,28 +36,18 @@ pub fn parse_amplitude_period(
     let amplitude =
         units::parse_angle(a).map_err(|e| CliError::input(format!("--amplitude: {e}")))?;
     let period = units::parse_time(t).map_err(|e| CliError::input(format!("--period: {e}")))?;
-    if !(amplitude > 0.0 && amplitude < std::f64::consts::FRAC_PI_2) {
-        return Err(CliError::input(format!(
-            "--amplitude {a} is out of range: it must be above 0 and below 90 deg"
-        )));
-    }
-    if !(period > 0.0 && period.is_finite()) {
-        return Err(CliError::input(format!(
-            "--period {t} is out of range: it must be above 0 s"
-        )));
-    }
-    Ok(Some(AmplitudePeriod {
-        amplitude_rad: amplitude,
-        period_s: period,
-    }))
-}
-
-/// The leg length of a step (m): the summed length of the segments above the step
-/// point, the first `leg_segments` of `lengths` (all of them for `None`, the distal
-/// end).
-pub fn leg_length(lengths: &[f64], leg_segments: Option<usize>) -> f64 {
-    let k = leg_segments.unwrap_or(lengths.len()).min(lengths.len());
-    lengths[..k].iter().sum()
+    AmplitudePeriod::new(amplitude, period)
+        .map(Some)
+        .map_err(|e| {
+            CliError::input(match e {
+                AmplitudePeriodError::Amplitude => {
+                    format!("--amplitude {a} is out of range: it must be above 0 and below 90 deg")
+                }
+                AmplitudePeriodError::Period => {
+                    format!("--period {t} is out of range: it must be above 0 s")
+                }
+            })
+        })
 }
 
 #[cfg(test)]
@@ -88,15 +55,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_amplitude_and_period_give_the_step_and_cadence_of_the_same_stride() {
+    fn the_amplitude_and_period_flags_read_their_units_and_ranges() {
         let ap = parse_amplitude_period(Some("15deg"), Some("1.2s"), &[("--cadence", false)])
             .unwrap()
             .unwrap();
-        assert!((ap.cadence_steps_per_min() - 100.0).abs() < 1e-12);
-        // sin(30 deg) = 1/2 and sin(15 deg) = (sqrt 6 - sqrt 2)/4.
-        assert!((ap.paper_step_m(0.8) - 0.4).abs() < 1e-15);
-        let chord = 2.0 * 0.8 * (6f64.sqrt() - 2f64.sqrt()) / 4.0;
-        assert!((ap.chord_step_m(0.8) - chord).abs() < 1e-15);
+        // The units are read: 15 deg and 1.2 s.
+        assert_eq!(ap, AmplitudePeriod::new(15f64.to_radians(), 1.2).unwrap());
         assert_eq!(parse_amplitude_period(None, None, &[]).unwrap(), None);
         for (a, t, conflicts) in [
             (Some("15deg"), None, vec![]),
@@ -111,13 +75,5 @@ mod tests {
                 "{a:?} {t:?}"
             );
         }
-    }
-
-    #[test]
-    fn the_leg_of_a_step_ends_at_the_step_point() {
-        let l = [0.51, 0.372, 0.2535];
-        assert_eq!(leg_length(&l, Some(2)), 0.51 + 0.372);
-        assert_eq!(leg_length(&l, None), 0.51 + 0.372 + 0.2535);
-        assert_eq!(leg_length(&l, Some(1)), 0.51);
     }
 }

@@ -12,6 +12,8 @@
 
 use crate::errors::{argument, Failure, Outcome};
 use crate::model::{Built, Core};
+pub use model_core::gait::stride_target::AmplitudePeriod;
+use model_core::gait::stride_target::{leg_length, AmplitudePeriodError};
 use model_core::Dynamics;
 
 /// The most segments `fit` and `control` take (the library's `MAX_SEGMENTS` of both).
@@ -99,10 +101,7 @@ impl Chain {
     /// The leg length of a step (m): the summed length of the first `leg_segments`
     /// segments (all of them for `None`).
     pub fn leg_length(&self, leg_segments: Option<usize>) -> f64 {
-        let k = leg_segments
-            .unwrap_or(self.lengths.len())
-            .min(self.lengths.len());
-        self.lengths[..k].iter().sum()
+        leg_length(&self.lengths, leg_segments)
     }
 
     /// `ranges`: each (joint, low, high) as the joint's index and its range of
@@ -162,33 +161,6 @@ impl Chain {
     }
 }
 
-/// The amplitude A (rad) of theta1 and the period T (s) of the stride: the generic
-/// target of `fit` and `control` (the CLI's `--amplitude --period`).
-#[derive(Clone, Copy, Debug)]
-pub struct AmplitudePeriod {
-    /// A (rad), in (0, 90 deg).
-    pub amplitude_rad: f64,
-    /// T (s), > 0: two steps.
-    pub period_s: f64,
-}
-
-impl AmplitudePeriod {
-    /// The cadence of the stride, two steps per period: 2 * 60 s / T (steps/min).
-    pub fn cadence_steps_per_min(&self) -> f64 {
-        2.0 * 60.0 / self.period_s
-    }
-
-    /// The paper's step L_leg sin(2A) (m), Section 6, for a leg of `leg_m` (m).
-    pub fn paper_step_m(&self, leg_m: f64) -> f64 {
-        leg_m * (2.0 * self.amplitude_rad).sin()
-    }
-
-    /// The chord of a straight leg swinging from -A to A, 2 L_leg sin(A) (m).
-    pub fn chord_step_m(&self, leg_m: f64) -> f64 {
-        2.0 * leg_m * self.amplitude_rad.sin()
-    }
-}
-
 /// `amplitude` (rad) and `period` (s): both or neither (`None`), and not with the step
 /// length or the cadence (`step_length`, `cadence` given), which state the same target
 /// in other words; A in (0, 90 deg), T above 0 s and finite.
@@ -222,22 +194,16 @@ pub fn amplitude_period(
             ));
         }
     }
-    if !(a > 0.0 && a < std::f64::consts::FRAC_PI_2) {
-        return Err(argument(
+    AmplitudePeriod::new(a, t).map(Some).map_err(|e| match e {
+        AmplitudePeriodError::Amplitude => argument(
             "amplitude",
             format!("{a} rad is out of range: it must be above 0 and below pi/2 rad (90 deg)"),
-        ));
-    }
-    if !(t > 0.0 && t.is_finite()) {
-        return Err(argument(
+        ),
+        AmplitudePeriodError::Period => argument(
             "period",
             format!("{t} s is out of range: it must be above 0 s and finite"),
-        ));
-    }
-    Ok(Some(AmplitudePeriod {
-        amplitude_rad: a,
-        period_s: t,
-    }))
+        ),
+    })
 }
 
 impl Core {

@@ -190,20 +190,7 @@ fn control_target(
                 "cannot be given with amplitude and period: the definition follows from the amplitude (paper up to pi/4 rad, chord above)",
             ));
         }
-        let paper = ap.amplitude_rad <= std::f64::consts::FRAC_PI_4;
-        return Ok(ControlTarget {
-            step_length_m: if paper {
-                ap.paper_step_m(leg_m)
-            } else {
-                ap.chord_step_m(leg_m)
-            },
-            cadence_steps_per_min: ap.cadence_steps_per_min(),
-            definition: if paper {
-                AmplitudeDefinition::Paper
-            } else {
-                AmplitudeDefinition::Chord
-            },
-        });
+        return Ok(ap.control_target(leg_m));
     }
     match (step_length, cadence) {
         (Some(s), Some(c)) => Ok(ControlTarget {

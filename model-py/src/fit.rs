@@ -234,10 +234,7 @@ fn fit_target(
                     "cannot be other than \"paper\" with amplitude and period: the amplitude is fitted through the paper's step L_leg sin(2A)",
                 ));
             }
-            GaitTarget {
-                step_length_m: ap.paper_step_m(leg_m),
-                cadence_steps_per_min: ap.cadence_steps_per_min(),
-            }
+            ap.gait_target(leg_m)
         }
         (None, Some(s), Some(c)) => GaitTarget {
             step_length_m: s,

@@ -344,20 +344,7 @@ fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlT
     else {
         return Ok(None);
     };
-    let paper = ap.amplitude_rad <= std::f64::consts::FRAC_PI_4;
-    Ok(Some(ControlTarget {
-        step_length_m: if paper {
-            ap.paper_step_m(leg_m)
-        } else {
-            ap.chord_step_m(leg_m)
-        },
-        cadence_steps_per_min: ap.cadence_steps_per_min(),
-        definition: if paper {
-            AmplitudeDefinition::Paper
-        } else {
-            AmplitudeDefinition::Chord
-        },
-    }))
+    Ok(Some(ap.control_target(leg_m)))
 }
 
 /// The leg length of a step: the summed length of the segments above the step point.

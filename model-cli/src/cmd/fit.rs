@@ -555,10 +555,7 @@ fn parse_target(args: &FitArgs, chain: &Chain<'_>) -> CliResult<Asked> {
                     "--step-definition cannot be given with --amplitude and --period: the amplitude is fitted through the paper's step L_leg sin(2A)",
                 ));
             }
-            GaitTarget {
-                step_length_m: ap.paper_step_m(leg_m),
-                cadence_steps_per_min: ap.cadence_steps_per_min(),
-            }
+            ap.gait_target(leg_m)
         }
         (None, Some(step), Some(cadence)) => GaitTarget {
             step_length_m: units::parse_length(step)

@@ -12,5 +12,6 @@
 pub mod fit;
 mod numbers;
 pub mod sensitivity;
+pub mod stride_target;
 
 pub use numbers::*;
