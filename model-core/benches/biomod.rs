@@ -83,24 +83,20 @@ fn biomod_bench(c: &mut Criterion) {
         RuntimeModel::new(&file.spec, &file.values).expect("runtime")
     };
     assert_eq!(load().segment_names().len(), 6);
-    let fastest = |f: &dyn Fn()| {
+    // The fastest of 20 calls of `f` on `clock` (ms): wall or this thread's CPU time.
+    let fastest_on = |clock: &dyn Fn() -> f64, f: &dyn Fn()| {
         (0..20)
             .map(|_| {
-                let start = Instant::now();
+                let start = clock();
                 f();
-                start.elapsed().as_secs_f64() * 1e3
+                clock() - start
             })
             .fold(f64::INFINITY, f64::min)
     };
-    let fastest_cpu = |f: &dyn Fn()| {
-        (0..20)
-            .map(|_| {
-                let start = thread_cpu_ms();
-                f();
-                thread_cpu_ms() - start
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
+    let wall_start = Instant::now();
+    let wall_ms = || wall_start.elapsed().as_secs_f64() * 1e3;
+    let fastest = |f: &dyn Fn()| fastest_on(&wall_ms, f);
+    let fastest_cpu = |f: &dyn Fn()| fastest_on(&thread_cpu_ms, f);
     let read = fastest(&|| {
         black_box(biomod::read(black_box(&text), "six.bioMod").expect("reads"));
     });
