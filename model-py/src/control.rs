@@ -14,7 +14,7 @@ use crate::fit::state_json;
 use crate::model::{Built, Core};
 use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlError, ControlOptions, ControlStatus,
-    ControlTarget, JointEffort, JointRange, KneeRange, SwingSolution,
+    ControlTarget, JointEffort, KneeRange, SwingSolution,
 };
 use model_core::model::leg::DrivenLeg;
 use model_core::model::runtime::RuntimeModel;
@@ -115,14 +115,6 @@ fn control_options(
         _ => Actuation::Hip,
     };
     let ranges = joint_ranges(chain, knee, ranges)?;
-    // The knee's flexion as reports of a two-segment leg show it.
-    let knee = match ranges.get(1).copied().flatten() {
-        Some((lo, hi)) if chain.dof() == 2 => KneeRange {
-            lower_rad: -hi + 0.0,
-            upper_rad: -lo + 0.0,
-        },
-        _ => KneeRange::FREE,
-    };
     if !(1..=MAX_STARTS).contains(&starts) {
         return Err(argument(
             "starts",
@@ -131,7 +123,6 @@ fn control_options(
     }
     Ok(ControlOptions {
         actuation,
-        knee,
         nodes,
         actuated_joints: Some(
             flags
@@ -141,23 +132,11 @@ fn control_options(
                 .map(|(j, _)| j)
                 .collect(),
         ),
-        joint_ranges: Some(
-            ranges
-                .iter()
-                .enumerate()
-                .filter_map(|(joint, r)| {
-                    r.map(|(lower_rad, upper_rad)| JointRange {
-                        joint,
-                        lower_rad,
-                        upper_rad,
-                    })
-                })
-                .collect(),
-        ),
         leg_segments: chain.step_point_segment(step_point)?,
         starts,
         ..ControlOptions::default()
-    })
+    }
+    .with_joint_ranges(&ranges))
 }
 
 /// The target: `step_length` (m) and `cadence` (steps/min) under `step_definition`, or

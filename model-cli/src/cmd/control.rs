@@ -25,7 +25,7 @@ use model_core::control::sweep::{
 };
 use model_core::control::{
     solve_swing, Actuation, AmplitudeDefinition, ControlError, ControlOptions, ControlStatus,
-    ControlTarget, JointRange, KneeRange, SwingSolution, DEFAULT_NODES, MAX_SEGMENTS,
+    ControlTarget, KneeRange, SwingSolution, DEFAULT_NODES, MAX_SEGMENTS,
 };
 use model_core::data::units;
 use model_core::model::leg::DrivenLeg;
@@ -290,14 +290,6 @@ fn parse_target(args: &ControlArgs, sweep: Option<&SweepSpec>) -> CliResult<Cont
 fn parse_options(args: &ControlArgs, joints: &Joints) -> CliResult<ControlOptions> {
     let (actuated, actuation) = parse_actuation(&args.actuate, joints)?;
     let ranges = parse_ranges(args, joints)?;
-    // The knee's flexion as reports of a two-segment leg show it.
-    let knee = match ranges.get(1).copied().flatten() {
-        Some((lo, hi)) if joints.len() == 2 => KneeRange {
-            lower_rad: -hi + 0.0,
-            upper_rad: -lo + 0.0,
-        },
-        _ => KneeRange::FREE,
-    };
     if !(1..=10).contains(&args.starts) {
         return Err(CliError::input(format!(
             "--starts {} is out of range: it must be a whole number in [1, 10]",
@@ -306,26 +298,13 @@ fn parse_options(args: &ControlArgs, joints: &Joints) -> CliResult<ControlOption
     }
     Ok(ControlOptions {
         actuation,
-        knee,
         nodes: args.nodes,
         actuated_joints: Some(actuated),
-        joint_ranges: Some(
-            ranges
-                .iter()
-                .enumerate()
-                .filter_map(|(joint, r)| {
-                    r.map(|(lower_rad, upper_rad)| JointRange {
-                        joint,
-                        lower_rad,
-                        upper_rad,
-                    })
-                })
-                .collect(),
-        ),
         leg_segments: joints.step_point_segment(args.step_point.as_deref())?,
         starts: args.starts,
         ..ControlOptions::default()
-    })
+    }
+    .with_joint_ranges(&ranges))
 }
 
 /// `--amplitude A --period T` as the step length and cadence of the same stride for a

@@ -192,6 +192,36 @@ impl ControlOptions {
         }
     }
 
+    /// These options with the joints' ranges of theta_j - theta_(j-1) (rad), one entry
+    /// per joint of the chain (`None`: free), as `joint_ranges`. On a two-segment leg
+    /// the knee's entry is also set as `knee`, the flexion range -(theta2 - theta1)
+    /// that the two-segment reports show; `knee` is free otherwise.
+    pub fn with_joint_ranges(self, ranges: &[Option<(f64, f64)>]) -> Self {
+        let knee = match ranges {
+            [_, Some((lo, hi))] => KneeRange {
+                lower_rad: -hi + 0.0,
+                upper_rad: -lo + 0.0,
+            },
+            _ => KneeRange::FREE,
+        };
+        let joint_ranges = ranges
+            .iter()
+            .enumerate()
+            .filter_map(|(joint, r)| {
+                r.map(|(lower_rad, upper_rad)| JointRange {
+                    joint,
+                    lower_rad,
+                    upper_rad,
+                })
+            })
+            .collect();
+        ControlOptions {
+            knee,
+            joint_ranges: Some(joint_ranges),
+            ..self
+        }
+    }
+
     /// The joint ranges the problem imposes on a chain of `dof` segments: the given
     /// ones, or the knee's when the chain has a knee.
     pub fn ranges(&self, dof: usize) -> Vec<JointRange> {
@@ -474,6 +504,29 @@ pub fn check_joints(options: &ControlOptions, dof: usize) -> Result<(), ControlE
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn joint_ranges_set_the_knees_flexion_only_on_a_two_segment_leg() {
+        // The knee's relative angle theta2 - theta1 in [-90, 0] deg is flexion in [0, 90].
+        let knee = Some((-std::f64::consts::FRAC_PI_2, 0.0));
+        let two = ControlOptions::default().with_joint_ranges(&[None, knee]);
+        assert_eq!(two.knee.lower_rad.to_bits(), 0.0f64.to_bits());
+        assert_eq!(two.knee.upper_rad, std::f64::consts::FRAC_PI_2);
+        assert_eq!(
+            two.ranges(2),
+            vec![JointRange {
+                joint: 1,
+                lower_rad: -std::f64::consts::FRAC_PI_2,
+                upper_rad: 0.0
+            }]
+        );
+        let three = ControlOptions::default().with_joint_ranges(&[None, knee, Some((0.1, 0.2))]);
+        assert_eq!(three.knee, KneeRange::FREE);
+        assert_eq!(
+            three.ranges(3).iter().map(|r| r.joint).collect::<Vec<_>>(),
+            [1, 2]
+        );
+    }
 
     #[test]
     fn the_period_is_two_steps() {
