@@ -169,7 +169,7 @@ fn control_target(
                 "cannot be given with amplitude and period: the definition follows from the amplitude (paper up to pi/4 rad, chord above)",
             ));
         }
-        return Ok(ap.control_target(leg_m));
+        return Ok(ControlTarget::from_amplitude_period(&ap, leg_m));
     }
     match (step_length, cadence) {
         (Some(s), Some(c)) => Ok(ControlTarget {

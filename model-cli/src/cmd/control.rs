@@ -323,7 +323,7 @@ fn amplitude_target(args: &ControlArgs, leg_m: f64) -> CliResult<Option<ControlT
     else {
         return Ok(None);
     };
-    Ok(Some(ap.control_target(leg_m)))
+    Ok(Some(ControlTarget::from_amplitude_period(&ap, leg_m)))
 }
 
 /// The leg length of a step: the summed length of the segments above the step point.

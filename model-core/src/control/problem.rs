@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::modes::ModesError;
 use crate::data::units::S_PER_MIN;
+use crate::gait::stride_target::AmplitudePeriod;
 
 /// How the thigh's amplitude A follows from the step length s (m), with L = L1 + L2
 /// (docs/conventions.md "Gait numbers").
@@ -141,6 +142,28 @@ pub struct ControlTarget {
 /// which doubling the mesh changes the effort of the 0.70 m, 110/min hip-only swing of
 /// the Bulgarian leg by well under 0.1 % (tested in `model-core/tests/suite/control_leg.rs`).
 pub const DEFAULT_NODES: usize = 40;
+
+impl ControlTarget {
+    /// The target of the stride of amplitude A and period T for a leg of `leg_m` (m):
+    /// through the paper's step L_leg sin(2A) up to A = pi/4 (where it stops growing),
+    /// through the chord 2 L_leg sin(A) above.
+    pub fn from_amplitude_period(ap: &AmplitudePeriod, leg_m: f64) -> ControlTarget {
+        let paper = ap.amplitude_rad <= std::f64::consts::FRAC_PI_4;
+        ControlTarget {
+            step_length_m: if paper {
+                ap.paper_step_m(leg_m)
+            } else {
+                ap.chord_step_m(leg_m)
+            },
+            cadence_steps_per_min: ap.cadence_steps_per_min(),
+            definition: if paper {
+                AmplitudeDefinition::Paper
+            } else {
+                AmplitudeDefinition::Chord
+            },
+        }
+    }
+}
 
 /// How the problem is discretised and solved.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -504,6 +527,19 @@ pub fn check_joints(options: &ControlOptions, dof: usize) -> Result<(), ControlE
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_control_goes_through_the_chord_above_45_deg() {
+        let leg = 0.9;
+        let low =
+            ControlTarget::from_amplitude_period(&AmplitudePeriod::new(0.5, 1.0).unwrap(), leg);
+        assert_eq!(low.definition, AmplitudeDefinition::Paper);
+        assert_eq!(low.step_length_m, leg * 1f64.sin());
+        let high =
+            ControlTarget::from_amplitude_period(&AmplitudePeriod::new(1.0, 1.0).unwrap(), leg);
+        assert_eq!(high.definition, AmplitudeDefinition::Chord);
+        assert_eq!(high.step_length_m, 2.0 * leg * 1f64.sin());
+    }
 
     #[test]
     fn joint_ranges_set_the_knees_flexion_only_on_a_two_segment_leg() {

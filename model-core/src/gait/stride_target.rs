@@ -1,10 +1,10 @@
 //! The generic gait target that `fit` and `control` share: the amplitude A and period T
 //! of theta1, and the leg of a step that turns A into a step length through the step
-//! point (docs/conventions.md "Gait numbers" and "Joint names"). The CLI and the
+//! point (docs/conventions.md "Gait numbers" and "Joint names"); the control's target
+//! from them is `ControlTarget::from_amplitude_period` (a later layer). The CLI and the
 //! Python package parse their own arguments and name them in their own words; the
 //! ranges and the arithmetic are here, once.
 
-use crate::control::{AmplitudeDefinition, ControlTarget};
 use crate::gait::fit::GaitTarget;
 
 /// The amplitude A (rad) of theta1 and the period T (s) of the stride.
@@ -65,25 +65,6 @@ impl AmplitudePeriod {
             cadence_steps_per_min: self.cadence_steps_per_min(),
         }
     }
-
-    /// The control's target for a leg of `leg_m` (m): through the paper's step up to
-    /// A = pi/4 (where L_leg sin(2A) stops growing), through the chord above.
-    pub fn control_target(&self, leg_m: f64) -> ControlTarget {
-        let paper = self.amplitude_rad <= std::f64::consts::FRAC_PI_4;
-        ControlTarget {
-            step_length_m: if paper {
-                self.paper_step_m(leg_m)
-            } else {
-                self.chord_step_m(leg_m)
-            },
-            cadence_steps_per_min: self.cadence_steps_per_min(),
-            definition: if paper {
-                AmplitudeDefinition::Paper
-            } else {
-                AmplitudeDefinition::Chord
-            },
-        }
-    }
 }
 
 /// The leg length of a step (m): the summed length of the segments above the step
@@ -116,17 +97,6 @@ mod tests {
         ] {
             assert_eq!(AmplitudePeriod::new(a, t), Err(e), "{a} {t}");
         }
-    }
-
-    #[test]
-    fn the_control_goes_through_the_chord_above_45_deg() {
-        let leg = 0.9;
-        let low = AmplitudePeriod::new(0.5, 1.0).unwrap().control_target(leg);
-        assert_eq!(low.definition, AmplitudeDefinition::Paper);
-        assert_eq!(low.step_length_m, leg * 1f64.sin());
-        let high = AmplitudePeriod::new(1.0, 1.0).unwrap().control_target(leg);
-        assert_eq!(high.definition, AmplitudeDefinition::Chord);
-        assert_eq!(high.step_length_m, 2.0 * leg * 1f64.sin());
     }
 
     #[test]
